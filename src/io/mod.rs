@@ -1,0 +1,1 @@
+//! File formats: point-cloud readers, mesh writers, the model file.

@@ -1,0 +1,4 @@
+//! blendfit
+pub mod cloud;
+pub mod io;
+pub mod mesh;
