@@ -2,3 +2,11 @@
 pub mod cloud;
 pub mod io;
 pub mod mesh;
+pub mod math;
+pub mod primitive;
+pub mod blend;
+pub mod deform;
+pub mod model;
+pub mod pose;
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,129 @@
+//! Blended shapes (paper eq. 6, spec §2.3, §4–5.1):
+//!
+//! `s(u, v) = α(u)·s1(u, v) + (1 − α(u))·s2(u, v)`, `s_i = T(e_i; q_T)`,
+//!
+//! with Jacobian `J_s = [α J_s1, (1−α) J_s2, (s1 − s2) ⊗ ∂α/∂q_b, α J_T1 + (1−α) J_T2]`
+//! (eq. 13–14). A single primitive is the same type without a blend ([`Shape::Single`]).
+
+pub mod bspline;
+
+pub use bspline::{AlphaEval, BlendError, BlendFunction};
+
+use crate::deform::{DeformedEval, Deformation};
+use crate::math::Vec3;
+use crate::primitive::{Primitive, Uv};
+use serde::{Deserialize, Serialize};
+
+/// The reference shape of a model: one primitive, or two blended along u.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Shape {
+    /// One primitive (no blending function).
+    Single {
+        /// The primitive.
+        s1: Primitive,
+    },
+    /// `α s1 + (1 − α) s2`.
+    Blend {
+        /// First component (where α = 1). A supertoroid, if any, is s1.
+        s1: Primitive,
+        /// Second component (where α = 0).
+        s2: Primitive,
+        /// The blending function α(u).
+        alpha: BlendFunction,
+    },
+}
+
+/// Position, tangents and Jacobian of the reference shape at one (u, v).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeEval {
+    /// s(u, v) in the body frame.
+    pub pos: Vec3,
+    /// ∂s/∂u.
+    pub du: Vec3,
+    /// ∂s/∂v.
+    pub dv: Vec3,
+}
+
+fn deformed(p: &Primitive, uv: &Uv, t: Option<&Deformation>) -> DeformedEval {
+    let e = p.eval(uv);
+    match t {
+        Some(t) => t.deform_eval(p, &e),
+        None => DeformedEval::identity(&e),
+    }
+}
+
+impl Shape {
+    /// Number of shape parameters (q_s1, q_s2, q_b; deformation excluded).
+    pub fn n_params(&self) -> usize {
+        match self {
+            Shape::Single { s1 } => s1.n_params(),
+            Shape::Blend { s1, s2, alpha } => s1.n_params() + s2.n_params() + alpha.n_params(),
+        }
+    }
+
+    /// Position only (cheap path for meshes and sampling).
+    pub fn position(&self, uv: &Uv, t: Option<&Deformation>) -> Vec3 {
+        let pos = |p: &Primitive| {
+            let e = p.position(uv);
+            t.map_or(e, |t| t.apply(&e, p.a3()))
+        };
+        match self {
+            Shape::Single { s1 } => pos(s1),
+            Shape::Blend { s1, s2, alpha } => {
+                let a = alpha.value(uv.u.theta);
+                blend_vec(a, pos(s1), pos(s2))
+            }
+        }
+    }
+
+    /// Full evaluation; pushes the Jacobian columns (q_s1, q_s2, q_b, then q_T if `t` is set) to `cols`.
+    pub fn eval(&self, uv: &Uv, t: Option<&Deformation>, cols: &mut Vec<Vec3>) -> ShapeEval {
+        match self {
+            Shape::Single { s1 } => {
+                let d = deformed(s1, uv, t);
+                cols.extend_from_slice(&d.dparams[..s1.n_params()]);
+                if t.is_some() {
+                    cols.extend_from_slice(&d.ddeform);
+                }
+                ShapeEval {
+                    pos: d.pos,
+                    du: d.du,
+                    dv: d.dv,
+                }
+            }
+            Shape::Blend { s1, s2, alpha } => {
+                let (d1, d2) = (deformed(s1, uv, t), deformed(s2, uv, t));
+                let a = alpha.eval(uv.u.theta);
+                let (w1, w2) = (a.value, 1.0 - a.value);
+                cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));
+                cols.extend(d2.dparams[..s2.n_params()].iter().map(|c| c * w2));
+                let diff = d1.pos - d2.pos;
+                push_blend_columns(&a, alpha.n_knots(), diff, cols);
+                if t.is_some() {
+                    cols.extend((0..5).map(|k| d1.ddeform[k] * w1 + d2.ddeform[k] * w2));
+                }
+                ShapeEval {
+                    pos: blend_vec(w1, d1.pos, d2.pos),
+                    du: diff * a.du + d1.du * w1 + d2.du * w2,
+                    dv: d1.dv * w1 + d2.dv * w2,
+                }
+            }
+        }
+    }
+}
+
+/// `a·p + (1 − a)·q`.
+fn blend_vec(a: f64, p: Vec3, q: Vec3) -> Vec3 {
+    p * a + q * (1.0 - a)
+}
+
+/// J_b = (s1 − s2) ⊗ ∂α/∂q_b, pushed in q_b order (L + 1 controls, L − 2 movable knots).
+fn push_blend_columns(a: &AlphaEval, l: usize, diff: Vec3, cols: &mut Vec<Vec3>) {
+    let start = cols.len();
+    cols.resize(start + l + 1, Vec3::zeros());
+    for (k, w) in a.dcontrols.iter().enumerate() {
+        cols[start + a.first_control + k] = diff * *w;
+    }
+    cols.extend(a.dknots.iter().map(|g| diff * *g));
+}

@@ -1,0 +1,127 @@
+//! Angles with quadrant-exact cosine and sine (spec §1.4.4).
+//!
+//! In floating point `cos(π/2) ≈ 6.1e−17`; raised to ε = 0.1 this becomes ≈ 0.025, which turns a
+//! superellipsoid pole into a ring. An [`Angle`] therefore stores (cos θ, sin θ) with exact values in
+//! {−1, 0, 1} at multiples of π/2: either detected from integers ([`Angle::grid`]) or snapped when
+//! the float angle lies within 4 ulp(π) of a quarter turn ([`Angle::new`]).
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Snapping tolerance: 4 ulp(π) ≈ 1.8e−15 rad. Never loosen it: the jump it introduces is tol^ε.
+pub const SNAP_TOL: f64 = 4.0 * 4.440_892_098_500_626e-16;
+
+/// An angle θ with its cosine and sine, exact at multiples of π/2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Angle {
+    /// The angle in radians.
+    pub theta: f64,
+    /// cos θ (exactly −1, 0 or 1 at quarter turns).
+    pub cos: f64,
+    /// sin θ (exactly −1, 0 or 1 at quarter turns).
+    pub sin: f64,
+}
+
+/// (cos, sin) of `k·π/2` for an integer k, exactly.
+fn quarter_turn(k: i64) -> (f64, f64) {
+    match k.rem_euclid(4) {
+        0 => (1.0, 0.0),
+        1 => (0.0, 1.0),
+        2 => (-1.0, 0.0),
+        _ => (0.0, -1.0),
+    }
+}
+
+impl Angle {
+    /// The angle θ; cos and sin are snapped to exact values when `|θ − kπ/2| ≤ SNAP_TOL`.
+    pub fn new(theta: f64) -> Self {
+        let k = (theta / FRAC_PI_2).round();
+        if (theta - k * FRAC_PI_2).abs() <= SNAP_TOL {
+            let (cos, sin) = quarter_turn(k as i64);
+            return Self { theta, cos, sin };
+        }
+        Self {
+            theta,
+            cos: theta.cos(),
+            sin: theta.sin(),
+        }
+    }
+
+    /// The rational angle θ = π·num/den (den > 0), exact whenever 2·num/den is an integer.
+    /// Used for mesh nodes, whose quarter turns are detected from the integers, not the floats.
+    pub fn grid(num: i64, den: i64) -> Self {
+        debug_assert!(den > 0);
+        let theta = PI * num as f64 / den as f64;
+        if (2 * num) % den == 0 {
+            let (cos, sin) = quarter_turn(2 * num / den);
+            return Self { theta, cos, sin };
+        }
+        Self {
+            theta,
+            cos: theta.cos(),
+            sin: theta.sin(),
+        }
+    }
+
+    /// The doubled angle 2θ, with exactness preserved (cos 2θ = c² − s², sin 2θ = 2sc).
+    pub fn doubled(&self) -> Self {
+        if self.cos == 0.0 || self.sin == 0.0 {
+            // Quarter turn: the double-angle formulas are exact here.
+            return Self {
+                theta: 2.0 * self.theta,
+                cos: self.cos * self.cos - self.sin * self.sin,
+                sin: 2.0 * self.sin * self.cos,
+            };
+        }
+        Self::new(2.0 * self.theta)
+    }
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap_pi(theta: f64) -> f64 {
+    let mut t = theta.rem_euclid(2.0 * PI);
+    if t > PI {
+        t -= 2.0 * PI;
+    }
+    if t <= -PI {
+        t += 2.0 * PI;
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quarter_turns_are_exact() {
+        for (t, c, s) in [
+            (FRAC_PI_2, 0.0, 1.0),
+            (-FRAC_PI_2, 0.0, -1.0),
+            (PI, -1.0, 0.0),
+            (-PI, -1.0, 0.0),
+            (0.0, 1.0, 0.0),
+        ] {
+            let a = Angle::new(t);
+            assert_eq!((a.cos, a.sin), (c, s), "θ = {t}");
+        }
+        let g = Angle::grid(-8, 16); // −π/2
+        assert_eq!((g.cos, g.sin), (0.0, -1.0));
+        assert_eq!(Angle::grid(1, 2).doubled().sin, 0.0);
+    }
+
+    #[test]
+    fn snapping_is_tight() {
+        let a = Angle::new(FRAC_PI_2 + 1e-12);
+        assert!(a.cos != 0.0, "1e-12 away from π/2 must not snap");
+        assert!((a.cos + 1e-12).abs() < 1e-15, "cos ≈ −1e−12 (rounding of π/2 ≈ 6e−17)");
+    }
+
+    #[test]
+    fn wrap_is_in_range() {
+        for t in [-10.0, -PI, PI, 3.5, 0.0, 7.0 * PI] {
+            let w = wrap_pi(t);
+            assert!(w > -PI && w <= PI, "{t} -> {w}");
+            assert!(((w - t) / (2.0 * PI)).fract().abs() < 1e-9 || ((w - t) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9);
+        }
+    }
+}

@@ -1,0 +1,11 @@
+//! Small numerical building blocks: signed powers and quadrant-exact angles.
+
+pub mod angle;
+pub mod spow;
+
+pub use angle::Angle;
+
+/// 3-vector of `f64`, the type of every position, tangent and force.
+pub type Vec3 = nalgebra::Vector3<f64>;
+/// 3×3 matrix of `f64`.
+pub type Mat3 = nalgebra::Matrix3<f64>;

@@ -1,0 +1,119 @@
+//! Superellipsoid (spec §2.1; Barr 1981 without the TM91 scale a0):
+//!
+//! `e(u, v) = (a1 C_u^ε1 C_v^ε2, a2 C_u^ε1 S_v^ε2, a3 S_u^ε1)`, (u, v) ∈ [−π/2, π/2] × (−π, π].
+//!
+//! Domain: a1, a2, a3 > 0, ε1, ε2 > 0 (the fitter keeps ε ∈ [0.1, 2]). Poles at u = ±π/2 are
+//! single points (0, 0, ±a3), exact thanks to quadrant-exact trigonometry.
+
+use super::{PrimEval, Uv, MAX_PRIM_PARAMS};
+use crate::math::spow::{cpow, spow, spow_sin};
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// A superellipsoid with semi-axes a1, a2, a3 and squareness exponents ε1 (along u), ε2 (along v).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Superellipsoid {
+    /// Semi-axis along x (> 0).
+    pub a1: f64,
+    /// Semi-axis along y (> 0).
+    pub a2: f64,
+    /// Semi-axis along z (> 0).
+    pub a3: f64,
+    /// Squareness along u (north–south), > 0: 1 round, → 0 square, 2 pinched.
+    pub eps1: f64,
+    /// Squareness along v (around z), > 0.
+    pub eps2: f64,
+}
+
+impl Superellipsoid {
+    /// Parameter names in Jacobian-column order.
+    pub const PARAM_NAMES: [&'static str; 5] = ["a1", "a2", "a3", "eps1", "eps2"];
+
+    /// The sphere of radius r.
+    pub fn sphere(r: f64) -> Self {
+        Self {
+            a1: r,
+            a2: r,
+            a3: r,
+            eps1: 1.0,
+            eps2: 1.0,
+        }
+    }
+
+    /// Parameters as an array in column order.
+    pub fn to_array(&self) -> [f64; 5] {
+        [self.a1, self.a2, self.a3, self.eps1, self.eps2]
+    }
+
+    /// From a slice in column order (length ≥ 5).
+    pub fn from_slice(q: &[f64]) -> Self {
+        Self {
+            a1: q[0],
+            a2: q[1],
+            a3: q[2],
+            eps1: q[3],
+            eps2: q[4],
+        }
+    }
+
+    /// Position e(u, v).
+    pub fn position(&self, uv: &Uv) -> Vec3 {
+        let cu = spow(uv.u.cos, self.eps1);
+        let su = spow(uv.u.sin, self.eps1);
+        let cv = spow(uv.v.cos, self.eps2);
+        let sv = spow(uv.v.sin, self.eps2);
+        Vec3::new(self.a1 * cu * cv, self.a2 * cu * sv, self.a3 * su)
+    }
+
+    /// Position, material derivatives and parameter Jacobian (spec §2.1).
+    pub fn eval(&self, uv: &Uv) -> PrimEval {
+        let (a1, a2, a3) = (self.a1, self.a2, self.a3);
+        let cu = cpow(uv.u.cos, uv.u.sin, self.eps1);
+        let su = spow_sin(uv.u.cos, uv.u.sin, self.eps1);
+        let cv = cpow(uv.v.cos, uv.v.sin, self.eps2);
+        let sv = spow_sin(uv.v.cos, uv.v.sin, self.eps2);
+        let pos = Vec3::new(a1 * cu.val * cv.val, a2 * cu.val * sv.val, a3 * su.val);
+        let du = Vec3::new(
+            a1 * cu.d_theta * cv.val,
+            a2 * cu.d_theta * sv.val,
+            a3 * su.d_theta,
+        );
+        let dv = Vec3::new(a1 * cu.val * cv.d_theta, a2 * cu.val * sv.d_theta, 0.0);
+        let mut dparams = [Vec3::zeros(); MAX_PRIM_PARAMS];
+        dparams[0] = Vec3::new(cu.val * cv.val, 0.0, 0.0);
+        dparams[1] = Vec3::new(0.0, cu.val * sv.val, 0.0);
+        dparams[2] = Vec3::new(0.0, 0.0, su.val);
+        dparams[3] = Vec3::new(a1 * cu.d_eps * cv.val, a2 * cu.d_eps * sv.val, a3 * su.d_eps);
+        dparams[4] = Vec3::new(a1 * cu.val * cv.d_eps, a2 * cu.val * sv.d_eps, 0.0);
+        PrimEval {
+            pos,
+            du,
+            dv,
+            dparams,
+            zeta: su.val,
+        }
+    }
+
+    /// Outward unit normal from Barr's closed form
+    /// `n_B = (C_u^(2−ε1) C_v^(2−ε2)/a1, C_u^(2−ε1) S_v^(2−ε2)/a2, S_u^(2−ε1)/a3)`,
+    /// finite everywhere for ε ≤ 2 and (0, 0, ±1) at the poles.
+    pub fn normal(&self, uv: &Uv) -> Vec3 {
+        let (e1, e2) = (2.0 - self.eps1, 2.0 - self.eps2);
+        let cu = spow(uv.u.cos, e1);
+        let n = Vec3::new(
+            cu * spow(uv.v.cos, e2) / self.a1,
+            cu * spow(uv.v.sin, e2) / self.a2,
+            spow(uv.u.sin, e1) / self.a3,
+        );
+        n / n.norm()
+    }
+
+    /// Inside-outside function `F = (|x/a1|^(2/ε2) + |y/a2|^(2/ε2))^(ε2/ε1) + |z/a3|^(2/ε1)`;
+    /// F = 1 on the surface, < 1 inside.
+    pub fn inside_outside(&self, p: &Vec3) -> f64 {
+        let xy = (p.x / self.a1).abs().powf(2.0 / self.eps2) + (p.y / self.a2).abs().powf(2.0 / self.eps2);
+        xy.powf(self.eps2 / self.eps1) + (p.z / self.a3).abs().powf(2.0 / self.eps1)
+    }
+}
+
