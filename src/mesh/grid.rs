@@ -11,8 +11,8 @@ use crate::math::{Angle, Vec3};
 use crate::model::{Genus, Model};
 use crate::primitive::Uv;
 
-/// Smallest grid: 3 rows in u (poles + one ring) and 4 columns in v (three distinct).
-pub const MIN_NU: usize = 3;
+/// Smallest number of u rows: 4, so that a torus folding has three distinct rows.
+pub const MIN_NU: usize = 4;
 /// Smallest number of v columns (N_v − 1 = 3 distinct columns).
 pub const MIN_NV: usize = 4;
 /// Largest grid side accepted (keeps meshes below ~16 M nodes).
