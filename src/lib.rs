@@ -10,3 +10,6 @@ pub mod model;
 pub mod pose;
 #[cfg(test)]
 mod tests;
+pub mod synth;
+pub mod spatial;
+pub mod fit;

@@ -351,6 +351,13 @@ impl Model {
         self.shape.position(uv, self.deformation.as_ref())
     }
 
+    /// Position and tangents without the Jacobian.
+    pub fn tangents(&self, uv: &Uv) -> PointEval {
+        let s = self.shape.tangents(uv, self.deformation.as_ref());
+        let r = self.pose.rotation_matrix();
+        PointEval { x: self.pose.c() + r * s.pos, xu: r * s.du, xv: r * s.dv, body: s.pos }
+    }
+
     /// Position, tangents and the full Jacobian Λ (columns in layout order, written to `jac`).
     pub fn eval(&self, uv: &Uv, jac: &mut Vec<Vec3>) -> PointEval {
         jac.clear();

@@ -258,6 +258,12 @@ impl BlendFunction {
         self.eval_inner(u, false).value
     }
 
+    /// (α(u), α'(u)) without the parameter derivatives (no allocation).
+    pub fn value_du(&self, u: f64) -> (f64, f64) {
+        let e = self.eval_inner(u, false);
+        (e.value, e.du)
+    }
+
     /// α(u) with all derivatives (spec §4.2 closed form for p = 2); u clamped to [−π/2, π/2].
     pub fn eval(&self, u: f64) -> AlphaEval {
         self.eval_inner(u, true)

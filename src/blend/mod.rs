@@ -77,6 +77,25 @@ impl Shape {
         }
     }
 
+    /// Position and material tangents only (no Jacobian; used by correspondence searches).
+    pub fn tangents(&self, uv: &Uv, t: Option<&Deformation>) -> ShapeEval {
+        match self {
+            Shape::Single { s1 } => {
+                let d = deformed(s1, uv, t);
+                ShapeEval { pos: d.pos, du: d.du, dv: d.dv }
+            }
+            Shape::Blend { s1, s2, alpha } => {
+                let (d1, d2) = (deformed(s1, uv, t), deformed(s2, uv, t));
+                let (a, da) = alpha.value_du(uv.u.theta);
+                ShapeEval {
+                    pos: blend_vec(a, d1.pos, d2.pos),
+                    du: (d1.pos - d2.pos) * da + d1.du * a + d2.du * (1.0 - a),
+                    dv: d1.dv * a + d2.dv * (1.0 - a),
+                }
+            }
+        }
+    }
+
     /// Full evaluation; pushes the Jacobian columns (q_s1, q_s2, q_b, then q_T if `t` is set) to `cols`.
     pub fn eval(&self, uv: &Uv, t: Option<&Deformation>, cols: &mut Vec<Vec3>) -> ShapeEval {
         match self {

@@ -1,0 +1,151 @@
+//! Correspondences: which model point each datum pulls (spec §7).
+//!
+//! * [`Correspondence::Node`]: the nearest mesh node (k-d tree over the node positions).
+//! * [`Correspondence::Surface`]: the closest surface point, found by damped Gauss–Newton on
+//!   (u, v) from the better of the previous iteration's (u, v) and the nearest node, with the
+//!   pole/seam chart rules of spec §7.3.
+
+use super::options::Correspondence;
+use crate::math::angle::wrap_pi;
+use crate::math::Vec3;
+use crate::mesh::NodeGrid;
+use crate::model::{Genus, Model};
+use crate::primitive::Uv;
+use crate::spatial::PointIndex;
+use rayon::prelude::*;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Where a datum attaches: material point and the unit direction its residual is measured along.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Match {
+    /// Material coordinate u.
+    pub u: f64,
+    /// Material coordinate v.
+    pub v: f64,
+    /// Distance from the datum to the model point (≥ 0).
+    pub dist: f64,
+    /// Unit direction of the residual (surface normal or datum − model point).
+    pub dir: Vec3,
+}
+
+/// Applies the chart rules: through a pole (genus 0) or periodic in u (genus 1); v wrapped.
+pub fn chart(genus: Genus, mut u: f64, mut v: f64) -> (f64, f64) {
+    match genus {
+        Genus::Zero => {
+            if u > FRAC_PI_2 {
+                u = PI - u;
+                v += PI;
+            } else if u < -FRAC_PI_2 {
+                u = -PI - u;
+                v += PI;
+            }
+            u = u.clamp(-FRAC_PI_2, FRAC_PI_2);
+        }
+        Genus::One => {
+            while u > FRAC_PI_2 {
+                u -= PI;
+            }
+            while u <= -FRAC_PI_2 {
+                u += PI;
+            }
+        }
+    }
+    (u, wrap_pi(v))
+}
+
+/// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0).
+pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
+    let (mut u, mut v) = (u0, v0);
+    let mut e = model.tangents(&Uv::new(u, v));
+    let mut phi = (e.x - z).norm_squared();
+    let mut mu = 1e-3;
+    for _ in 0..12 {
+        let r = e.x - z;
+        let (h11, h12, h22) = (e.xu.dot(&e.xu), e.xu.dot(&e.xv), e.xv.dot(&e.xv));
+        let (g1, g2) = (e.xu.dot(&r), e.xv.dot(&r));
+        let scale = h11 + h22 + 1e-300;
+        let (a, d) = (h11 * (1.0 + mu) + 1e-12 * scale, h22 * (1.0 + mu) + 1e-12 * scale);
+        let det = a * d - h12 * h12;
+        if !(det.is_finite() && det > 0.0) {
+            break;
+        }
+        let du = (-(d * g1) + h12 * g2) / det;
+        let dv = (-(a * g2) + h12 * g1) / det;
+        let (nu, nv) = chart(model.genus, u + du.clamp(-0.2, 0.2), v + dv.clamp(-0.2, 0.2));
+        let ne = model.tangents(&Uv::new(nu, nv));
+        let nphi = (ne.x - z).norm_squared();
+        if nphi < phi {
+            let small = (nu - u).abs() + (wrap_pi(nv - v)).abs() < 1e-10;
+            (u, v, e, phi) = (nu, nv, ne, nphi);
+            mu = (mu / 3.0).max(1e-9);
+            if small {
+                break;
+            }
+        } else {
+            mu *= 10.0;
+            if mu > 1e6 {
+                break;
+            }
+        }
+    }
+    finish(&e, z, u, v)
+}
+
+fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
+    let r = z - e.x;
+    let dist = r.norm();
+    let n = e.xv.cross(&e.xu);
+    let dir = if n.norm() > 1e-12 * (e.xu.norm() * e.xv.norm() + 1e-300) {
+        let n = n.normalize();
+        if n.dot(&r) < 0.0 { -n } else { n }
+    } else if dist > 0.0 {
+        r / dist
+    } else {
+        Vec3::zeros()
+    };
+    Match { u, v, dist, dir }
+}
+
+/// Node positions and their index, rebuilt every iteration (a few hundred nodes: cheap).
+pub struct NodeSearch {
+    grid: NodeGrid,
+    index: PointIndex,
+}
+
+impl NodeSearch {
+    /// Builds the search over the model's nodes.
+    pub fn new(model: &Model, grid: NodeGrid) -> Self {
+        let pos = grid.node_positions(model);
+        Self { grid, index: PointIndex::new(&pos) }
+    }
+
+    /// (u, v) of the node nearest to `z`.
+    pub fn nearest_uv(&self, z: &Vec3) -> (f64, f64) {
+        let (id, _) = self.index.nearest(z).unwrap_or((0, 0.0));
+        let uv = self.grid.node_uv(id);
+        (uv.u.theta, uv.v.theta)
+    }
+}
+
+/// Updates every datum's match for `model`. `prev` holds the previous matches (warm start) and
+/// is overwritten.
+pub fn correspond(model: &Model, grid: NodeGrid, data: &[Vec3], mode: Correspondence, prev: &mut Vec<Option<Match>>) {
+    let search = NodeSearch::new(model, grid);
+    prev.resize(data.len(), None);
+    prev.par_iter_mut().zip(data.par_iter()).for_each(|(m, z)| {
+        let (nu, nv) = search.nearest_uv(z);
+        *m = Some(match mode {
+            Correspondence::Node => finish(&model.tangents(&Uv::new(nu, nv)), z, nu, nv),
+            Correspondence::Surface => {
+                let from_node = closest_point(model, z, nu, nv);
+                match *m {
+                    Some(old) => {
+                        let warm = closest_point(model, z, old.u, old.v);
+                        if warm.dist <= from_node.dist { warm } else { from_node }
+                    }
+                    None => from_node,
+                }
+            }
+        });
+    });
+}

@@ -1,0 +1,158 @@
+//! Genus change sphere ↔ torus during fitting (paper §3, spec §8).
+//!
+//! Constraints: genus 0 keeps the supertoroid's hole closed (a4 = a5 = 1); genus 1 keeps the
+//! blend equal to the supertoroid at both ends (c_0 = c_L = 1). Both hold in the pinched state, so
+//! the switch moves no node.
+//!
+//! * sphere → torus: `c_0, c_L ≥ 1 − 1e−3` for [`N_HOLD`] consecutive steps → snap them to 1, refold
+//!   the node mesh as a torus, release a4, a5.
+//! * torus → sphere (not in the paper; by symmetry): a4 = a5 = 1 held at their bound for
+//!   [`N_HOLD`] steps → refold as a sphere, release c_0, c_L. A dwell of [`DWELL`] iterations in a
+//!   genus is required before switching back (no chatter).
+//!
+//! Beyond the paper (spec §7.6, marked as such): nodes that no datum claims are pulled toward their
+//! nearest datum ([`unclaimed_node_pulls`]) while the se+st model is coarse; that is what draws the
+//! poles into the empty hole of a ring.
+
+use super::correspond::Match;
+use super::solver::{Attached, StepOutcome};
+use super::Fitter;
+use crate::blend::Shape;
+use crate::math::Vec3;
+use crate::mesh::NodeGrid;
+use crate::model::{Genus, Model};
+use crate::primitive::Primitive;
+use crate::spatial::PointIndex;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Pinch tolerance ε_c on the end control values.
+pub const PINCH_TOL: f64 = 1e-3;
+/// Consecutive steps a trigger must hold.
+pub const N_HOLD: usize = 3;
+/// Iterations to stay in a genus before switching back.
+pub const DWELL: usize = 20;
+
+/// Bookkeeping of the genus test.
+#[derive(Debug, Clone, Default)]
+pub struct GenusState {
+    held: usize,
+    since_switch: usize,
+    /// Whether unclaimed nodes pull toward the data (se+st coarse stages).
+    pub node_pull: bool,
+}
+
+impl GenusState {
+    /// True while a trigger is building up (the stage should not stop then).
+    pub fn pending(&self) -> bool {
+        self.held > 0
+    }
+}
+
+/// Layout names held fixed by the genus constraints.
+pub fn fixed_params(m: &Model) -> Vec<String> {
+    match (&m.shape, m.genus) {
+        (Shape::Blend { s1: Primitive::Supertoroid(_), .. }, Genus::Zero) => vec!["s1.a4".into(), "s1.a5".into()],
+        (Shape::Blend { s1: Primitive::Supertoroid(_), alpha, .. }, Genus::One) => {
+            vec!["blend.c0".into(), format!("blend.c{}", alpha.n_knots())]
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// Overwrites the fixed parameters with their constraint values.
+pub fn apply_fixed(m: &mut Model) {
+    let genus = m.genus;
+    if let Shape::Blend { s1: Primitive::Supertoroid(t), alpha, .. } = &mut m.shape {
+        match genus {
+            Genus::Zero => (t.a4, t.a5) = (1.0, 1.0),
+            Genus::One => {
+                let l = alpha.n_knots();
+                alpha.set_control(0, 1.0);
+                alpha.set_control(l, 1.0);
+            }
+        }
+    }
+}
+
+/// Largest displacement of any grid point between two foldings of the same model, over the size.
+pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
+    let mut worst: f64 = 0.0;
+    for id in 0..b.n_nodes() {
+        let (i, j) = b.representative(id);
+        let before = m.position(&a.uv(i, j));
+        worst = worst.max((m.position(&b.node_uv(id)) - before).norm());
+    }
+    worst / m.size().max(1e-300)
+}
+
+/// The genus test after a step; returns an event text when the genus switched.
+pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<String> {
+    let Shape::Blend { s1: Primitive::Supertoroid(t), alpha, .. } = &f.model.shape else {
+        return None;
+    };
+    let c = alpha.controls();
+    let (c0, cl) = (c[0], c[c.len() - 1]);
+    let (a4, a5) = (t.a4, t.a5);
+    f.genus_state.since_switch += 1;
+    let trigger = match f.model.genus {
+        Genus::Zero => c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL,
+        Genus::One => a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9 && f.genus_state.since_switch > DWELL,
+    };
+    f.genus_state.held = if trigger { f.genus_state.held + 1 } else { 0 };
+    if f.genus_state.held < N_HOLD {
+        return None;
+    }
+    let new = match f.model.genus {
+        Genus::Zero => Genus::One,
+        Genus::One => Genus::Zero,
+    };
+    let text = format!("genus {} -> {}: c0 = {c0:.6}, cL = {cl:.6}, a4 = {a4:.6}, a5 = {a5:.6}", u8::from(f.model.genus), u8::from(new));
+    // Snap to the pinched state (both constraints hold), then refold.
+    f.model.genus = Genus::Zero;
+    apply_fixed(&mut f.model);
+    f.model.genus = Genus::One;
+    apply_fixed(&mut f.model);
+    let old_grid = f.grid;
+    f.model.genus = new;
+    f.grid = f.grid.refold(new);
+    let jump = refold_jump(&f.model, old_grid, f.grid);
+    f.events.push(super::report::GenusEvent {
+        iteration: f.iterations,
+        stage: stage.into(),
+        genus: new.into(),
+        trigger: text.clone(),
+        refold_jump: jump,
+    });
+    f.genus_state.held = 0;
+    f.genus_state.since_switch = 0;
+    Some(text)
+}
+
+/// Grid index nearest to a material point.
+fn nearest_grid(grid: NodeGrid, u: f64, v: f64) -> usize {
+    let i = ((u + FRAC_PI_2) / PI * (grid.nu() - 1) as f64).round() as usize;
+    let j = ((v + PI) / (2.0 * PI) * (grid.nv() - 1) as f64).round() as usize;
+    grid.node_id(i.min(grid.nu() - 1), j.min(grid.nv() - 1))
+}
+
+/// Attachments pulling every node that no datum claims toward its nearest datum (beyond the paper).
+pub fn unclaimed_node_pulls(m: &Model, grid: NodeGrid, data: &[Vec3], matches: &[Option<Match>]) -> Vec<Attached> {
+    let mut claimed = vec![false; grid.n_nodes()];
+    for mm in matches.iter().flatten() {
+        claimed[nearest_grid(grid, mm.u, mm.v)] = true;
+    }
+    let index = PointIndex::new(data);
+    let mut out = Vec::new();
+    for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {
+        let uv = grid.node_uv(id);
+        let x = m.position(&uv);
+        let Some((k, d2)) = index.nearest(&x) else { continue };
+        let d = d2.sqrt();
+        if d <= 0.0 {
+            continue;
+        }
+        let z = data[k];
+        out.push(Attached { z, m: Match { u: uv.u.theta, v: uv.v.theta, dist: d, dir: (z - x) / d }, w: 1.0 });
+    }
+    out
+}

@@ -1,0 +1,119 @@
+//! Normalisation and the robust start (spec §6.7, plus what the paper leaves open).
+//!
+//! The data are translated to their centroid and scaled so that the RMS radius S is 1; the model
+//! is fitted there and mapped back ([`Normalization::to_user`]). Because real scans come in any
+//! pose and the paper's initial rotation is unspecified, every principal axis of the data
+//! covariance (and, for blends, both of its directions) is tried as the model's z (blending) axis,
+//! with semi-axes `√3·σ` along the principal directions (exact for uniform samples of an
+//! ellipsoid's surface seen as a sphere); the fitter keeps the best after a subset fit.
+
+use crate::blend::Shape;
+use crate::math::{Mat3, Vec3};
+use crate::model::Model;
+use crate::primitive::Primitive;
+use nalgebra::{Rotation3, UnitQuaternion};
+
+/// The similarity that maps user coordinates to the unit-RMS-radius fitting frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normalization {
+    /// Data centroid (user units).
+    pub centroid: Vec3,
+    /// RMS distance of the data from the centroid (user units), S > 0.
+    pub scale: f64,
+}
+
+impl Normalization {
+    /// From the data; `None` when all points coincide (S = 0) or S is not finite.
+    pub fn of(points: &[Vec3]) -> Option<Self> {
+        let n = points.len() as f64;
+        let centroid = points.iter().fold(Vec3::zeros(), |a, p| a + p) / n;
+        let s2 = points.iter().map(|p| (p - centroid).norm_squared()).sum::<f64>() / n;
+        let scale = s2.sqrt();
+        (scale.is_finite() && scale > 0.0 && scale > 1e-12 * centroid.norm()).then_some(Self { centroid, scale })
+    }
+
+    /// A user point in the fitting frame.
+    pub fn forward(&self, p: &Vec3) -> Vec3 {
+        (p - self.centroid) / self.scale
+    }
+
+    /// Maps a model fitted in the normalised frame back to user units.
+    pub fn to_user(&self, m: &Model) -> Model {
+        scale_model(m, self.scale, self.centroid)
+    }
+}
+
+/// Scales lengths by `s` and translates by `t`: center ← t + s·center, sizes and b1 ← s·…
+pub fn scale_model(m: &Model, s: f64, t: Vec3) -> Model {
+    let mut out = m.clone();
+    out.pose.center = (t + m.pose.c() * s).into();
+    let names = m.param_names();
+    let mut q = out.params();
+    for (x, n) in q.iter_mut().zip(&names) {
+        if is_length(n) && !n.starts_with("center") {
+            *x *= s;
+        }
+    }
+    let c = out.pose.center;
+    out.set_params(&q);
+    out.pose.center = c;
+    out
+}
+
+/// Whether a parameter (layout name) is a length (scales with the data).
+pub fn is_length(name: &str) -> bool {
+    name.starts_with("center")
+        || name.ends_with(".a1")
+        || name.ends_with(".a2")
+        || name.ends_with(".a3")
+        || name == "deform.bend_amount"
+}
+
+/// Principal axes (unit columns, descending variance) and standard deviations of the data.
+pub fn principal_axes(points: &[Vec3]) -> (Mat3, Vec3) {
+    let n = points.len() as f64;
+    let c = points.iter().fold(Vec3::zeros(), |a, p| a + p) / n;
+    let cov = points.iter().fold(Mat3::zeros(), |a, p| {
+        let d = p - c;
+        a + d * d.transpose()
+    }) / n;
+    let eig = cov.symmetric_eigen();
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let axes = Mat3::from_columns(&idx.map(|i| eig.eigenvectors.column(i).into_owned()));
+    let sd = Vec3::from_iterator(idx.iter().map(|&i| eig.eigenvalues[i].max(0.0).sqrt()));
+    (axes, sd)
+}
+
+/// Candidate starts: (rotation, semi-axes a1, a2, a3) with model z along principal axis k.
+pub fn candidate_frames(points: &[Vec3], both_directions: bool) -> Vec<(UnitQuaternion<f64>, [f64; 3])> {
+    let (axes, sd) = principal_axes(points);
+    let mut out = Vec::new();
+    for k in 0..3 {
+        for sign in [1.0, -1.0] {
+            if sign < 0.0 && !both_directions {
+                continue;
+            }
+            let z: Vec3 = axes.column(k) * sign;
+            let x: Vec3 = axes.column((k + 1) % 3).into();
+            let y = z.cross(&x);
+            let r = Rotation3::from_matrix_unchecked(Mat3::from_columns(&[x, y, z]));
+            let a = |i: usize| (3f64.sqrt() * sd[i]).max(0.05);
+            out.push((UnitQuaternion::from_rotation_matrix(&r), [a((k + 1) % 3), a((k + 2) % 3), a(k)]));
+        }
+    }
+    out
+}
+
+/// Sets the sizes a1..a3 of the component that the rough stage fits (s2 of a blend, s1 otherwise).
+pub fn set_rough_sizes(m: &mut Model, a: [f64; 3]) {
+    let set = |p: &mut Primitive| {
+        let mut q = p.params();
+        q[..3].copy_from_slice(&a);
+        p.set_params(&q);
+    };
+    match &mut m.shape {
+        Shape::Single { s1 } => set(s1),
+        Shape::Blend { s2, .. } => set(s2),
+    }
+}

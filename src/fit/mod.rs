@@ -1,0 +1,471 @@
+//! Physics-based fitting of blended models to range data (paper §4–5, spec §6–§9).
+//!
+//! [`fit`] is the one-shot entry point. Pipeline:
+//! 1. normalise the data (unit RMS radius, spec §6.7);
+//! 2. for each candidate start ([`init::candidate_frames`]): `rough` (pose + s2 sizes) →
+//!    `blend` (+ blending function) → `shape` (everything) on a seeded 1/10 subset;
+//! 3. keep the candidate with the lowest subset RMS and run `final` with all data;
+//! 4. map back to user units, compute error figures and standard errors.
+//!
+//! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
+//! projection onto the constraints → genus test ([`genus`]).
+
+pub mod correspond;
+pub mod genus;
+pub mod init;
+pub mod options;
+pub mod report;
+pub mod solver;
+
+pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver};
+pub use report::{FitReport, StopReason, TraceRecord};
+
+use crate::blend::{BlendFunction, Shape};
+use crate::cloud::PointCloud;
+use crate::deform::Deformation;
+use crate::math::Vec3;
+use crate::mesh::NodeGrid;
+use crate::model::{Genus, Model};
+use crate::pose::Pose;
+use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
+use correspond::Match;
+use init::Normalization;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
+use solver::{Attached, Residual, StepState};
+use std::time::Instant;
+
+/// Fewest valid points accepted by [`fit`].
+pub const MIN_POINTS: usize = 10;
+/// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
+pub const A_MIN: f64 = 1e-3;
+
+/// Why a fit could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FitError {
+    /// Fewer than [`MIN_POINTS`] valid points.
+    #[error("{got} valid points; a fit needs at least {MIN_POINTS}")]
+    TooFewPoints {
+        /// Valid points given.
+        got: usize,
+    },
+    /// All points coincide (zero extent) or coordinates overflow.
+    #[error("the points have no extent (all identical) or overflow f64")]
+    Degenerate,
+}
+
+/// A fitted model with its report and per-iteration trace.
+#[derive(Debug, Clone)]
+pub struct FitResult {
+    /// The model in user units.
+    pub model: Model,
+    /// The node grid (resolution and final folding).
+    pub grid: NodeGrid,
+    /// The report.
+    pub report: FitReport,
+    /// One record per iteration.
+    pub trace: Vec<TraceRecord>,
+}
+
+/// Fits `cloud` with `opts`. Deterministic for a given input and seed.
+pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
+    if cloud.len() < MIN_POINTS {
+        return Err(FitError::TooFewPoints { got: cloud.len() });
+    }
+    let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
+    let start = Instant::now();
+    if opts.model == ModelKind::Auto {
+        return Ok(select::auto(cloud, opts, norm, start));
+    }
+    Ok(fit_kind(cloud, opts, opts.model, norm, start))
+}
+
+/// Fits one model family.
+fn fit_kind(cloud: &PointCloud, opts: &FitOptions, kind: ModelKind, norm: Normalization, start: Instant) -> FitResult {
+    let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
+    let subset = subset_indices(data.len(), opts.seed);
+    let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
+    let blended = kind != ModelKind::Se;
+    let mut best: Option<Fitter> = None;
+    for (rot, a) in init::candidate_frames(&sub, blended) {
+        let mut f = Fitter::new(initial_model(kind, opts, rot, a), opts, start);
+        f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
+        f.run_stage("rough", &sub, StageSet::Rough);
+        if kind == ModelKind::SeSt {
+            f.copy_sizes_to_torus();
+        }
+        if blended {
+            f.run_stage("blend", &sub, StageSet::Blend);
+        }
+        f.run_stage("shape", &sub, StageSet::All);
+        let better = best.as_ref().is_none_or(|b| f.last_rms < b.last_rms);
+        if better {
+            best = Some(f);
+        }
+        if best.as_ref().is_some_and(|b| b.stop.is_some()) {
+            break;
+        }
+    }
+    let mut f = best.expect("at least one candidate");
+    f.matches.clear();
+    f.genus_state.node_pull = false;
+    f.run_stage("final", &data, StageSet::All);
+    f.finish(cloud, &data, norm, kind, start)
+}
+
+/// A seeded random 1/10 of the indices (at least min(n, 200)), sorted.
+fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
+    let k = (n / 10).max(n.min(200));
+    let mut idx: Vec<usize> = (0..n).collect();
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    idx.shuffle(&mut r);
+    idx.truncate(k);
+    idx.sort_unstable();
+    idx
+}
+
+/// The paper's initialisation (spec §6.7) at a candidate pose: unit-frame sizes, ε = 1, α ≡ 0,
+/// closed hole, identity deformation.
+fn initial_model(kind: ModelKind, opts: &FitOptions, rot: nalgebra::UnitQuaternion<f64>, a: [f64; 3]) -> Model {
+    let se = Superellipsoid { a1: a[0], a2: a[1], a3: a[2], eps1: 1.0, eps2: 1.0 };
+    let alpha = || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
+    let shape = match kind {
+        ModelKind::Se | ModelKind::Auto => Shape::Single { s1: Primitive::Superellipsoid(se) },
+        ModelKind::SeSe => Shape::Blend {
+            s1: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)),
+            s2: Primitive::Superellipsoid(se),
+            alpha: alpha(),
+        },
+        ModelKind::SeSt => Shape::Blend {
+            s1: Primitive::Supertoroid(Supertoroid::closed(1.0, 1.0)),
+            s2: Primitive::Superellipsoid(se),
+            alpha: alpha(),
+        },
+    };
+    Model {
+        pose: Pose::new(Vec3::zeros(), rot),
+        shape,
+        deformation: (opts.taper || opts.bend).then_some(Deformation::IDENTITY),
+        genus: Genus::Zero,
+    }
+}
+
+/// Which parameters a stage moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum StageSet {
+    /// Pose and the sizes of the rough component.
+    Rough,
+    /// Rough + blending function (+ hole sizes in genus 1).
+    Blend,
+    /// Everything not fixed.
+    All,
+}
+
+/// The stateful fitter (one model, one schedule).
+pub(crate) struct Fitter<'o> {
+    pub(crate) model: Model,
+    pub(crate) grid: NodeGrid,
+    opts: &'o FitOptions,
+    pub(crate) matches: Vec<Option<Match>>,
+    pub(crate) iterations: usize,
+    pub(crate) trace: Vec<(String, f64, Genus, Vec<f64>, Option<String>)>,
+    pub(crate) stages: Vec<(String, usize, usize, f64)>,
+    pub(crate) events: Vec<GenusEvent>,
+    pub(crate) stop: Option<StopReason>,
+    pub(crate) last_rms: f64,
+    pub(crate) genus_state: genus::GenusState,
+    start: Instant,
+}
+
+impl<'o> Fitter<'o> {
+    fn new(model: Model, opts: &'o FitOptions, start: Instant) -> Self {
+        let grid = NodeGrid::new(opts.grid.0, opts.grid.1, model.genus).expect("grid validated by FitOptions");
+        Self {
+            model,
+            grid,
+            opts,
+            matches: Vec::new(),
+            iterations: 0,
+            trace: Vec::new(),
+            stages: Vec::new(),
+            events: Vec::new(),
+            stop: None,
+            last_rms: f64::INFINITY,
+            genus_state: genus::GenusState::default(),
+            start,
+        }
+    }
+
+    /// Names of the parameters that `set` moves, minus those fixed by the genus constraints.
+    fn active(&self, set: StageSet) -> Vec<usize> {
+        let names = self.model.param_names();
+        let rough = if matches!(self.model.shape, Shape::Blend { .. }) { "s2." } else { "s1." };
+        let fixed = genus::fixed_params(&self.model);
+        names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| {
+                let pose = n.starts_with("center") || n.starts_with("rotation");
+                let size = n.starts_with(rough) && (n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3"));
+                let blend = n.starts_with("blend.") || n.ends_with(".a4") || n.ends_with(".a5");
+                match set {
+                    StageSet::Rough => pose || size,
+                    StageSet::Blend => pose || size || blend,
+                    StageSet::All => true,
+                }
+            })
+            .filter(|(_, n)| !fixed.contains(n))
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    fn out_of_budget(&mut self) -> bool {
+        if self.iterations >= self.opts.max_iterations {
+            self.stop = Some(StopReason::IterationLimit);
+        } else if self.opts.max_seconds.is_some_and(|s| self.start.elapsed().as_secs_f64() > s) {
+            self.stop = Some(StopReason::TimeLimit);
+        }
+        self.stop.is_some()
+    }
+
+    /// Current matches with robust weights.
+    fn attach(&mut self, data: &[Vec3]) -> Vec<Attached> {
+        correspond::correspond(&self.model, self.grid, data, self.opts.correspondence, &mut self.matches);
+        let dists: Vec<f64> = self.matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
+        let weights = robust_weights(&dists, self.opts.robust);
+        self.last_rms = (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
+        let mut out: Vec<Attached> = data
+            .iter()
+            .zip(&self.matches)
+            .zip(weights)
+            .map(|((z, m), w)| Attached { z: *z, m: m.expect("matched"), w })
+            .collect();
+        if self.genus_state.node_pull {
+            out.extend(genus::unclaimed_node_pulls(&self.model, self.grid, data, &self.matches));
+        }
+        out
+    }
+
+    /// Runs one stage until converged, its budget, or a global limit.
+    fn run_stage(&mut self, name: &str, data: &[Vec3], set: StageSet) {
+        if self.stop.is_some() {
+            return;
+        }
+        self.matches.truncate(0);
+        let mut st = StepState::INITIAL;
+        let mut history: Vec<f64> = Vec::new();
+        let first = self.iterations;
+        let kind = match self.opts.correspondence {
+            Correspondence::Surface => Residual::Projected,
+            Correspondence::Node => Residual::Full,
+        };
+        let lm = self.opts.solver == Solver::Lm;
+        let mut fails = 0;
+        for _ in 0..self.opts.max_stage_iterations {
+            if self.out_of_budget() {
+                break;
+            }
+            let attached = self.attach(data);
+            let active = self.active(set);
+            let project = |m: &mut Model| {
+                m.project(A_MIN);
+                genus::apply_fixed(m);
+            };
+            let out = solver::step(&mut self.model, &attached, &active, kind, lm, &mut st, &project);
+            self.iterations += 1;
+            let event = if self.opts.genus_change { genus::check(self, name, &out) } else { None };
+            self.trace.push((name.to_string(), self.last_rms, self.model.genus, self.model.params(), event));
+            history.push(out.e_after);
+            fails = if out.accepted { 0 } else { fails + 1 };
+            let n = history.len();
+            let stalled = n > 5 && (history[n - 6] - history[n - 1]) <= 1e-5 * history[n - 6].abs() + 1e-30;
+            if fails >= 2 || (stalled && !self.genus_state.pending()) {
+                break;
+            }
+        }
+        self.attach(data);
+        self.stages.push((name.to_string(), self.iterations - first, data.len(), self.last_rms));
+    }
+
+    /// Spec §6.6 heuristic: the supertoroid starts with the rough spheroid's extents.
+    fn copy_sizes_to_torus(&mut self) {
+        if let Shape::Blend { s1: Primitive::Supertoroid(t), s2, .. } = &mut self.model.shape {
+            let q = s2.params();
+            (t.a1, t.a2, t.a3) = (q[0], q[1], q[2]);
+        }
+    }
+
+    /// Final figures in user units.
+    fn finish(mut self, cloud: &PointCloud, data: &[Vec3], norm: Normalization, kind: ModelKind, start: Instant) -> FitResult {
+        self.attach(data);
+        let s = norm.scale;
+        let d: Vec<f64> = self.matches.iter().map(|m| m.map_or(0.0, |m| m.dist) * s).collect();
+        let n = d.len() as f64;
+        let mse = d.iter().map(|x| x * x).sum::<f64>() / n;
+        let rms = mse.sqrt();
+        let diag = bbox_diagonal(cloud.points());
+        let scale_med = 1.4826 * median(&d);
+        let outliers = d.iter().filter(|&&x| x > 3.0 * 2.5 * scale_med.max(1e-300)).count();
+        let parameters = self.parameter_report(data, norm);
+        let user = norm.to_user(&self.model);
+        let trace = self
+            .trace
+            .iter()
+            .enumerate()
+            .map(|(i, (stage, r, g, q, ev))| trace_record(&self.model, i + 1, stage, r * s, *g, q, ev.clone(), norm))
+            .collect();
+        let report = FitReport {
+            model: kind.name().into(),
+            genus: self.model.genus.into(),
+            points: cloud.len(),
+            dropped: 0,
+            outliers,
+            rms,
+            rms_pct: 100.0 * rms / diag.max(1e-300),
+            mse_pct: 100.0 * mse / (s * s),
+            iterations: self.iterations,
+            seconds: start.elapsed().as_secs_f64(),
+            stop_reason: self.stop.unwrap_or(StopReason::Converged),
+            solver: match self.opts.solver {
+                Solver::Lm => "lm".into(),
+                Solver::Dynamics => "dynamics".into(),
+            },
+            parameters,
+            shape_parameters: self.model.shape.n_params(),
+            stages: self
+                .stages
+                .iter()
+                .map(|(name, it, pts, r)| StageReport { name: name.clone(), iterations: *it, points: *pts, rms: r * s })
+                .collect(),
+            genus_events: self.events.clone(),
+            candidates: Vec::new(),
+        };
+        FitResult { model: user, grid: self.grid, report, trace }
+    }
+
+    /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
+    fn parameter_report(&mut self, data: &[Vec3], norm: Normalization) -> Vec<ParamReport> {
+        let attached = self.attach(data);
+        let active = self.active(StageSet::All);
+        let (h, _, e) = solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
+        let dof = (attached.len() as f64 - active.len() as f64).max(1.0);
+        let sigma2 = 2.0 * e / dof;
+        let cov = solver::pseudo_inverse(&h) * sigma2;
+        let user = norm.to_user(&self.model);
+        let names = user.param_names();
+        let values = user.params();
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                let unit = param_unit(n);
+                let k = active.iter().position(|&a| a == i);
+                let factor = if unit == "length" { norm.scale } else { 1.0 };
+                ParamReport {
+                    name: n.clone(),
+                    value: values[i],
+                    std_error: k.map(|k| cov[(k, k)].max(0.0).sqrt() * factor),
+                    unit: unit.into(),
+                }
+            })
+            .collect()
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn trace_record(model: &Model, iteration: usize, stage: &str, rms: f64, g: Genus, q: &[f64], event: Option<String>, norm: Normalization) -> TraceRecord {
+    let mut m = model.clone();
+    let c_ends;
+    let holes;
+    if m.params().len() == q.len() {
+        m.set_params(q);
+        m.genus = g;
+    }
+    match &m.shape {
+        Shape::Blend { s1, alpha, .. } => {
+            let c = alpha.controls();
+            c_ends = Some([c[0], c[c.len() - 1]]);
+            holes = match s1 {
+                Primitive::Supertoroid(t) => Some([t.a4, t.a5]),
+                _ => None,
+            };
+        }
+        Shape::Single { s1 } => {
+            c_ends = None;
+            holes = match s1 {
+                Primitive::Supertoroid(t) => Some([t.a4, t.a5]),
+                _ => None,
+            };
+        }
+    }
+    TraceRecord { iteration, stage: stage.into(), rms, genus: g.into(), c_ends, holes, event, params: norm.to_user(&m).params() }
+}
+
+/// The unit of a layout parameter: `length`, `rad` or `1`.
+pub fn param_unit(name: &str) -> &'static str {
+    if init::is_length(name) {
+        "length"
+    } else if name.starts_with("blend.knot") {
+        "rad"
+    } else {
+        "1"
+    }
+}
+
+/// Cauchy weights (or all ones).
+fn robust_weights(d: &[f64], r: Robust) -> Vec<f64> {
+    match r {
+        Robust::None => vec![1.0; d.len()],
+        Robust::Cauchy { k } => {
+            let c = (k * 1.4826 * median(d)).max(1e-9);
+            d.iter().map(|x| 1.0 / (1.0 + (x / c).powi(2))).collect()
+        }
+    }
+}
+
+fn median(d: &[f64]) -> f64 {
+    if d.is_empty() {
+        return 0.0;
+    }
+    let mut v = d.to_vec();
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+/// Length of the bounding-box diagonal.
+pub fn bbox_diagonal(p: &[Vec3]) -> f64 {
+    let lo = p.iter().fold(Vec3::repeat(f64::INFINITY), |a, x| a.inf(x));
+    let hi = p.iter().fold(Vec3::repeat(f64::NEG_INFINITY), |a, x| a.sup(x));
+    (hi - lo).norm()
+}
+
+pub mod select {
+    //! `--model auto`: fit `se`, `se+se` and `se+st`, keep the lowest Bayesian information
+    //! criterion `BIC = m ln(mean r²) + p ln m` (m points, p = the paper's shape-parameter count),
+    //! which charges each extra parameter ln m against the likelihood gain.
+
+    use super::*;
+
+    /// Runs the candidates and returns the chosen fit with every candidate's figures.
+    pub fn auto(cloud: &PointCloud, opts: &FitOptions, norm: Normalization, start: Instant) -> FitResult {
+        let mut results: Vec<FitResult> = [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt]
+            .into_iter()
+            .map(|k| fit_kind(cloud, opts, k, norm, Instant::now()))
+            .collect();
+        let m = cloud.len() as f64;
+        let bic = |r: &FitResult| m * (r.report.rms * r.report.rms / (norm.scale * norm.scale)).max(1e-300).ln() + r.report.shape_parameters as f64 * m.ln();
+        let candidates: Vec<CandidateReport> = results
+            .iter()
+            .map(|r| CandidateReport { model: r.report.model.clone(), genus: r.report.genus, rms: r.report.rms, parameters: r.report.shape_parameters, bic: bic(r) })
+            .collect();
+        let best = (0..results.len()).min_by(|&a, &b| candidates[a].bic.total_cmp(&candidates[b].bic)).expect("three candidates");
+        let mut chosen = results.swap_remove(best);
+        chosen.report.iterations = results.iter().map(|r| r.report.iterations).sum::<usize>() + chosen.report.iterations;
+        chosen.report.candidates = candidates;
+        chosen.report.seconds = start.elapsed().as_secs_f64();
+        chosen
+    }
+}

@@ -1,0 +1,208 @@
+//! Fitting options (lyon-style: a `DEFAULT` constant, `with_*` builders that validate).
+
+use serde::{Deserialize, Serialize};
+
+/// Which model family to fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// One superellipsoid (`se`).
+    Se,
+    /// Two blended superellipsoids (`se+se`): light bulb, sphere/cylinder.
+    SeSe,
+    /// Supertoroid + superellipsoid blend (`se+st`), genus 0 at the start.
+    SeSt,
+    /// Fit the candidates and keep the one with the lowest BIC (see [`crate::fit::select`]).
+    Auto,
+}
+
+impl ModelKind {
+    /// The CLI name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelKind::Se => "se",
+            ModelKind::SeSe => "se+se",
+            ModelKind::SeSt => "se+st",
+            ModelKind::Auto => "auto",
+        }
+    }
+
+    /// Parses a CLI name.
+    pub fn parse(s: &str) -> Option<Self> {
+        [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt, ModelKind::Auto]
+            .into_iter()
+            .find(|k| k.name() == s)
+    }
+}
+
+/// The integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Solver {
+    /// The paper's zero-mass dynamics `D q̇ = f_q`, adaptive explicit Euler, Jacobi-scaled D.
+    Dynamics,
+    /// Levenberg–Marquardt on the same residuals and Jacobians.
+    Lm,
+}
+
+/// How each datum finds the model point that it pulls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Correspondence {
+    /// Closest surface point by Gauss–Newton on (u, v), warm-started (spec §7.3).
+    Surface,
+    /// The paper's nearest node (k-d tree over the nodes) (spec §7.2).
+    Node,
+}
+
+/// Robust data-force weights (iteratively reweighted), or none.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Robust {
+    /// Plain springs: every datum pulls with weight 1.
+    None,
+    /// Cauchy weights `w = 1/(1 + (r/c)²)` with `c = k·1.4826·MAD(r)`; points with r > 3c count
+    /// as outliers in the report.
+    Cauchy {
+        /// Scale multiplier k (default 2.5).
+        k: f64,
+    },
+}
+
+/// Why an option is invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} = {value}: {why}")]
+pub struct OptionError {
+    /// Option name as on the command line.
+    pub name: &'static str,
+    /// The value given.
+    pub value: String,
+    /// The valid range.
+    pub why: &'static str,
+}
+
+/// Options of [`crate::fit::fit`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub struct FitOptions {
+    /// Model family. Default value: `se+se`.
+    pub model: ModelKind,
+    /// Integrator. Default value: `lm` (fewer iterations for the same error, see README).
+    pub solver: Solver,
+    /// Correspondence mode. Default value: `surface`.
+    pub correspondence: Correspondence,
+    /// Knot count L of the blending function. Default value: 9 (the paper's).
+    pub knots: usize,
+    /// Node mesh N_u × N_v. Default value: 17 × 17 (the paper's).
+    pub grid: (usize, usize),
+    /// Enable tapering. Default value: false.
+    pub taper: bool,
+    /// Enable bending. Default value: false.
+    pub bend: bool,
+    /// Random seed (data subset). Default value: 0.
+    pub seed: u64,
+    /// Cap on iterations per stage. Default value: 100.
+    pub max_stage_iterations: usize,
+    /// Cap on the total iteration count. Default value: 2000.
+    pub max_iterations: usize,
+    /// Wall-clock limit in seconds. Default value: none.
+    pub max_seconds: Option<f64>,
+    /// Robust weights. Default value: Cauchy with k = 2.5.
+    pub robust: Robust,
+    /// Allow the automatic genus change for `se+st`. Default value: true.
+    pub genus_change: bool,
+}
+
+impl FitOptions {
+    /// The defaults (each field's doc states its default).
+    pub const DEFAULT: Self = Self {
+        model: ModelKind::SeSe,
+        solver: Solver::Lm,
+        correspondence: Correspondence::Surface,
+        knots: 9,
+        grid: (17, 17),
+        taper: false,
+        bend: false,
+        seed: 0,
+        max_stage_iterations: 100,
+        max_iterations: 2000,
+        max_seconds: None,
+        robust: Robust::Cauchy { k: 2.5 },
+        genus_change: true,
+    };
+
+    /// Sets the model family.
+    pub fn with_model(mut self, m: ModelKind) -> Self {
+        self.model = m;
+        self
+    }
+    /// Sets the solver.
+    pub fn with_solver(mut self, s: Solver) -> Self {
+        self.solver = s;
+        self
+    }
+    /// Sets the correspondence mode.
+    pub fn with_correspondence(mut self, c: Correspondence) -> Self {
+        self.correspondence = c;
+        self
+    }
+    /// Sets the knot count L (3..=64).
+    pub fn with_knots(mut self, l: usize) -> Result<Self, OptionError> {
+        if !(3..=64).contains(&l) {
+            return Err(OptionError { name: "--knots", value: l.to_string(), why: "must be in 3..=64" });
+        }
+        self.knots = l;
+        Ok(self)
+    }
+    /// Sets the node mesh (each side in 4..=257).
+    pub fn with_grid(mut self, nu: usize, nv: usize) -> Result<Self, OptionError> {
+        if !(4..=257).contains(&nu) || !(4..=257).contains(&nv) {
+            return Err(OptionError { name: "--grid", value: format!("{nu}x{nv}"), why: "each side must be in 4..=257" });
+        }
+        self.grid = (nu, nv);
+        Ok(self)
+    }
+    /// Enables tapering and/or bending.
+    pub fn with_deform(mut self, taper: bool, bend: bool) -> Self {
+        self.taper = taper;
+        self.bend = bend;
+        self
+    }
+    /// Sets the seed.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Sets the total iteration cap (≥ 1).
+    pub fn with_max_iterations(mut self, n: usize) -> Result<Self, OptionError> {
+        if n == 0 {
+            return Err(OptionError { name: "--max-iterations", value: n.to_string(), why: "must be >= 1" });
+        }
+        self.max_iterations = n;
+        Ok(self)
+    }
+    /// Sets the time limit (> 0 s).
+    pub fn with_max_seconds(mut self, s: f64) -> Result<Self, OptionError> {
+        if !(s > 0.0 && s.is_finite()) {
+            return Err(OptionError { name: "--max-seconds", value: s.to_string(), why: "must be a positive number of seconds" });
+        }
+        self.max_seconds = Some(s);
+        Ok(self)
+    }
+    /// Sets the robust weighting.
+    pub fn with_robust(mut self, r: Robust) -> Self {
+        self.robust = r;
+        self
+    }
+    /// Enables or disables the automatic genus change.
+    pub fn with_genus_change(mut self, on: bool) -> Self {
+        self.genus_change = on;
+        self
+    }
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}

@@ -1,0 +1,140 @@
+//! What a fit reports: parameters with standard errors, error figures, iterations, why it stopped.
+//!
+//! Error metrics (defined once; the README repeats them):
+//! * `rms` — RMS of the closest-point distance from every valid datum to the fitted surface, in
+//!   input units;
+//! * `rms_pct` — `rms` as a percentage of the input's bounding-box diagonal;
+//! * `mse_pct` — spec §9: `100 · mean(r²) / S²`, S² the mean squared distance of the data from
+//!   their centroid (unexplained variance, %).
+
+use serde::{Deserialize, Serialize};
+
+/// One named parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamReport {
+    /// Layout name, e.g. `s2.a1`.
+    pub name: String,
+    /// Value in user units.
+    pub value: f64,
+    /// Standard error from the normal matrix at convergence (user units); null if fixed.
+    pub std_error: Option<f64>,
+    /// Unit: the input's length unit (`length`), `rad`, or `1` (dimensionless).
+    pub unit: String,
+}
+
+/// One stage of the schedule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageReport {
+    /// Stage name (`rough`, `blend`, `hole`, `final`).
+    pub name: String,
+    /// Iterations spent.
+    pub iterations: usize,
+    /// Data used.
+    pub points: usize,
+    /// RMS residual at the end of the stage (input units).
+    pub rms: f64,
+}
+
+/// A genus switch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenusEvent {
+    /// Global iteration.
+    pub iteration: usize,
+    /// Stage in which it happened.
+    pub stage: String,
+    /// New genus.
+    pub genus: u8,
+    /// What triggered it (control values, hole sizes, forces).
+    pub trigger: String,
+    /// Largest node displacement caused by the refold itself, relative to the model size.
+    pub refold_jump: f64,
+}
+
+/// Why the fit stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// Every stage converged or used its iteration budget.
+    Converged,
+    /// `--max-iterations` ended it.
+    IterationLimit,
+    /// `--max-seconds` ended it.
+    TimeLimit,
+}
+
+/// A candidate of `--model auto`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CandidateReport {
+    /// Model family.
+    pub model: String,
+    /// Genus at the end.
+    pub genus: u8,
+    /// RMS (input units).
+    pub rms: f64,
+    /// Number of shape parameters counted (paper's "# Parm": q_s1, q_s2, q_b).
+    pub parameters: usize,
+    /// Bayesian information criterion `m ln(mean r²) + p ln m`.
+    pub bic: f64,
+}
+
+/// The fit report (`--json` prints it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// Model family fitted.
+    pub model: String,
+    /// Final genus.
+    pub genus: u8,
+    /// Valid points used.
+    pub points: usize,
+    /// Points dropped (non-finite coordinates).
+    pub dropped: usize,
+    /// Points whose final residual exceeds 3 robust scales (treated as outliers).
+    pub outliers: usize,
+    /// RMS point-to-surface distance (input units).
+    pub rms: f64,
+    /// RMS as % of the input bounding-box diagonal.
+    pub rms_pct: f64,
+    /// Spec §9 MSE (%).
+    pub mse_pct: f64,
+    /// Total iterations.
+    pub iterations: usize,
+    /// Fit time (s).
+    pub seconds: f64,
+    /// Why it stopped.
+    pub stop_reason: StopReason,
+    /// Solver used.
+    pub solver: String,
+    /// Named parameters.
+    pub parameters: Vec<ParamReport>,
+    /// Shape parameter count (the paper's "# Parm").
+    pub shape_parameters: usize,
+    /// The schedule's stages.
+    pub stages: Vec<StageReport>,
+    /// Genus switches.
+    pub genus_events: Vec<GenusEvent>,
+    /// Candidates (auto only).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub candidates: Vec<CandidateReport>,
+}
+
+/// One line of `--trace`: the state after one iteration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TraceRecord {
+    /// Global iteration.
+    pub iteration: usize,
+    /// Stage name.
+    pub stage: String,
+    /// RMS over the data in use (input units).
+    pub rms: f64,
+    /// Genus.
+    pub genus: u8,
+    /// First and last control values (pinch indicators), if blended.
+    pub c_ends: Option<[f64; 2]>,
+    /// Hole sizes (a4, a5) of a supertoroid component, if any.
+    pub holes: Option<[f64; 2]>,
+    /// Event text, if something happened (genus switch, stage start).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub event: Option<String>,
+    /// The model (user units) at this iteration.
+    pub params: Vec<f64>,
+}

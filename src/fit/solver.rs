@@ -1,0 +1,195 @@
+//! Generalized forces and the two integrators (spec §5.5, §6).
+//!
+//! With each datum's match frozen, the energy is `E(q) = ½ Σ_j w_j ‖P_j (z_j − x(u_j; q))‖²`,
+//! where `P_j` is the projection onto the residual direction (surface mode: the normal, so E is
+//! the point-to-plane energy) or the identity (node mode). The generalized force is
+//! `f_q = Σ_j w_j Λ_jᵀ P_j (z_j − x_j) = −∇E` and the Gauss–Newton normal matrix
+//! `H = Σ_j w_j Λ_jᵀ P_j Λ_j`.
+//!
+//! * Dynamics (the paper): `D q̇ = f_q` with Jacobi-scaled damping `D = diag(H) + λ`, explicit
+//!   Euler `q ← Π(q + Δt q̇)`, Δt grown ×1.2 on acceptance (E did not increase), halved otherwise.
+//! * Levenberg–Marquardt: `(H + μ diag(H) + λ I) δ = f_q`, μ ÷3 on acceptance, ×4 otherwise.
+
+use super::correspond::Match;
+use crate::math::Vec3;
+use crate::model::Model;
+use crate::primitive::Uv;
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+
+/// A datum with its frozen match and weight.
+#[derive(Debug, Clone, Copy)]
+pub struct Attached {
+    /// The datum (normalised units).
+    pub z: Vec3,
+    /// Its match.
+    pub m: Match,
+    /// Robust weight in [0, 1].
+    pub w: f64,
+}
+
+/// Whether residuals are projected on the match direction (surface mode) or full vectors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Residual {
+    /// Point-to-plane.
+    Projected,
+    /// Point-to-point.
+    Full,
+}
+
+fn residual_of(model: &Model, a: &Attached, kind: Residual) -> Vec3 {
+    let x = model.position(&Uv::new(a.m.u, a.m.v));
+    let r = a.z - x;
+    match kind {
+        Residual::Projected => a.m.dir * a.m.dir.dot(&r),
+        Residual::Full => r,
+    }
+}
+
+/// Frozen-correspondence energy ½ Σ w ‖P r‖².
+pub fn energy(model: &Model, data: &[Attached], kind: Residual) -> f64 {
+    0.5 * data
+        .par_iter()
+        .map(|a| a.w * residual_of(model, a, kind).norm_squared())
+        .sum::<f64>()
+}
+
+/// Normal matrix H and force f_q restricted to the `active` parameter indices, plus E.
+pub fn normal_equations(model: &Model, data: &[Attached], active: &[usize], kind: Residual) -> (DMatrix<f64>, DVector<f64>, f64) {
+    let m = active.len();
+    let zero = || (DMatrix::<f64>::zeros(m, m), DVector::<f64>::zeros(m), 0.0, Vec::new(), vec![Vec3::zeros(); m]);
+    let (h, g, e) = data
+        .par_iter()
+        .fold(zero, |(mut h, mut g, mut e, mut jac, mut rows), a| {
+            let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
+            let r = a.z - pe.x;
+            for (k, &i) in active.iter().enumerate() {
+                rows[k] = jac[i];
+            }
+            match kind {
+                Residual::Projected => {
+                    let n = a.m.dir;
+                    let rn = n.dot(&r);
+                    e += 0.5 * a.w * rn * rn;
+                    for k in 0..m {
+                        let jk = n.dot(&rows[k]);
+                        g[k] += a.w * jk * rn;
+                        for l in 0..=k {
+                            h[(k, l)] += a.w * jk * n.dot(&rows[l]);
+                        }
+                    }
+                }
+                Residual::Full => {
+                    e += 0.5 * a.w * r.norm_squared();
+                    for k in 0..m {
+                        g[k] += a.w * rows[k].dot(&r);
+                        for l in 0..=k {
+                            h[(k, l)] += a.w * rows[k].dot(&rows[l]);
+                        }
+                    }
+                }
+            }
+            (h, g, e, jac, rows)
+        })
+        .map(|(h, g, e, _, _)| (h, g, e))
+        .reduce(
+            || (DMatrix::zeros(m, m), DVector::zeros(m), 0.0),
+            |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
+        );
+    let mut h = h;
+    for k in 0..m {
+        for l in 0..k {
+            h[(l, k)] = h[(k, l)];
+        }
+    }
+    (h, g, e)
+}
+
+/// State carried between steps of one solver.
+#[derive(Debug, Clone, Copy)]
+pub struct StepState {
+    /// Euler time step (dynamics) — dimensionless with Jacobi scaling.
+    pub dt: f64,
+    /// LM damping.
+    pub mu: f64,
+}
+
+impl StepState {
+    /// Initial step state.
+    pub const INITIAL: Self = Self { dt: 0.5, mu: 1e-3 };
+}
+
+/// Result of one step attempt.
+pub struct StepOutcome {
+    /// Energy before the step (frozen matches).
+    pub e_before: f64,
+    /// Energy after (equal to before if no step was accepted).
+    pub e_after: f64,
+    /// Whether a step was accepted.
+    pub accepted: bool,
+}
+
+/// One accepted (or failed) step of the chosen solver; `project` enforces the constraints.
+#[allow(clippy::too_many_arguments)]
+pub fn step(
+    model: &mut Model,
+    data: &[Attached],
+    active: &[usize],
+    kind: Residual,
+    lm: bool,
+    st: &mut StepState,
+    project: &dyn Fn(&mut Model),
+) -> StepOutcome {
+    let (h, g, e0) = normal_equations(model, data, active, kind);
+    let m = active.len();
+    let trace = (0..m).map(|k| h[(k, k)]).sum::<f64>();
+    let lambda = 1e-9 * trace / m.max(1) as f64 + 1e-300;
+    let q0 = model.params();
+    for _ in 0..12 {
+        let delta = if lm {
+            let mut a = h.clone();
+            for k in 0..m {
+                a[(k, k)] += st.mu * h[(k, k)] + lambda;
+            }
+            match a.cholesky() {
+                Some(c) => c.solve(&g),
+                None => {
+                    st.mu *= 4.0;
+                    continue;
+                }
+            }
+        } else {
+            DVector::from_fn(m, |k, _| st.dt * g[k] / (h[(k, k)] + lambda))
+        };
+        let mut q = q0.clone();
+        for (k, &i) in active.iter().enumerate() {
+            q[i] += delta[k];
+        }
+        let mut trial = model.clone();
+        trial.set_params(&q);
+        project(&mut trial);
+        let e1 = energy(&trial, data, kind);
+        if e1.is_finite() && e1 <= e0 {
+            *model = trial;
+            if lm {
+                st.mu = (st.mu / 3.0).max(1e-12);
+            } else {
+                st.dt = (st.dt * 1.2).min(1.0);
+            }
+            return StepOutcome { e_before: e0, e_after: e1, accepted: true };
+        }
+        if lm {
+            st.mu *= 4.0;
+        } else {
+            st.dt *= 0.5;
+        }
+    }
+    StepOutcome { e_before: e0, e_after: e0, accepted: false }
+}
+
+/// Inverse of H on its range (SVD pseudo-inverse; the quaternion gauge direction is excluded).
+pub fn pseudo_inverse(h: &DMatrix<f64>) -> DMatrix<f64> {
+    let svd = h.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    svd.pseudo_inverse(1e-10 * smax.max(1e-300)).unwrap_or_else(|_| DMatrix::zeros(h.nrows(), h.ncols()))
+}

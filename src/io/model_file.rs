@@ -1,0 +1,204 @@
+//! The model file: a versioned JSON document holding a [`Model`] and its mesh resolution.
+//!
+//! ```json
+//! {
+//!   "format": "blendfit-model",
+//!   "version": 1,
+//!   "model": {
+//!     "pose": { "center": [0, 0, 0], "rotation": [1, 0, 0, 0] },
+//!     "shape": { "kind": "single", "s1": { "type": "superellipsoid",
+//!                "a1": 1, "a2": 1, "a3": 1, "eps1": 1, "eps2": 1 } },
+//!     "genus": 0
+//!   },
+//!   "mesh": { "nu": 17, "nv": 17 }
+//! }
+//! ```
+//!
+//! Unknown fields are rejected, and so is every invalid value (ε ≤ 0, a ≤ 0, hole sizes < 1,
+//! control values outside [0, 1], unordered knots, wrong counts); the message names the field.
+
+use crate::mesh::NodeGrid;
+use crate::model::Model;
+use serde::{Deserialize, Serialize};
+
+/// The value of the `format` field.
+pub const FORMAT: &str = "blendfit-model";
+/// The current (and only) format version.
+pub const VERSION: u32 = 1;
+
+/// Mesh resolution stored with a model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshResolution {
+    /// Nodes along u (pole to pole).
+    pub nu: usize,
+    /// Nodes along v (around, seam column included).
+    pub nv: usize,
+}
+
+impl Default for MeshResolution {
+    fn default() -> Self {
+        Self { nu: 17, nv: 17 }
+    }
+}
+
+/// The whole model file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    /// The model.
+    pub model: Model,
+    /// Mesh resolution for `blendfit mesh` (default 17×17).
+    #[serde(default)]
+    pub mesh: MeshResolution,
+}
+
+/// Why a model file could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelFileError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Read {
+        /// File name.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Not valid JSON, or a field of the wrong type / unknown field.
+    #[error("{path}: line {line}, column {column}: {message}")]
+    Syntax {
+        /// File name.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What serde said.
+        message: String,
+    },
+    /// Wrong `format` or `version`.
+    #[error("{path}: {message}")]
+    Header {
+        /// File name.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value outside its domain.
+    #[error("{path}: model.{source}")]
+    Invalid {
+        /// File name.
+        path: String,
+        /// The validation error (names the field).
+        source: crate::model::ModelError,
+    },
+    /// Mesh resolution out of range.
+    #[error("{path}: mesh: {source}")]
+    Mesh {
+        /// File name.
+        path: String,
+        /// The grid error.
+        source: crate::mesh::GridError,
+    },
+}
+
+impl ModelFile {
+    /// Wraps a model with the default resolution.
+    pub fn new(model: Model, mesh: MeshResolution) -> Self {
+        Self {
+            format: FORMAT.into(),
+            version: VERSION,
+            model,
+            mesh,
+        }
+    }
+
+    /// Parses and validates a model file's text; `path` names it in errors.
+    pub fn parse(text: &str, path: &str) -> Result<Self, ModelFileError> {
+        let f: ModelFile = serde_json::from_str(text).map_err(|e| ModelFileError::Syntax {
+            path: path.into(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string().split(" at line").next().unwrap_or("").to_string(),
+        })?;
+        let header = |message: String| ModelFileError::Header {
+            path: path.into(),
+            message,
+        };
+        if f.format != FORMAT {
+            return Err(header(format!("format: expected \"{FORMAT}\", got \"{}\"", f.format)));
+        }
+        if f.version != VERSION {
+            return Err(header(format!("version: this blendfit reads version {VERSION}, got {}", f.version)));
+        }
+        f.model.check().map_err(|source| ModelFileError::Invalid {
+            path: path.into(),
+            source,
+        })?;
+        f.grid().map_err(|source| ModelFileError::Mesh {
+            path: path.into(),
+            source,
+        })?;
+        Ok(f)
+    }
+
+    /// Reads and validates a model file.
+    pub fn read(path: &std::path::Path) -> Result<Self, ModelFileError> {
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| ModelFileError::Read {
+            path: name.clone(),
+            source,
+        })?;
+        let text = String::from_utf8_lossy(&bytes);
+        Self::parse(&text, &name)
+    }
+
+    /// Pretty JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a model always serializes") + "\n"
+    }
+
+    /// The node grid for this model's genus and resolution.
+    pub fn grid(&self) -> Result<NodeGrid, crate::mesh::GridError> {
+        NodeGrid::new(self.mesh.nu, self.mesh.nv, self.model.genus)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitive::{Primitive, Superellipsoid};
+
+    fn sphere_file() -> String {
+        ModelFile::new(Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0))), MeshResolution::default()).to_json()
+    }
+
+    #[test]
+    fn round_trip() {
+        let t = sphere_file();
+        let f = ModelFile::parse(&t, "m.json").unwrap();
+        assert_eq!(f.to_json(), t);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let t = sphere_file();
+        let cases = [
+            (t.replace("\"eps1\": 1.0", "\"eps1\": -1.0"), "shape.s1.eps1"),
+            (t.replace("\"a2\": 1.0", "\"a2\": 0.0"), "shape.s1.a2"),
+            (t.replace("\"a2\": 1.0", "\"a2\": 1.0, \"bogus\": 3"), "unknown field `bogus`"),
+            (t.replace("\"version\": 1", "\"version\": 7"), "version"),
+            (t.replace("\"nu\": 17", "\"nu\": 2"), "mesh"),
+            (t.replace("\"genus\": 0", "\"genus\": 5"), "genus must be 0 or 1"),
+        ];
+        for (text, want) in cases {
+            let e = ModelFile::parse(&text, "m.json").unwrap_err().to_string();
+            assert!(e.contains(want) && e.starts_with("m.json"), "{e} should mention {want}");
+        }
+    }
+}
