@@ -1,1 +1,173 @@
-//! File formats: point-cloud readers, mesh writers, the model file.
+//! File formats: point-cloud readers, mesh and cloud writers, safe output files.
+//!
+//! # Reading
+//! [`read_cloud`] picks the format from the file extension (case-insensitive):
+//!
+//! | extension | format | notes |
+//! |---|---|---|
+//! | `.ply` | PLY ascii / binary little / big endian | `vertex` x y z, other elements skipped |
+//! | `.pcd` | PCD ascii / binary / binary_compressed | fields x y z, others skipped |
+//! | `.xyz` `.csv` `.txt` | delimited text | first three numeric columns |
+//! | `.obj` | Wavefront OBJ | `v` lines only |
+//! | `.stl` | STL ascii / binary | distinct triangle vertices |
+//!
+//! Every reader follows one contract: on any malformed input it returns a typed [`IoError`]
+//! naming the file and the line (text) or byte offset (binary) — it never panics, never
+//! hangs, and never allocates from a header's count more than the file's remaining bytes
+//! could hold. Points with a NaN or infinite coordinate are dropped and counted in
+//! [`LoadedCloud::dropped_nonfinite`]. A file without points gives an empty cloud: deciding
+//! how many points are enough is the fitter's business. All parsers are hand-written; each
+//! module says why the crate that could have been used was not.
+//!
+//! # Writing
+//! [`write_mesh`] (`.obj`, `.ply`, `.stl`, `.glb`), [`write_cloud_ply`], [`write_text`] and
+//! [`write_bytes`] never replace an existing file unless `overwrite` is true, and write
+//! through a temporary file in the same directory that is renamed into place, so an
+//! interrupted run leaves either the old file or the complete new one.
+//!
+//! ```
+//! use blendfit::io::{parse_cloud, CloudFormat};
+//! let text = b"x,y,z\n0,0,0\n1,2,3\nnan,0,0\n";
+//! let loaded = parse_cloud(text, CloudFormat::Xyz, "points.csv").unwrap();
+//! assert_eq!(loaded.cloud.len(), 2);
+//! assert_eq!(loaded.dropped_nonfinite, 1);
+//! ```
+
+mod error;
+mod gltf;
+mod lzf;
+mod mesh_out;
+mod obj;
+mod pcd;
+mod ply;
+mod scalar;
+mod stl;
+mod text;
+mod write;
+mod xyz;
+
+use std::path::Path;
+
+use crate::cloud::PointCloud;
+
+pub use error::{IoError, Location};
+pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat};
+pub use write::{write_bytes, write_text};
+
+/// A point-cloud file format the readers understand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum CloudFormat {
+    /// Stanford PLY (`.ply`).
+    Ply,
+    /// Point Cloud Library PCD (`.pcd`).
+    Pcd,
+    /// Delimited text, one point per line (`.xyz`, `.csv`, `.txt`).
+    Xyz,
+    /// Wavefront OBJ (`.obj`), vertices only.
+    Obj,
+    /// STL (`.stl`), ASCII or binary.
+    Stl,
+}
+
+/// The extensions [`CloudFormat::from_path`] understands, for messages.
+pub const CLOUD_EXTENSIONS: &str = "ply, pcd, xyz, csv, txt, obj, stl";
+
+impl CloudFormat {
+    /// The format for an extension (without the dot, any case), if known.
+    pub fn from_extension(ext: &str) -> Option<Self> {
+        Some(match ext.to_ascii_lowercase().as_str() {
+            "ply" => CloudFormat::Ply,
+            "pcd" => CloudFormat::Pcd,
+            "xyz" | "csv" | "txt" => CloudFormat::Xyz,
+            "obj" => CloudFormat::Obj,
+            "stl" => CloudFormat::Stl,
+            _ => return None,
+        })
+    }
+
+    /// The format named by a path's extension, or [`IoError::UnknownFormat`].
+    pub fn from_path(path: &Path) -> Result<Self, IoError> {
+        let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
+        let ext = ext.unwrap_or_default();
+        Self::from_extension(&ext).ok_or_else(|| IoError::UnknownFormat {
+            name: path.display().to_string(),
+            ext,
+            known: CLOUD_EXTENSIONS,
+        })
+    }
+}
+
+/// A cloud read from a file, with what the reader had to leave out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedCloud {
+    /// The finite points, in file order, in the file's units and frame.
+    pub cloud: PointCloud,
+    /// How many points had a NaN or infinite coordinate and were dropped.
+    pub dropped_nonfinite: usize,
+    /// The format the file was read as.
+    pub format: CloudFormat,
+}
+
+/// Reads a point cloud, choosing the format by the file's extension.
+///
+/// Errors: [`IoError::NotFound`], [`IoError::IsDirectory`], [`IoError::Unreadable`],
+/// [`IoError::UnknownFormat`], then whatever [`parse_cloud`] reports. `name` in parse errors
+/// is the path as given.
+pub fn read_cloud(path: &Path) -> Result<LoadedCloud, IoError> {
+    let bytes = read_file(path)?;
+    let format = CloudFormat::from_path(path)?;
+    parse_cloud(&bytes, format, &path.display().to_string())
+}
+
+/// Parses a point cloud held in memory (used by [`read_cloud`], the fuzzers and tests).
+///
+/// `name` is only used in error messages. An input of zero bytes is [`IoError::Empty`].
+pub fn parse_cloud(bytes: &[u8], format: CloudFormat, name: &str) -> Result<LoadedCloud, IoError> {
+    if bytes.is_empty() {
+        return Err(IoError::Empty {
+            name: name.to_string(),
+        });
+    }
+    let points = match format {
+        CloudFormat::Ply => ply::parse(bytes, name)?,
+        CloudFormat::Pcd => pcd::parse(bytes, name)?,
+        CloudFormat::Xyz => xyz::parse(bytes, name)?,
+        CloudFormat::Obj => obj::parse(bytes, name)?,
+        CloudFormat::Stl => stl::parse(bytes, name)?,
+    };
+    let (cloud, dropped_nonfinite) = PointCloud::from_points_dropping_nonfinite(points);
+    Ok(LoadedCloud {
+        cloud,
+        dropped_nonfinite,
+        format,
+    })
+}
+
+/// Reads a whole regular file, mapping failures to the path-level errors.
+fn read_file(path: &Path) -> Result<Vec<u8>, IoError> {
+    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => IoError::NotFound {
+            path: path.to_path_buf(),
+        },
+        _ => IoError::Unreadable {
+            path: path.to_path_buf(),
+            source: e,
+        },
+    })?;
+    if meta.is_dir() {
+        return Err(IoError::IsDirectory {
+            path: path.to_path_buf(),
+        });
+    }
+    if !meta.is_file() {
+        return Err(IoError::Unsupported {
+            name: path.display().to_string(),
+            what: "reading a device, FIFO or socket (not a regular file)".to_string(),
+        });
+    }
+    std::fs::read(path).map_err(|e| IoError::Unreadable {
+        path: path.to_path_buf(),
+        source: e,
+    })
+}

@@ -1,0 +1,213 @@
+//! Mesh writers (OBJ, binary PLY, binary STL, GLB) and the cloud writer (binary PLY).
+//!
+//! * `.obj`: `v x y z` with full f64 precision (shortest round-trip decimal), `vn` when the
+//!   mesh has normals, then `f a b c` (or `f a//a b//b c//c`), 1-based.
+//! * `.ply`: binary little endian, `double x y z` (+ `double nx ny nz` with normals) and a
+//!   `face` element with `property list uchar uint vertex_indices`.
+//! * `.stl`: binary, f32, facet normals from the right-hand rule (zero for a degenerate
+//!   triangle); vertex normals are not stored (STL has none).
+//! * `.glb`: binary glTF 2.0, see [`super::gltf`].
+
+use std::io::Write;
+use std::path::Path;
+
+use nalgebra::Vector3;
+
+use super::error::IoError;
+use super::gltf;
+use super::write::atomic_write;
+use crate::cloud::PointCloud;
+use crate::mesh::TriMesh;
+
+/// A mesh file format the writers produce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum MeshFormat {
+    /// Wavefront OBJ (text).
+    Obj,
+    /// PLY, binary little endian.
+    Ply,
+    /// STL, binary.
+    Stl,
+    /// glTF 2.0 binary container.
+    Glb,
+}
+
+/// The extensions [`MeshFormat::from_path`] understands, for messages.
+pub const MESH_EXTENSIONS: &str = "obj, ply, stl, glb";
+
+impl MeshFormat {
+    /// The format named by a path's extension (any case), or [`IoError::UnknownFormat`].
+    pub fn from_path(path: &Path) -> Result<Self, IoError> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        Ok(match ext.as_str() {
+            "obj" => MeshFormat::Obj,
+            "ply" => MeshFormat::Ply,
+            "stl" => MeshFormat::Stl,
+            "glb" => MeshFormat::Glb,
+            _ => {
+                return Err(IoError::UnknownFormat {
+                    name: path.display().to_string(),
+                    ext,
+                    known: MESH_EXTENSIONS,
+                })
+            }
+        })
+    }
+}
+
+/// Writes a mesh, choosing the format by the extension (`.obj`, `.ply`, `.stl`, `.glb`).
+///
+/// Refuses to replace an existing file unless `overwrite` ([`IoError::AlreadyExists`]);
+/// writes atomically (see [`crate::io`]). The mesh must have finite vertices, face indices
+/// in range, and either no normals or one per vertex ([`IoError::InvalidMesh`]); `.glb`
+/// also needs at least one triangle.
+pub fn write_mesh(path: &Path, mesh: &TriMesh, overwrite: bool) -> Result<(), IoError> {
+    let format = MeshFormat::from_path(path)?;
+    validate(path, mesh)?;
+    match format {
+        MeshFormat::Obj => atomic_write(path, overwrite, |w| obj_body(w, mesh)),
+        MeshFormat::Ply => atomic_write(path, overwrite, |w| ply_body(w, mesh)),
+        MeshFormat::Stl => atomic_write(path, overwrite, |w| stl_body(w, mesh)),
+        MeshFormat::Glb => {
+            let bytes = gltf::glb(mesh).map_err(|why| IoError::InvalidMesh {
+                path: path.to_path_buf(),
+                why,
+            })?;
+            atomic_write(path, overwrite, |w| w.write_all(&bytes))
+        }
+    }
+}
+
+/// Writes a cloud as binary little-endian PLY with `double x y z`.
+///
+/// Refuses to replace an existing file unless `overwrite`; writes atomically.
+pub fn write_cloud_ply(path: &Path, cloud: &PointCloud, overwrite: bool) -> Result<(), IoError> {
+    atomic_write(path, overwrite, |w| {
+        write!(
+            w,
+            "ply\nformat binary_little_endian 1.0\ncomment written by blendfit\n\
+             element vertex {}\nproperty double x\nproperty double y\nproperty double z\n\
+             end_header\n",
+            cloud.len()
+        )?;
+        for p in cloud.points() {
+            write_f64s(w, p)?;
+        }
+        Ok(())
+    })
+}
+
+fn validate(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {
+    let bad = |why: String| {
+        Err(IoError::InvalidMesh {
+            path: path.to_path_buf(),
+            why,
+        })
+    };
+    let n = mesh.vertices.len();
+    if !mesh.normals.is_empty() && mesh.normals.len() != n {
+        return bad(format!("{} normals for {n} vertices", mesh.normals.len()));
+    }
+    if u32::try_from(n).is_err() {
+        return bad(format!("{n} vertices do not fit 32-bit indices"));
+    }
+    if let Some(i) = mesh.vertices.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+        return bad(format!("vertex {i} is not finite"));
+    }
+    if let Some(i) = mesh.normals.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+        return bad(format!("normal {i} is not finite"));
+    }
+    if let Some((i, f)) = mesh
+        .faces
+        .iter()
+        .enumerate()
+        .find(|(_, f)| f.iter().any(|&k| k as usize >= n))
+    {
+        return bad(format!("face {i} {f:?} indexes past the {n} vertices"));
+    }
+    Ok(())
+}
+
+fn write_f64s(w: &mut dyn Write, v: &Vector3<f64>) -> std::io::Result<()> {
+    for c in v.iter() {
+        w.write_all(&c.to_le_bytes())?;
+    }
+    Ok(())
+}
+
+fn obj_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
+    writeln!(w, "# written by blendfit")?;
+    for v in &mesh.vertices {
+        writeln!(w, "v {} {} {}", v.x, v.y, v.z)?;
+    }
+    for n in &mesh.normals {
+        writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
+    }
+    let with_normals = !mesh.normals.is_empty();
+    for f in &mesh.faces {
+        let [a, b, c] = f.map(|i| i as u64 + 1);
+        if with_normals {
+            writeln!(w, "f {a}//{a} {b}//{b} {c}//{c}")?;
+        } else {
+            writeln!(w, "f {a} {b} {c}")?;
+        }
+    }
+    Ok(())
+}
+
+fn ply_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
+    let with_normals = !mesh.normals.is_empty();
+    write!(
+        w,
+        "ply\nformat binary_little_endian 1.0\ncomment written by blendfit\n\
+         element vertex {}\nproperty double x\nproperty double y\nproperty double z\n",
+        mesh.vertices.len()
+    )?;
+    if with_normals {
+        write!(w, "property double nx\nproperty double ny\nproperty double nz\n")?;
+    }
+    write!(
+        w,
+        "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+        mesh.faces.len()
+    )?;
+    for (i, v) in mesh.vertices.iter().enumerate() {
+        write_f64s(w, v)?;
+        if with_normals {
+            write_f64s(w, &mesh.normals[i])?;
+        }
+    }
+    for f in &mesh.faces {
+        w.write_all(&[3])?;
+        for i in f {
+            w.write_all(&i.to_le_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+fn stl_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
+    let mut header = [b' '; 80];
+    let text = b"binary STL written by blendfit";
+    header[..text.len()].copy_from_slice(text);
+    w.write_all(&header)?;
+    let count = u32::try_from(mesh.faces.len())
+        .map_err(|_| std::io::Error::other("more than 2^32 triangles for STL"))?;
+    w.write_all(&count.to_le_bytes())?;
+    for f in &mesh.faces {
+        let [a, b, c] = f.map(|i| mesh.vertices[i as usize]);
+        let n = (b - a).cross(&(c - a));
+        let n = n.try_normalize(0.0).unwrap_or_else(Vector3::zeros);
+        for v in [n, a, b, c] {
+            for comp in v.iter() {
+                w.write_all(&(*comp as f32).to_le_bytes())?;
+            }
+        }
+        w.write_all(&[0, 0])?;
+    }
+    Ok(())
+}

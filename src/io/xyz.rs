@@ -1,0 +1,73 @@
+//! XYZ / CSV / TXT reader: one point per line.
+//!
+//! Rules:
+//! * values are separated by whitespace, commas or semicolons (empty fields are skipped);
+//! * `#` starts a comment to the end of the line; blank lines are ignored;
+//! * before the first data line, any line with a non-numeric value is a header line and is
+//!   skipped (`x,y,z`, `name;x;y;z`, …);
+//! * the first data line is the first line with at least three numeric values; its first
+//!   three numeric columns become x, y, z for the whole file, and other columns are ignored
+//!   (so `id,x,y,z,label` works);
+//! * after that, every line must hold numbers in those three columns, else
+//!   [`IoError::BadValue`] (line and column) or [`IoError::CountMismatch`] (too few values);
+//! * every line must be UTF-8 text.
+
+use nalgebra::Vector3;
+
+use super::error::{IoError, Location};
+use super::text::{self, Lines};
+
+/// Parses a delimited text file held in memory; returns every point (finite or not).
+pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoError> {
+    let mut columns: Option<[usize; 3]> = None;
+    let mut points = Vec::new();
+    for (line_no, raw) in Lines::new(bytes, 1) {
+        text::require_utf8(name, line_no, raw)?;
+        let line = raw.split(|&b| b == b'#').next().unwrap_or(&[]);
+        let toks: Vec<&[u8]> = text::fields(line).collect();
+        if toks.is_empty() {
+            continue;
+        }
+        let cols = match columns {
+            Some(c) => c,
+            None => match first_numeric(&toks) {
+                Some(c) => *columns.insert(c),
+                None => continue,
+            },
+        };
+        points.push(point(name, line_no, &toks, cols)?);
+    }
+    Ok(points)
+}
+
+/// The first three columns holding numbers, when there are three.
+fn first_numeric(toks: &[&[u8]]) -> Option<[usize; 3]> {
+    let mut found = toks
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| text::parse_f64(t).is_some())
+        .map(|(i, _)| i);
+    Some([found.next()?, found.next()?, found.next()?])
+}
+
+fn point(
+    name: &str,
+    line: usize,
+    toks: &[&[u8]],
+    cols: [usize; 3],
+) -> Result<Vector3<f64>, IoError> {
+    let mut v = [0.0; 3];
+    for (k, &c) in cols.iter().enumerate() {
+        let Some(tok) = toks.get(c) else {
+            return Err(IoError::CountMismatch {
+                name: name.to_string(),
+                at: Location::Line(line),
+                what: "values on the line (x, y, z columns)".to_string(),
+                expected: c as u64 + 1,
+                found: toks.len() as u64,
+            });
+        };
+        v[k] = text::parse_f64(tok).ok_or_else(|| text::not_a_number(name, line, c + 1, tok))?;
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}

@@ -1,0 +1,5 @@
+//! The one integration-test binary: one module per area (the lead adds more).
+
+mod it {
+    pub mod io;
+}
