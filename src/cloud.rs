@@ -38,4 +38,42 @@ impl PointCloud {
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
+
+    /// The axis-aligned bounding box as `(min, max)` corners, or `None` for an empty cloud.
+    pub fn bounds(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let first = *self.points.first()?;
+        Some(
+            self.points
+                .iter()
+                .fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))),
+        )
+    }
+
+    /// Length of the bounding box's diagonal (user units); 0 for an empty cloud.
+    pub fn diagonal(&self) -> f64 {
+        self.bounds().map_or(0.0, |(lo, hi)| (hi - lo).norm())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_and_diagonal() {
+        assert_eq!(PointCloud::default().bounds(), None);
+        assert_eq!(PointCloud::default().diagonal(), 0.0);
+        let (c, dropped) = PointCloud::from_points_dropping_nonfinite(vec![
+            Vector3::new(1.0, -2.0, 0.0),
+            Vector3::new(f64::NAN, 0.0, 0.0),
+            Vector3::new(-2.0, 2.0, 12.0),
+        ]);
+        assert_eq!(dropped, 1);
+        let (lo, hi) = c.bounds().unwrap();
+        assert_eq!(
+            (lo, hi),
+            (Vector3::new(-2.0, -2.0, 0.0), Vector3::new(1.0, 2.0, 12.0))
+        );
+        assert_eq!(c.diagonal(), 13.0);
+    }
 }

@@ -103,7 +103,7 @@ fn json_chunk(mesh: &TriMesh, bin_len: usize, lo: [f32; 3], hi: [f32; 3]) -> Vec
         ]
     });
     let mut bytes = doc.to_string().into_bytes();
-    while bytes.len() % 4 != 0 {
+    while !bytes.len().is_multiple_of(4) {
         bytes.push(b' ');
     }
     bytes

@@ -36,9 +36,7 @@ pub(crate) fn decompress(input: &[u8], out_len: usize) -> Result<Vec<u8>, LzfErr
         ip += 1;
         if ctrl < 32 {
             let len = ctrl + 1;
-            let lit = input
-                .get(ip..ip + len)
-                .ok_or(LzfError::InputEnds { at })?;
+            let lit = input.get(ip..ip + len).ok_or(LzfError::InputEnds { at })?;
             if out.len() + len > out_len {
                 return Err(LzfError::TooLong { at });
             }
@@ -93,7 +91,10 @@ mod tests {
     #[test]
     fn errors() {
         assert_eq!(decompress(&[3, 1], 4), Err(LzfError::InputEnds { at: 0 }));
-        assert_eq!(decompress(&[0, 1, 32, 5], 9), Err(LzfError::BadReference { at: 2 }));
+        assert_eq!(
+            decompress(&[0, 1, 32, 5], 9),
+            Err(LzfError::BadReference { at: 2 })
+        );
         assert_eq!(decompress(&[1, 1, 2], 1), Err(LzfError::TooLong { at: 0 }));
         assert_eq!(decompress(&[0, 1], 2), Err(LzfError::TooShort { got: 1 }));
     }

@@ -115,10 +115,18 @@ fn validate(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {
     if u32::try_from(n).is_err() {
         return bad(format!("{n} vertices do not fit 32-bit indices"));
     }
-    if let Some(i) = mesh.vertices.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+    if let Some(i) = mesh
+        .vertices
+        .iter()
+        .position(|v| !v.iter().all(|c| c.is_finite()))
+    {
         return bad(format!("vertex {i} is not finite"));
     }
-    if let Some(i) = mesh.normals.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+    if let Some(i) = mesh
+        .normals
+        .iter()
+        .position(|v| !v.iter().all(|c| c.is_finite()))
+    {
         return bad(format!("normal {i} is not finite"));
     }
     if let Some((i, f)) = mesh
@@ -168,7 +176,10 @@ fn ply_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
         mesh.vertices.len()
     )?;
     if with_normals {
-        write!(w, "property double nx\nproperty double ny\nproperty double nz\n")?;
+        write!(
+            w,
+            "property double nx\nproperty double ny\nproperty double nz\n"
+        )?;
     }
     write!(
         w,

@@ -80,7 +80,11 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
 fn parse_u64(name: &str, line: usize, key: &str, tok: &str) -> Result<u64, IoError> {
     tok.parse().map_err(|_| {
         let t = token_text(tok.as_bytes());
-        bad_header(name, line, format!("{key} '{t}' is not a non-negative integer"))
+        bad_header(
+            name,
+            line,
+            format!("{key} '{t}' is not a non-negative integer"),
+        )
     })
 }
 
@@ -107,7 +111,11 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         let key = key.to_ascii_uppercase();
         let one = |what: &str| match vals {
             [v] => parse_u64(name, line, what, v),
-            _ => Err(bad_header(name, line, format!("{what} needs exactly one value"))),
+            _ => Err(bad_header(
+                name,
+                line,
+                format!("{what} needs exactly one value"),
+            )),
         };
         match key.as_str() {
             "VERSION" | "VIEWPOINT" => {}
@@ -133,7 +141,11 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
             }
             other => {
                 let o = token_text(other.as_bytes());
-                return Err(bad_header(name, line, format!("unknown header keyword '{o}'")));
+                return Err(bad_header(
+                    name,
+                    line,
+                    format!("unknown header keyword '{o}'"),
+                ));
             }
         }
     }
@@ -160,7 +172,11 @@ fn finish_header(
     let sizes = raw.sizes.ok_or_else(|| missing("SIZE"))?;
     let types = raw.types.ok_or_else(|| missing("TYPE"))?;
     let counts = raw.counts.unwrap_or_else(|| vec!["1"; names.len()]);
-    for (key, len) in [("SIZE", sizes.len()), ("TYPE", types.len()), ("COUNT", counts.len())] {
+    for (key, len) in [
+        ("SIZE", sizes.len()),
+        ("TYPE", types.len()),
+        ("COUNT", counts.len()),
+    ] {
         if len != names.len() {
             return Err(IoError::CountMismatch {
                 name: name.to_string(),
@@ -173,7 +189,9 @@ fn finish_header(
     }
     let mut fields = Vec::with_capacity(names.len());
     for i in 0..names.len() {
-        fields.push(parse_field(name, line, names[i], sizes[i], types[i], counts[i])?);
+        fields.push(parse_field(
+            name, line, names[i], sizes[i], types[i], counts[i],
+        )?);
     }
     let (Some(w), Some(h)) = (raw.width, raw.height) else {
         return Err(bad_header(name, line, "WIDTH and HEIGHT are required"));
@@ -218,7 +236,11 @@ fn parse_field(
         "I" | "U" | "F" => ty.as_bytes()[0],
         _ => {
             let t = token_text(ty.as_bytes());
-            return Err(bad_header(name, line, format!("TYPE '{t}' is not I, U or F")));
+            return Err(bad_header(
+                name,
+                line,
+                format!("TYPE '{t}' is not I, U or F"),
+            ));
         }
     };
     if scalar(ty, size).is_none() {

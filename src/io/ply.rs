@@ -127,7 +127,13 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
     let mut lines = header_lines(bytes);
     match lines.next() {
         Some((_, b"ply", Some(_))) => {}
-        _ => return Err(bad_header(name, 1, "not a PLY file (first line must be 'ply')")),
+        _ => {
+            return Err(bad_header(
+                name,
+                1,
+                "not a PLY file (first line must be 'ply')",
+            ))
+        }
     }
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
@@ -137,9 +143,8 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         if raw.starts_with(b"comment") || raw.starts_with(b"obj_info") {
             continue;
         }
-        text::require_utf8(name, line, raw).map_err(|_| {
-            bad_header(name, line, "header line is not ASCII/UTF-8 text")
-        })?;
+        text::require_utf8(name, line, raw)
+            .map_err(|_| bad_header(name, line, "header line is not ASCII/UTF-8 text"))?;
         let words: Vec<&str> = std::str::from_utf8(raw)
             .unwrap_or("")
             .split_ascii_whitespace()
@@ -183,7 +188,11 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
             }
             [word, ..] => {
                 let w = token_text(word.as_bytes());
-                return Err(bad_header(name, line, format!("unknown header keyword '{w}'")));
+                return Err(bad_header(
+                    name,
+                    line,
+                    format!("unknown header keyword '{w}'"),
+                ));
             }
         }
     }
@@ -220,7 +229,11 @@ fn parse_element(name: &str, line: usize, words: &[&str]) -> Result<Element, IoE
     };
     let count: u64 = count.parse().map_err(|_| {
         let c = token_text(count.as_bytes());
-        bad_header(name, line, format!("element count '{c}' is not a non-negative integer"))
+        bad_header(
+            name,
+            line,
+            format!("element count '{c}' is not a non-negative integer"),
+        )
     })?;
     Ok(Element {
         name: elem.to_string(),
@@ -261,7 +274,10 @@ fn find_vertex(
     line: usize,
     elements: &[Element],
 ) -> Result<Option<(usize, [usize; 3])>, IoError> {
-    let mut found = elements.iter().enumerate().filter(|(_, e)| e.name == "vertex");
+    let mut found = elements
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.name == "vertex");
     let Some((index, elem)) = found.next() else {
         return Ok(None);
     };
@@ -413,9 +429,14 @@ fn skip_list(
     what: &dyn Fn() -> String,
 ) -> Result<(), IoError> {
     let start = cur.pos();
-    let b = cur
-        .take(count.size())
-        .ok_or_else(|| truncated_at(name, start, format!("list length of {}", what()), cur.remaining()))?;
+    let b = cur.take(count.size()).ok_or_else(|| {
+        truncated_at(
+            name,
+            start,
+            format!("list length of {}", what()),
+            cur.remaining(),
+        )
+    })?;
     let Some(n) = count.decode_count(b, big_endian) else {
         return Err(IoError::BadValue {
             name: name.to_string(),

@@ -39,8 +39,12 @@ fn is_binary(bytes: &[u8]) -> bool {
             return true;
         }
     }
-    let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(0);
-    let ascii_start = bytes[start..].len() >= 5 && bytes[start..start + 5].eq_ignore_ascii_case(b"solid");
+    let start = bytes
+        .iter()
+        .position(|b| !b.is_ascii_whitespace())
+        .unwrap_or(0);
+    let ascii_start =
+        bytes[start..].len() >= 5 && bytes[start..start + 5].eq_ignore_ascii_case(b"solid");
     let no_nul = !bytes[..bytes.len().min(512)].contains(&0);
     !(ascii_start && no_nul)
 }
@@ -134,7 +138,10 @@ fn read_ascii(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoError> {
             (s, _) => {
                 return Err(IoError::BadValue {
                     name: name.to_string(),
-                    at: Location::LineColumn { line: line_no, column: 1 },
+                    at: Location::LineColumn {
+                        line: line_no,
+                        column: 1,
+                    },
                     token: token_text(first),
                     why: format!("unexpected keyword here (expected {})", expected(s)),
                 })

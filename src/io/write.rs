@@ -70,7 +70,10 @@ fn create_temp(path: &Path) -> Result<(PathBuf, File), IoError> {
             Err(e) => return Err(unwritable(path, e)),
         }
     }
-    Err(unwritable(path, last_err.unwrap_or_else(|| std::io::Error::other("no temp name"))))
+    Err(unwritable(
+        path,
+        last_err.unwrap_or_else(|| std::io::Error::other("no temp name")),
+    ))
 }
 
 /// Checks the destination before any byte is written.
@@ -99,7 +102,9 @@ pub(crate) fn atomic_write(
     };
     let mut w = BufWriter::new(file);
     body(&mut w).map_err(|e| unwritable(path, e))?;
-    let file = w.into_inner().map_err(|e| unwritable(path, e.into_error()))?;
+    let file = w
+        .into_inner()
+        .map_err(|e| unwritable(path, e.into_error()))?;
     file.sync_all().map_err(|e| unwritable(path, e))?;
     drop(file);
     if overwrite {

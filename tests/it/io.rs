@@ -31,7 +31,9 @@ pub(crate) fn xyz(l: &LoadedCloud) -> Vec<[f64; 3]> {
 
 /// A fresh, empty scratch directory for one test.
 pub(crate) fn scratch(test: &str) -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("io").join(test);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("io")
+        .join(test);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir

@@ -5,7 +5,14 @@ use blendfit::io::{read_cloud, CloudFormat, IoError, Location};
 
 const PCD: CloudFormat = CloudFormat::Pcd;
 
-fn pcd_header(fields: &str, size: &str, ty: &str, count: &str, points: usize, data: &str) -> Vec<u8> {
+fn pcd_header(
+    fields: &str,
+    size: &str,
+    ty: &str,
+    count: &str,
+    points: usize,
+    data: &str,
+) -> Vec<u8> {
     format!(
         "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS {fields}\nSIZE {size}\n\
          TYPE {ty}\nCOUNT {count}\nWIDTH {points}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n\
@@ -16,12 +23,21 @@ fn pcd_header(fields: &str, size: &str, ty: &str, count: &str, points: usize, da
 
 /// Encodes `raw` as LZF using literal runs only (a valid, if useless, compression).
 fn lzf_literal(raw: &[u8]) -> Vec<u8> {
-    raw.chunks(32).flat_map(|c| std::iter::once(c.len() as u8 - 1).chain(c.iter().copied())).collect()
+    raw.chunks(32)
+        .flat_map(|c| std::iter::once(c.len() as u8 - 1).chain(c.iter().copied()))
+        .collect()
 }
 
 #[test]
 fn pcd_ascii_with_fields_around_xyz_and_nan() {
-    let mut b = pcd_header("rgb x normal y z", "4 4 4 8 4", "U F F F F", "1 1 3 1 1", 3, "ascii");
+    let mut b = pcd_header(
+        "rgb x normal y z",
+        "4 4 4 8 4",
+        "U F F F F",
+        "1 1 3 1 1",
+        3,
+        "ascii",
+    );
     b.extend_from_slice(b"7 1 0 0 1 2 3\n8 4 0 0 1 5 6 # comment\n\n9 nan 0 0 1 nan nan\n");
     let l = ok(&b, PCD);
     assert_eq!(xyz(&l), vec![[1., 2., 3.], [4., 5., 6.]]);
@@ -30,7 +46,14 @@ fn pcd_ascii_with_fields_around_xyz_and_nan() {
 
 #[test]
 fn pcd_binary_mixed_types() {
-    let mut b = pcd_header("intensity x y z label", "2 4 8 2 4", "U F F I U", "1 1 1 1 1", 2, "binary");
+    let mut b = pcd_header(
+        "intensity x y z label",
+        "2 4 8 2 4",
+        "U F F I U",
+        "1 1 1 1 1",
+        2,
+        "binary",
+    );
     for (x, y, z) in [(1.5f32, 2.0f64, -3i16), (4.0, 5.0, 6)] {
         b.extend_from_slice(&9u16.to_le_bytes());
         b.extend_from_slice(&x.to_le_bytes());
@@ -45,10 +68,18 @@ fn compressed_xyz_rgb() -> (Vec<u8>, Vec<u8>) {
     // Field-major layout: all x, then all y, all z, all rgb.
     let mut raw = Vec::new();
     for v in [[1.0f32, 4.0], [2.0, 5.0], [3.0, 6.0]] {
-        v.iter().for_each(|c| raw.extend_from_slice(&c.to_le_bytes()));
+        v.iter()
+            .for_each(|c| raw.extend_from_slice(&c.to_le_bytes()));
     }
     raw.extend_from_slice(&[0u8; 8]);
-    let b = pcd_header("x y z rgb", "4 4 4 4", "F F F U", "1 1 1 1", 2, "binary_compressed");
+    let b = pcd_header(
+        "x y z rgb",
+        "4 4 4 4",
+        "F F F U",
+        "1 1 1 1",
+        2,
+        "binary_compressed",
+    );
     (b, raw)
 }
 
@@ -76,11 +107,24 @@ fn pcd_compressed_errors() {
     };
     let n = packed.len() as u32;
     let wrong_size = build(&packed, n, 31);
-    assert!(matches!(err(&wrong_size, PCD), IoError::CountMismatch { expected: 32, found: 31, .. }));
+    assert!(matches!(
+        err(&wrong_size, PCD),
+        IoError::CountMismatch {
+            expected: 32,
+            found: 31,
+            ..
+        }
+    ));
     let short = build(&packed[..10], n, 32);
     assert!(matches!(err(&short, PCD), IoError::Truncated { .. }));
     let bad_ref = build(&[0, 1, 0x3f, 0xff], 4, 32);
-    assert!(matches!(err(&bad_ref, PCD), IoError::BadValue { at: Location::Byte(_), .. }));
+    assert!(matches!(
+        err(&bad_ref, PCD),
+        IoError::BadValue {
+            at: Location::Byte(_),
+            ..
+        }
+    ));
     let mut no_sizes = head.clone();
     no_sizes.extend_from_slice(&[1, 2, 3]);
     assert!(matches!(err(&no_sizes, PCD), IoError::Truncated { .. }));
@@ -90,16 +134,35 @@ fn pcd_compressed_errors() {
 fn pcd_bad_inputs() {
     let mut t = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 3, "binary");
     t.extend_from_slice(&[0u8; 24]);
-    assert!(matches!(err(&t, PCD), IoError::Truncated { at: Location::Byte(_), .. }));
+    assert!(matches!(
+        err(&t, PCD),
+        IoError::Truncated {
+            at: Location::Byte(_),
+            ..
+        }
+    ));
     let mut absurd = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 4_000_000_000, "binary");
     absurd.extend_from_slice(&[0u8; 40]);
     assert!(matches!(err(&absurd, PCD), IoError::Truncated { .. }));
     let mut a = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 3, "ascii");
     a.extend_from_slice(b"1 2 3\n");
-    assert!(matches!(err(&a, PCD), IoError::Truncated { at: Location::Line(13), .. }));
+    assert!(matches!(
+        err(&a, PCD),
+        IoError::Truncated {
+            at: Location::Line(13),
+            ..
+        }
+    ));
     let mut wrong = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 1, "ascii");
     wrong.extend_from_slice(b"1 2\n");
-    assert!(matches!(err(&wrong, PCD), IoError::CountMismatch { expected: 3, found: 2, .. }));
+    assert!(matches!(
+        err(&wrong, PCD),
+        IoError::CountMismatch {
+            expected: 3,
+            found: 2,
+            ..
+        }
+    ));
     let f16 = pcd_header("x y z", "2 2 2", "F F F", "1 1 1", 0, "ascii");
     assert!(matches!(err(&f16, PCD), IoError::Unsupported { .. }));
     let no_z = pcd_header("x y", "4 4", "F F", "1 1", 0, "ascii");
@@ -107,25 +170,50 @@ fn pcd_bad_inputs() {
     let sizes = pcd_header("x y z", "4 4", "F F F", "1 1 1", 0, "ascii");
     assert!(matches!(err(&sizes, PCD), IoError::CountMismatch { .. }));
     let points = b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS 3\nDATA ascii\n";
-    assert!(matches!(err(points, PCD), IoError::CountMismatch { expected: 4, found: 3, .. }));
+    assert!(matches!(
+        err(points, PCD),
+        IoError::CountMismatch {
+            expected: 4,
+            found: 3,
+            ..
+        }
+    ));
     let keyword = b"FIELDS x y z\nBANANA 1\nDATA ascii\n";
-    assert!(matches!(err(keyword, PCD), IoError::BadHeader { at: Location::Line(2), .. }));
+    assert!(matches!(
+        err(keyword, PCD),
+        IoError::BadHeader {
+            at: Location::Line(2),
+            ..
+        }
+    ));
     let no_data = b"FIELDS x y z\nSIZE 4 4 4\n";
     assert!(matches!(err(no_data, PCD), IoError::Truncated { .. }));
     let binary = b"\x00\xff\xfe garbage";
-    assert!(matches!(err(binary, PCD), IoError::BadHeader { at: Location::Line(1), .. }));
+    assert!(matches!(
+        err(binary, PCD),
+        IoError::BadHeader {
+            at: Location::Line(1),
+            ..
+        }
+    ));
 }
 
 #[test]
 fn xyz_whitespace_comments_and_extra_columns() {
     let b = b"# scanner output\n\n1 2 3 0.5\n4\t5  6 # trailing comment\r\n7 8 9\n";
-    assert_eq!(xyz(&ok(b, CloudFormat::Xyz)), vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]);
+    assert_eq!(
+        xyz(&ok(b, CloudFormat::Xyz)),
+        vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]
+    );
 }
 
 #[test]
 fn csv_with_header_id_column_and_semicolons() {
     let b = b"name,x,y,z,label\nsensor 2024\np1,1,2,3,a\np2;4;5;6;b\np3, 7e0 ,8,9,\n";
-    assert_eq!(xyz(&ok(b, CloudFormat::Xyz)), vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]);
+    assert_eq!(
+        xyz(&ok(b, CloudFormat::Xyz)),
+        vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]
+    );
     let only_header = b"x,y,z\n";
     assert!(ok(only_header, CloudFormat::Xyz).cloud.is_empty());
 }
@@ -135,17 +223,33 @@ fn xyz_bad_value_short_line_and_non_utf8() {
     let bad = b"x y z\n1 2 3\n4 five 6\n";
     assert!(matches!(
         err(bad, CloudFormat::Xyz),
-        IoError::BadValue { at: Location::LineColumn { line: 3, column: 2 }, .. }
+        IoError::BadValue {
+            at: Location::LineColumn { line: 3, column: 2 },
+            ..
+        }
     ));
     let short = b"1 2 3\n4 5\n";
-    assert!(matches!(err(short, CloudFormat::Xyz), IoError::CountMismatch { at: Location::Line(2), .. }));
+    assert!(matches!(
+        err(short, CloudFormat::Xyz),
+        IoError::CountMismatch {
+            at: Location::Line(2),
+            ..
+        }
+    ));
     let latin1 = b"1 2 3\n4 5 6 caf\xe9\n";
-    assert!(matches!(err(latin1, CloudFormat::Xyz), IoError::BadValue { at: Location::Line(2), .. }));
+    assert!(matches!(
+        err(latin1, CloudFormat::Xyz),
+        IoError::BadValue {
+            at: Location::Line(2),
+            ..
+        }
+    ));
 }
 
 #[test]
 fn obj_v_lines_only() {
-    let b = b"# cube\nmtllib a.mtl\no thing\nv 1 2 3\nv 4 5 6 1.0\nv 7 8 9 0.1 0.2 0.3\nvt 0.5 0.5\n\
+    let b =
+        b"# cube\nmtllib a.mtl\no thing\nv 1 2 3\nv 4 5 6 1.0\nv 7 8 9 0.1 0.2 0.3\nvt 0.5 0.5\n\
               vn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nvp 0.1\nv nan 0 0\n";
     let l = ok(b, CloudFormat::Obj);
     assert_eq!(xyz(&l), vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]);
@@ -156,13 +260,23 @@ fn obj_v_lines_only() {
 fn obj_errors() {
     assert!(matches!(
         err(b"v 1 2\n", CloudFormat::Obj),
-        IoError::CountMismatch { expected: 3, found: 2, .. }
+        IoError::CountMismatch {
+            expected: 3,
+            found: 2,
+            ..
+        }
     ));
     assert!(matches!(
         err(b"v 1 2 3\nv 1 x 3\n", CloudFormat::Obj),
-        IoError::BadValue { at: Location::LineColumn { line: 2, column: 3 }, .. }
+        IoError::BadValue {
+            at: Location::LineColumn { line: 2, column: 3 },
+            ..
+        }
     ));
-    assert!(matches!(err(b"g \xff\n", CloudFormat::Obj), IoError::BadValue { .. }));
+    assert!(matches!(
+        err(b"g \xff\n", CloudFormat::Obj),
+        IoError::BadValue { .. }
+    ));
 }
 
 const ASCII_STL: &[u8] = b"solid two\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      \
@@ -172,7 +286,10 @@ const ASCII_STL: &[u8] = b"solid two\n  facet normal 0 0 1\n    outer loop\n    
 #[test]
 fn stl_ascii_vertices_deduplicated() {
     let l = ok(ASCII_STL, CloudFormat::Stl);
-    assert_eq!(xyz(&l), vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]]);
+    assert_eq!(
+        xyz(&l),
+        vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]]
+    );
 }
 
 fn binary_stl(header: &[u8], tris: &[[f32; 9]]) -> Vec<u8> {
@@ -180,7 +297,10 @@ fn binary_stl(header: &[u8], tris: &[[f32; 9]]) -> Vec<u8> {
     b.resize(80, b' ');
     b.extend_from_slice(&(tris.len() as u32).to_le_bytes());
     for t in tris {
-        [0f32, 0., 1.].iter().chain(t).for_each(|c| b.extend_from_slice(&c.to_le_bytes()));
+        [0f32, 0., 1.]
+            .iter()
+            .chain(t)
+            .for_each(|c| b.extend_from_slice(&c.to_le_bytes()));
         b.extend_from_slice(&[0, 0]);
     }
     b
@@ -188,10 +308,16 @@ fn binary_stl(header: &[u8], tris: &[[f32; 9]]) -> Vec<u8> {
 
 #[test]
 fn stl_binary_even_when_header_says_solid() {
-    let tris = [[0., 0., 0., 1., 0., 0., 0., 1., 0.], [1., 0., 0., 1., 1., 0., 0., 1., 0.]];
+    let tris = [
+        [0., 0., 0., 1., 0., 0., 0., 1., 0.],
+        [1., 0., 0., 1., 1., 0., 0., 1., 0.],
+    ];
     for head in [&b"binary"[..], b"solid this is binary"] {
         let l = ok(&binary_stl(head, &tris), CloudFormat::Stl);
-        assert_eq!(xyz(&l), vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]]);
+        assert_eq!(
+            xyz(&l),
+            vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]]
+        );
     }
 }
 
@@ -199,31 +325,64 @@ fn stl_binary_even_when_header_says_solid() {
 fn stl_errors() {
     let tris = [[0f32; 9]; 2];
     let full = binary_stl(b"bin", &tris);
-    assert!(matches!(err(&full[..full.len() - 1], CloudFormat::Stl), IoError::Truncated { .. }));
+    assert!(matches!(
+        err(&full[..full.len() - 1], CloudFormat::Stl),
+        IoError::Truncated { .. }
+    ));
     let mut extra = full.clone();
     extra.extend_from_slice(&[0u8; 60]);
-    assert!(matches!(err(&extra, CloudFormat::Stl), IoError::CountMismatch { .. }));
+    assert!(matches!(
+        err(&extra, CloudFormat::Stl),
+        IoError::CountMismatch { .. }
+    ));
     let mut absurd = full[..84].to_vec();
     absurd[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
-    assert!(matches!(err(&absurd, CloudFormat::Stl), IoError::Truncated { .. }));
-    assert!(matches!(err(b"tiny", CloudFormat::Stl), IoError::Truncated { .. }));
+    assert!(matches!(
+        err(&absurd, CloudFormat::Stl),
+        IoError::Truncated { .. }
+    ));
+    assert!(matches!(
+        err(b"tiny", CloudFormat::Stl),
+        IoError::Truncated { .. }
+    ));
     let cut = &ASCII_STL[..ASCII_STL.len() - b"endsolid two\n".len()];
-    assert!(matches!(err(cut, CloudFormat::Stl), IoError::Truncated { .. }));
+    assert!(matches!(
+        err(cut, CloudFormat::Stl),
+        IoError::Truncated { .. }
+    ));
     let four = b"solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0 0 0\nvertex 0 0 0\nvertex 0 0 0\nendloop\nendfacet\nendsolid\n";
-    assert!(matches!(err(four, CloudFormat::Stl), IoError::CountMismatch { at: Location::Line(8), .. }));
+    assert!(matches!(
+        err(four, CloudFormat::Stl),
+        IoError::CountMismatch {
+            at: Location::Line(8),
+            ..
+        }
+    ));
     let junk = b"solid a\nfacet normal 0 0 1\nbanana\n";
-    assert!(matches!(err(junk, CloudFormat::Stl), IoError::BadValue { at: Location::LineColumn { line: 3, column: 1 }, .. }));
+    assert!(matches!(
+        err(junk, CloudFormat::Stl),
+        IoError::BadValue {
+            at: Location::LineColumn { line: 3, column: 1 },
+            ..
+        }
+    ));
 }
 
 #[test]
 fn read_cloud_path_errors_and_extension_choice() {
     let dir = scratch("read_cloud_paths");
-    assert!(matches!(read_cloud(&dir.join("missing.ply")), Err(IoError::NotFound { .. })));
+    assert!(matches!(
+        read_cloud(&dir.join("missing.ply")),
+        Err(IoError::NotFound { .. })
+    ));
     assert!(matches!(read_cloud(&dir), Err(IoError::IsDirectory { .. })));
     let odd = dir.join("points.las");
     std::fs::write(&odd, b"1 2 3\n").unwrap();
     let e = read_cloud(&odd).unwrap_err();
-    assert!(matches!(e, IoError::UnknownFormat { ref ext, .. } if ext == "las"), "{e:?}");
+    assert!(
+        matches!(e, IoError::UnknownFormat { ref ext, .. } if ext == "las"),
+        "{e:?}"
+    );
     let upper = dir.join("POINTS.XYZ");
     std::fs::write(&upper, b"1 2 3\n").unwrap();
     let l = read_cloud(&upper).unwrap();
@@ -240,5 +399,8 @@ fn read_cloud_path_errors_and_extension_choice() {
 fn read_cloud_refuses_non_regular_files() {
     let e = read_cloud(std::path::Path::new("/dev/zero.xyz"));
     assert!(matches!(e, Err(IoError::NotFound { .. })));
-    assert!(matches!(read_cloud(std::path::Path::new("/dev/null")), Err(IoError::Unsupported { .. })));
+    assert!(matches!(
+        read_cloud(std::path::Path::new("/dev/null")),
+        Err(IoError::Unsupported { .. })
+    ));
 }

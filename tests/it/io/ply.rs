@@ -41,11 +41,16 @@ fn binary_little_endian_float_with_normals_and_face_list() {
          property float nx\nproperty float ny\nproperty float nz\n\
          element face 1\nproperty list uchar uint vertex_indices\n",
     );
-    for v in [[1.0f32, 2.0, 3.0, 0.0, 0.0, 1.0], [4.0, 5.0, 6.5, 1.0, 0.0, 0.0]] {
+    for v in [
+        [1.0f32, 2.0, 3.0, 0.0, 0.0, 1.0],
+        [4.0, 5.0, 6.5, 1.0, 0.0, 0.0],
+    ] {
         v.iter().for_each(|c| b.extend_from_slice(&c.to_le_bytes()));
     }
     b.push(3);
-    [0u32, 1, 1].iter().for_each(|i| b.extend_from_slice(&i.to_le_bytes()));
+    [0u32, 1, 1]
+        .iter()
+        .for_each(|i| b.extend_from_slice(&i.to_le_bytes()));
     let l = ok(&b, PLY);
     assert_eq!(xyz(&l), vec![[1., 2., 3.], [4., 5., 6.5]]);
 }
@@ -95,8 +100,22 @@ fn every_scalar_type_and_alias_for_the_axes() {
         ("float64", 4.25f64.to_le_bytes().to_vec()),
     ];
     let expect = [
-        -1., -2., 200., 201., -300., -301., 60000., 60001., -70000., -70001., 4e9, 4000000001.,
-        1.5, 2.5, 3.25, 4.25,
+        -1.,
+        -2.,
+        200.,
+        201.,
+        -300.,
+        -301.,
+        60000.,
+        60001.,
+        -70000.,
+        -70001.,
+        4e9,
+        4000000001.,
+        1.5,
+        2.5,
+        3.25,
+        4.25,
     ];
     for (k, (ty, bytes)) in types.iter().enumerate() {
         let props = format!(
@@ -113,7 +132,10 @@ fn every_scalar_type_and_alias_for_the_axes() {
 
 #[test]
 fn zero_vertices_is_an_empty_cloud() {
-    let b = header("binary_little_endian", "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n");
+    let b = header(
+        "binary_little_endian",
+        "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n",
+    );
     assert!(ok(&b, PLY).cloud.is_empty());
 }
 
@@ -124,8 +146,20 @@ fn unknown_property_type_names_line_and_type() {
         "comment a\ncomment b\ncomment c\nelement vertex 1\nproperty float128 x\n",
     );
     let e = parse_cloud(&b, PLY, "points.ply").unwrap_err();
-    assert!(matches!(e, IoError::BadHeader { at: Location::Line(7), .. }), "{e:?}");
-    assert_eq!(e.to_string(), "points.ply: line 7: property type 'float128' is not a PLY type");
+    assert!(
+        matches!(
+            e,
+            IoError::BadHeader {
+                at: Location::Line(7),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "points.ply: line 7: property type 'float128' is not a PLY type"
+    );
 }
 
 #[test]
@@ -135,18 +169,39 @@ fn forty_byte_file_claiming_four_billion_vertices_fails_fast() {
     let t = std::time::Instant::now();
     let e = err(b, PLY);
     assert!(t.elapsed().as_millis() < 500);
-    assert!(matches!(e, IoError::Truncated { at: Location::Byte(_), .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            IoError::Truncated {
+                at: Location::Byte(_),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
     let msg = e.to_string();
-    assert!(msg.contains("4000000000") && msg.contains("40 bytes"), "{msg}");
+    assert!(
+        msg.contains("4000000000") && msg.contains("40 bytes"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn absurd_counts_in_ascii_and_in_list_and_empty_elements_fail_fast() {
     let t = std::time::Instant::now();
-    let a = header("ascii", "element vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\n");
+    let a = header(
+        "ascii",
+        "element vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\n",
+    );
     let mut a = a;
     a.extend_from_slice(b"1 2 3\n");
-    assert!(matches!(err(&a, PLY), IoError::Truncated { at: Location::Line(9), .. }));
+    assert!(matches!(
+        err(&a, PLY),
+        IoError::Truncated {
+            at: Location::Line(9),
+            ..
+        }
+    ));
     let mut l = header("binary_little_endian", "element vertex 4000000000\nproperty list uint uint idx\nproperty float x\nproperty float y\nproperty float z\n");
     l.extend_from_slice(&u32::MAX.to_le_bytes());
     assert!(matches!(err(&l, PLY), IoError::Truncated { .. }));
@@ -160,12 +215,21 @@ fn absurd_counts_in_ascii_and_in_list_and_empty_elements_fail_fast() {
 #[test]
 fn count_overflowing_u64_is_bad_header() {
     let b = header("ascii", "element vertex 99999999999999999999999\n");
-    assert!(matches!(err(&b, PLY), IoError::BadHeader { at: Location::Line(3), .. }));
+    assert!(matches!(
+        err(&b, PLY),
+        IoError::BadHeader {
+            at: Location::Line(3),
+            ..
+        }
+    ));
 }
 
 #[test]
 fn truncated_binary_names_the_byte_offset() {
-    let mut b = header("binary_little_endian", "element vertex 2\nproperty float x\nproperty float y\nproperty float z\n");
+    let mut b = header(
+        "binary_little_endian",
+        "element vertex 2\nproperty float x\nproperty float y\nproperty float z\n",
+    );
     let data_start = b.len() as u64;
     b.extend_from_slice(&[0u8; 20]);
     match err(&b, PLY) {
@@ -180,35 +244,72 @@ fn wrong_list_size_in_binary_is_truncated() {
     b.extend_from_slice(&[0u8; 12]);
     b.push(200);
     b.extend_from_slice(&[0u8; 12]);
-    assert!(matches!(err(&b, PLY), IoError::Truncated { at: Location::Byte(_), .. }));
+    assert!(matches!(
+        err(&b, PLY),
+        IoError::Truncated {
+            at: Location::Byte(_),
+            ..
+        }
+    ));
 }
 
 #[test]
 fn negative_list_count_is_bad_value() {
     let mut b = header("binary_little_endian", "element face 1\nproperty list char int vertex_indices\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n");
     b.push(0xFF);
-    assert!(matches!(err(&b, PLY), IoError::BadValue { at: Location::Byte(_), .. }));
+    assert!(matches!(
+        err(&b, PLY),
+        IoError::BadValue {
+            at: Location::Byte(_),
+            ..
+        }
+    ));
 }
 
 #[test]
 fn wrong_list_size_in_ascii_is_count_mismatch() {
     let mut b = header("ascii", "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n");
     b.extend_from_slice(b"0 0 0\n3 0 1\n");
-    assert!(matches!(err(&b, PLY), IoError::CountMismatch { at: Location::Line(11), .. }));
-    let mut c = header("ascii", "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n");
+    assert!(matches!(
+        err(&b, PLY),
+        IoError::CountMismatch {
+            at: Location::Line(11),
+            ..
+        }
+    ));
+    let mut c = header(
+        "ascii",
+        "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n",
+    );
     c.extend_from_slice(b"0 0 0 9\n");
-    assert!(matches!(err(&c, PLY), IoError::CountMismatch { expected: 3, found: 4, .. }));
+    assert!(matches!(
+        err(&c, PLY),
+        IoError::CountMismatch {
+            expected: 3,
+            found: 4,
+            ..
+        }
+    ));
 }
 
 #[test]
 fn ascii_bad_number_and_non_utf8_are_bad_value() {
-    let mut b = header("ascii", "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n");
+    let mut b = header(
+        "ascii",
+        "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n",
+    );
     b.extend_from_slice(b"0 zero 0\n");
     assert!(matches!(
         err(&b, PLY),
-        IoError::BadValue { at: Location::LineColumn { line: 8, column: 2 }, .. }
+        IoError::BadValue {
+            at: Location::LineColumn { line: 8, column: 2 },
+            ..
+        }
     ));
-    let mut c = header("ascii", "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n");
+    let mut c = header(
+        "ascii",
+        "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n",
+    );
     c.extend_from_slice(b"0 \xff\xfe 0\n");
     assert!(matches!(err(&c, PLY), IoError::BadValue { .. }));
 }
@@ -237,27 +338,52 @@ fn header_errors() {
 #[test]
 fn missing_end_header_is_truncated_and_version_2_unsupported() {
     let b = b"ply\nformat ascii 1.0\nelement vertex 1\n";
-    assert!(matches!(err(b, PLY), IoError::Truncated { at: Location::Line(4), .. }));
+    assert!(matches!(
+        err(b, PLY),
+        IoError::Truncated {
+            at: Location::Line(4),
+            ..
+        }
+    ));
     let v = b"ply\nformat ascii 2.0\nend_header\n";
     assert!(matches!(err(v, PLY), IoError::Unsupported { .. }));
 }
 
 #[test]
 fn bytes_after_the_last_element_are_count_mismatch() {
-    let mut b = header("binary_little_endian", "element vertex 1\nproperty uchar x\nproperty uchar y\nproperty uchar z\n");
+    let mut b = header(
+        "binary_little_endian",
+        "element vertex 1\nproperty uchar x\nproperty uchar y\nproperty uchar z\n",
+    );
     b.extend_from_slice(&[1, 2, 3, 4]);
-    assert!(matches!(err(&b, PLY), IoError::CountMismatch { expected: 0, found: 1, .. }));
-    let mut c = header("ascii", "element vertex 1\nproperty uchar x\nproperty uchar y\nproperty uchar z\n");
+    assert!(matches!(
+        err(&b, PLY),
+        IoError::CountMismatch {
+            expected: 0,
+            found: 1,
+            ..
+        }
+    ));
+    let mut c = header(
+        "ascii",
+        "element vertex 1\nproperty uchar x\nproperty uchar y\nproperty uchar z\n",
+    );
     c.extend_from_slice(b"1 2 3\n4 5 6\n");
     assert!(matches!(err(&c, PLY), IoError::CountMismatch { .. }));
     // Trailing whitespace is tolerated.
-    let mut d = header("binary_little_endian", "element vertex 1\nproperty uchar x\nproperty uchar y\nproperty uchar z\n");
+    let mut d = header(
+        "binary_little_endian",
+        "element vertex 1\nproperty uchar x\nproperty uchar y\nproperty uchar z\n",
+    );
     d.extend_from_slice(&[1, 2, 3, b'\n']);
     assert_eq!(ok(&d, PLY).cloud.len(), 1);
 }
 
 #[test]
 fn a_file_without_vertex_element_is_an_empty_cloud() {
-    let b = header("ascii", "element face 0\nproperty list uchar int vertex_indices\n");
+    let b = header(
+        "ascii",
+        "element face 0\nproperty list uchar int vertex_indices\n",
+    );
     assert!(ok(&b, PLY).cloud.is_empty());
 }

@@ -23,15 +23,25 @@ fn every_real_ply_reads_with_the_manifest_count() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
     if !dir.is_dir() {
         let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-        assert!(!ci, "CI=true but the real data folder {} is missing", dir.display());
-        eprintln!("WARNING: {} is missing: real-data test SKIPPED", dir.display());
+        assert!(
+            !ci,
+            "CI=true but the real data folder {} is missing",
+            dir.display()
+        );
+        eprintln!(
+            "WARNING: {} is missing: real-data test SKIPPED",
+            dir.display()
+        );
         return;
     }
     let counts = manifest_counts(&dir);
     let mut read = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("ply")) {
+        if path
+            .extension()
+            .is_none_or(|e| !e.eq_ignore_ascii_case("ply"))
+        {
             continue;
         }
         let l = read_cloud(&path).unwrap_or_else(|e| panic!("{e}"));
@@ -48,5 +58,8 @@ fn every_real_ply_reads_with_the_manifest_count() {
         read += 1;
     }
     assert!(read > 0, "no .ply file in {}", dir.display());
-    eprintln!("read {read} real PLY files, {} with manifest counts", counts.len());
+    eprintln!(
+        "read {read} real PLY files, {} with manifest counts",
+        counts.len()
+    );
 }

@@ -16,7 +16,10 @@ fn tetra(with_normals: bool) -> TriMesh {
         Vector3::new(0.5, 0.5, -1.0e3),
     ];
     let normals = if with_normals {
-        vertices.iter().map(|v: &Vector3<f64>| v.normalize()).collect()
+        vertices
+            .iter()
+            .map(|v: &Vector3<f64>| v.normalize())
+            .collect()
     } else {
         Vec::new()
     };
@@ -49,7 +52,11 @@ fn obj_and_ply_mesh_round_trip_exactly() {
             let path = dir.join(format!("m{normals}.{ext}"));
             write_mesh(&path, &mesh, false).unwrap();
             let back = read_cloud(&path).unwrap();
-            assert_eq!(xyz(&back), as_arrays(&mesh.vertices), "{ext} normals={normals}");
+            assert_eq!(
+                xyz(&back),
+                as_arrays(&mesh.vertices),
+                "{ext} normals={normals}"
+            );
         }
     }
     let text = std::fs::read_to_string(dir.join("mtrue.obj")).unwrap();
@@ -107,7 +114,10 @@ fn glb_is_well_formed() {
     assert_eq!(doc["accessors"][2]["count"], 12);
     // Views tile the buffer and each normal is unit length.
     let views = doc["bufferViews"].as_array().unwrap();
-    let total: u64 = views.iter().map(|v| v["byteLength"].as_u64().unwrap()).sum();
+    let total: u64 = views
+        .iter()
+        .map(|v| v["byteLength"].as_u64().unwrap())
+        .sum();
     assert_eq!(total as usize, bin_len);
     let bin = &b[bin_at + 8..];
     for k in 0..4 {
@@ -133,7 +143,12 @@ fn invalid_meshes_are_refused_without_leaving_files() {
         vertices: vec![Vector3::zeros()],
         ..TriMesh::default()
     };
-    for (mesh, ext) in [(&bad_index, "obj"), (&bad_normals, "ply"), (&nan, "stl"), (&no_faces, "glb")] {
+    for (mesh, ext) in [
+        (&bad_index, "obj"),
+        (&bad_normals, "ply"),
+        (&nan, "stl"),
+        (&no_faces, "glb"),
+    ] {
         let e = write_mesh(&dir.join(format!("m.{ext}")), mesh, false).unwrap_err();
         assert!(matches!(e, IoError::InvalidMesh { .. }), "{e:?}");
     }
@@ -145,7 +160,10 @@ fn invalid_meshes_are_refused_without_leaving_files() {
 #[test]
 fn cloud_ply_round_trip_is_exact() {
     let dir = scratch("cloud_ply");
-    let pts = vec![Vector3::new(0.1, -0.2, 1e-300), Vector3::new(1.0 / 7.0, 2e10, -3.5)];
+    let pts = vec![
+        Vector3::new(0.1, -0.2, 1e-300),
+        Vector3::new(1.0 / 7.0, 2e10, -3.5),
+    ];
     let (cloud, _) = PointCloud::from_points_dropping_nonfinite(pts.clone());
     let path = dir.join("c.ply");
     write_cloud_ply(&path, &cloud, false).unwrap();
@@ -168,12 +186,18 @@ fn existing_files_are_kept_unless_overwrite() {
     assert!(matches!(e, IoError::UnknownFormat { .. }));
     let mesh_path = dir.join("m.obj");
     write_mesh(&mesh_path, &tetra(false), false).unwrap();
-    assert!(matches!(write_mesh(&mesh_path, &tetra(false), false), Err(IoError::AlreadyExists { .. })));
+    assert!(matches!(
+        write_mesh(&mesh_path, &tetra(false), false),
+        Err(IoError::AlreadyExists { .. })
+    ));
     write_mesh(&mesh_path, &tetra(true), true).unwrap();
     write_text(&path, "second", true).unwrap();
     assert_eq!(std::fs::read_to_string(&path).unwrap(), "second");
     write_bytes(&dir.join("img.png"), &[0x89, b'P', b'N', b'G'], false).unwrap();
-    assert_eq!(std::fs::read(dir.join("img.png")).unwrap(), [0x89, b'P', b'N', b'G']);
+    assert_eq!(
+        std::fs::read(dir.join("img.png")).unwrap(),
+        [0x89, b'P', b'N', b'G']
+    );
     assert_eq!(files_in(&dir), ["img.png", "m.obj", "report.json"]);
 }
 
