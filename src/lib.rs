@@ -13,3 +13,4 @@ mod tests;
 pub mod synth;
 pub mod spatial;
 pub mod fit;
+pub mod gallery;

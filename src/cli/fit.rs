@@ -1,0 +1,272 @@
+//! `fit`, `demo`, `experiments`.
+
+use super::{ensure_dir, parse_res};
+use anyhow::{bail, Context, Result};
+use blendfit::cloud::PointCloud;
+use blendfit::fit::{self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver};
+use blendfit::io::model_file::{MeshResolution, ModelFile};
+use blendfit::io::{read_cloud, write_mesh, write_text};
+use blendfit::synth;
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// `blendfit fit INPUT [options]`
+#[derive(Args)]
+pub struct FitArgs {
+    /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj or .stl.
+    input: PathBuf,
+    /// Model: se, se+se, se+st or auto.
+    #[arg(long, default_value = "se+se")]
+    model: String,
+    /// Solver: lm (Levenberg–Marquardt) or dynamics (the paper's adaptive Euler).
+    #[arg(long, default_value = "lm")]
+    solver: String,
+    /// Correspondences: surface (closest point) or node (the paper's nearest node).
+    #[arg(long, default_value = "surface")]
+    correspondence: String,
+    /// Global deformations to fit: taper, bend or taper,bend.
+    #[arg(long)]
+    deform: Option<String>,
+    /// Knot count L of the blending function.
+    #[arg(long, default_value_t = 9)]
+    knots: usize,
+    /// Node mesh NUxNV.
+    #[arg(long, default_value = "17x17")]
+    grid: String,
+    /// Robust weights: cauchy or none.
+    #[arg(long, default_value = "cauchy")]
+    robust: String,
+    /// Disable the automatic genus change.
+    #[arg(long)]
+    no_genus_change: bool,
+    /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
+    #[arg(long)]
+    mesh: Option<PathBuf>,
+    /// Write the model file that `blendfit mesh` reads.
+    #[arg(long)]
+    save: Option<PathBuf>,
+    /// Print exactly one JSON object (the report) on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Write one JSON line per iteration.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Random seed (data subset).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    max_seconds: Option<f64>,
+    /// Stop after this many iterations in all.
+    #[arg(long)]
+    max_iterations: Option<usize>,
+    /// No progress indicator and no summary.
+    #[arg(long)]
+    quiet: bool,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// `blendfit demo [-o DIR]`
+#[derive(Args)]
+pub struct DemoArgs {
+    /// Output folder.
+    #[arg(short, long, default_value = "blendfit-demo")]
+    output: PathBuf,
+    /// Overwrite existing files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// `blendfit experiments [-o DIR]`
+#[derive(Args)]
+pub struct ExperimentArgs {
+    /// Output folder for data, models and meshes.
+    #[arg(short, long, default_value = "blendfit-experiments")]
+    output: PathBuf,
+    /// Folder of real scans to fit as well (skipped if missing).
+    #[arg(long, default_value = "../shared/data/real")]
+    real: PathBuf,
+    /// Overwrite existing files.
+    #[arg(long)]
+    force: bool,
+}
+
+fn options(a: &FitArgs) -> Result<FitOptions> {
+    let model = ModelKind::parse(&a.model).with_context(|| format!("--model '{}': expected se, se+se, se+st or auto", a.model))?;
+    let solver = match a.solver.as_str() {
+        "lm" => Solver::Lm,
+        "dynamics" => Solver::Dynamics,
+        s => bail!("--solver '{s}': expected lm or dynamics"),
+    };
+    let corr = match a.correspondence.as_str() {
+        "surface" => Correspondence::Surface,
+        "node" => Correspondence::Node,
+        s => bail!("--correspondence '{s}': expected surface or node"),
+    };
+    let robust = match a.robust.as_str() {
+        "cauchy" => Robust::Cauchy { k: 2.5 },
+        "none" => Robust::None,
+        s => bail!("--robust '{s}': expected cauchy or none"),
+    };
+    let (mut taper, mut bend) = (false, false);
+    for d in a.deform.iter().flat_map(|d| d.split(',')) {
+        match d.trim() {
+            "taper" => taper = true,
+            "bend" => bend = true,
+            s => bail!("--deform '{s}': expected taper, bend or taper,bend"),
+        }
+    }
+    let (nu, nv) = parse_res(&a.grid).context("--grid")?;
+    let mut o = FitOptions::DEFAULT
+        .with_model(model)
+        .with_solver(solver)
+        .with_correspondence(corr)
+        .with_robust(robust)
+        .with_deform(taper, bend)
+        .with_seed(a.seed)
+        .with_genus_change(!a.no_genus_change)
+        .with_knots(a.knots)?
+        .with_grid(nu, nv)?;
+    if let Some(s) = a.max_seconds {
+        o = o.with_max_seconds(s)?;
+    }
+    if let Some(n) = a.max_iterations {
+        o = o.with_max_iterations(n)?;
+    }
+    Ok(o)
+}
+
+/// Refuses to start a long fit whose outputs would be refused at the end.
+fn check_outputs(paths: &[&Option<PathBuf>], force: bool) -> Result<()> {
+    for p in paths.iter().filter_map(|p| p.as_ref()) {
+        if p.exists() && !force {
+            bail!("{}: already exists (use --force to overwrite)", p.display());
+        }
+    }
+    Ok(())
+}
+
+pub fn fit(a: FitArgs) -> Result<()> {
+    let opts = options(&a)?;
+    check_outputs(&[&a.mesh, &a.save, &a.trace], a.force)?;
+    let loaded = read_cloud(&a.input)?;
+    let spinner = (!a.quiet && !a.json && std::io::stderr().is_terminal()).then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message(format!("fitting {} ({} points)", opts.model.name(), loaded.cloud.len()));
+        pb.enable_steady_tick(std::time::Duration::from_millis(100));
+        pb
+    });
+    let result = fit::fit(&loaded.cloud, &opts).with_context(|| format!("{}", a.input.display()));
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
+    let mut result = result?;
+    result.report.dropped = loaded.dropped_nonfinite;
+    write_outputs(&result, a.mesh.as_deref(), a.save.as_deref(), a.trace.as_deref(), opts.grid, a.force)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&result.report)?);
+    } else if !a.quiet {
+        print_summary(&result.report, &a.input.display().to_string());
+    }
+    Ok(())
+}
+
+fn write_outputs(r: &FitResult, mesh: Option<&Path>, save: Option<&Path>, trace: Option<&Path>, grid: (usize, usize), force: bool) -> Result<()> {
+    if let Some(p) = mesh {
+        write_mesh(p, &r.grid.to_trimesh(&r.model), force)?;
+    }
+    if let Some(p) = save {
+        let f = ModelFile::new(r.model.clone(), MeshResolution { nu: grid.0, nv: grid.1 });
+        write_text(p, &f.to_json(), force)?;
+    }
+    if let Some(p) = trace {
+        let mut s = String::new();
+        for t in &r.trace {
+            s += &serde_json::to_string(t)?;
+            s.push('\n');
+        }
+        write_text(p, &s, force)?;
+    }
+    Ok(())
+}
+
+/// The human-readable summary (units: the input's length unit, seconds, %).
+pub fn print_summary(r: &FitReport, name: &str) {
+    println!("{name}: model {} (genus {}), {} points ({} dropped, {} outliers)", r.model, r.genus, r.points, r.dropped, r.outliers);
+    println!("  rms {:.6} (input units) = {:.3} % of bbox diagonal;  mse {:.4} %", r.rms, r.rms_pct, r.mse_pct);
+    println!("  {} iterations, {:.3} s, solver {}, stop: {:?}", r.iterations, r.seconds, r.solver, r.stop_reason);
+    for e in &r.genus_events {
+        println!("  genus change at iteration {} ({}): {}", e.iteration, e.stage, e.trigger);
+    }
+    for c in &r.candidates {
+        println!("  candidate {:<6} genus {} rms {:.6}  params {:>2}  BIC {:.1}", c.model, c.genus, c.rms, c.parameters, c.bic);
+    }
+    println!("  {:<18} {:>14} {:>12}  unit", "parameter", "value", "std error");
+    for p in &r.parameters {
+        let se = p.std_error.map_or("fixed".to_string(), |s| format!("{s:.3e}"));
+        println!("  {:<18} {:>14.6} {:>12}  {}", p.name, p.value, se, p.unit);
+    }
+}
+
+fn fit_model_cloud(model: &blendfit::model::Model, n: usize, view: Option<[f64; 3]>, noise: f64, seed: u64) -> Result<PointCloud> {
+    let s = match view {
+        Some(v) => synth::sample_view(model, n, v, noise, seed)?,
+        None => synth::sample_surface(model, n, noise, seed)?,
+    };
+    Ok(PointCloud::from_points_dropping_nonfinite(s.iter().map(|s| s.point).collect()).0)
+}
+
+pub fn demo(a: DemoArgs) -> Result<()> {
+    ensure_dir(&a.output)?;
+    let truth = blendfit::gallery::by_name("bullet").expect("gallery has a bullet");
+    let cloud = fit_model_cloud(&truth, 2000, None, 0.005 * truth.size(), 1)?;
+    let scan = a.output.join("scan.ply");
+    blendfit::io::write_cloud_ply(&scan, &cloud, a.force)?;
+    let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
+    let r = fit::fit(&cloud, &opts)?;
+    write_outputs(&r, Some(&a.output.join("fit.obj")), Some(&a.output.join("fit.json")), Some(&a.output.join("trace.jsonl")), opts.grid, a.force)?;
+    write_text(&a.output.join("report.json"), &serde_json::to_string_pretty(&r.report)?, a.force)?;
+    print_summary(&r.report, &scan.display().to_string());
+    println!("wrote {}/{{scan.ply, fit.obj, fit.json, trace.jsonl, report.json}}", a.output.display());
+    Ok(())
+}
+
+pub fn experiments(a: ExperimentArgs) -> Result<()> {
+    ensure_dir(&a.output)?;
+    // (name, gallery model, fit kind, L, grid, points, paper: MSE %, #parm, iterations)
+    let rows = [
+        ("light bulb", "light_bulb", ModelKind::SeSe, 9, (17, 17), 2024, 1.27, 27, 150),
+        ("sphere/cylinder", "bullet", ModelKind::SeSe, 9, (17, 17), 2015, 3.64, 27, 223),
+        ("torus", "torus", ModelKind::SeSt, 3, (16, 12), 1503, 0.62, 17, 147),
+    ];
+    println!("{:<16} {:>7} {:>9} {:>9} {:>6} {:>3} {:>6} {:>6} {:>8} | paper: {:>6} {:>5} {:>5}", "data", "points", "rms %", "MSE %", "#parm", "L", "mesh", "iter", "time s", "MSE %", "#parm", "iter");
+    for (label, name, kind, l, grid, n, p_mse, p_parm, p_iter) in rows {
+        let truth = blendfit::gallery::by_name(name).expect("gallery model");
+        let cloud = fit_model_cloud(&truth, n, None, 0.0, 7)?;
+        let opts = FitOptions::DEFAULT.with_model(kind).with_knots(l)?.with_grid(grid.0, grid.1)?;
+        let r = fit::fit(&cloud, &opts)?;
+        let stem = name.replace('/', "_");
+        write_outputs(&r, Some(&a.output.join(format!("{stem}.obj"))), Some(&a.output.join(format!("{stem}.json"))), None, grid, a.force)?;
+        let rep = &r.report;
+        println!(
+            "{label:<16} {:>7} {:>9.3} {:>9.4} {:>6} {l:>3} {:>6} {:>6} {:>8.3} | paper: {p_mse:>5.2}% {p_parm:>5} {p_iter:>5}",
+            rep.points, rep.rms_pct, rep.mse_pct, rep.shape_parameters, format!("{}x{}", grid.0, grid.1), rep.iterations, rep.seconds
+        );
+    }
+    println!("(our MSE % is spec §9's surface-residual definition; the paper's normalisation is unknown)");
+    if a.real.is_dir() {
+        println!("\nreal scans in {}:", a.real.display());
+        let mut files: Vec<_> = std::fs::read_dir(&a.real)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.to_string_lossy().ends_with("_2k.ply")).collect();
+        files.sort();
+        for f in files {
+            let loaded = read_cloud(&f)?;
+            let r = fit::fit(&loaded.cloud, &FitOptions::DEFAULT.with_model(ModelKind::Auto))?;
+            let name = f.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+            println!("  {name:<48} {:<6} genus {} rms {:.3} % of diag  {:>5} it  {:.2} s", r.report.model, r.report.genus, r.report.rms_pct, r.report.iterations, r.report.seconds);
+        }
+    }
+    Ok(())
+}

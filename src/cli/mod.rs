@@ -1,0 +1,67 @@
+//! Subcommands: parse arguments, call the library, print.
+
+mod fit;
+mod shapes;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Blended deformable models (DeCarlo & Metaxas 1996): fit superellipsoid/supertoroid blends to
+/// 3-D range data, and make, mesh and sample such models.
+#[derive(Parser)]
+#[command(name = "blendfit", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL).
+    Fit(fit::FitArgs),
+    /// Generate a scan, fit it, write model, mesh and report to a folder (no input needed).
+    Demo(fit::DemoArgs),
+    /// The paper's Figure 6 experiments side by side with the paper's numbers, plus real scans.
+    Experiments(fit::ExperimentArgs),
+    /// Write the closed triangle mesh of a model file.
+    Mesh(shapes::MeshArgs),
+    /// Simulate a range scanner on a model file.
+    Sample(shapes::SampleArgs),
+    /// Write the paper's example shapes as model files and meshes.
+    Gallery(shapes::GalleryArgs),
+}
+
+/// Runs the command line.
+pub fn run() -> Result<()> {
+    match Cli::parse().command {
+        Command::Fit(a) => fit::fit(a),
+        Command::Demo(a) => fit::demo(a),
+        Command::Experiments(a) => fit::experiments(a),
+        Command::Mesh(a) => shapes::mesh(a),
+        Command::Sample(a) => shapes::sample(a),
+        Command::Gallery(a) => shapes::gallery(a),
+    }
+}
+
+/// Parses `NUxNV`.
+pub fn parse_res(s: &str) -> Result<(usize, usize)> {
+    let (a, b) = s.split_once(['x', 'X']).with_context(|| format!("resolution '{s}': expected NUxNV, e.g. 17x17"))?;
+    let a = a.trim().parse().with_context(|| format!("resolution '{s}': NU is not a whole number"))?;
+    let b = b.trim().parse().with_context(|| format!("resolution '{s}': NV is not a whole number"))?;
+    Ok((a, b))
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_vec3(s: &str) -> Result<[f64; 3]> {
+    let v: Vec<f64> = s.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("'{s}': expected three numbers X,Y,Z"))?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        bail!("'{s}': expected three finite numbers X,Y,Z");
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
+/// Creates a directory (and parents); fine if it exists.
+pub fn ensure_dir(d: &PathBuf) -> Result<()> {
+    std::fs::create_dir_all(d).with_context(|| format!("{}: cannot create directory", d.display()))
+}

@@ -1,0 +1,100 @@
+//! `mesh`, `sample`, `gallery`.
+
+use super::{ensure_dir, parse_res, parse_vec3};
+use anyhow::{Context, Result};
+use blendfit::cloud::PointCloud;
+use blendfit::io::model_file::{MeshResolution, ModelFile};
+use blendfit::io::{write_cloud_ply, write_mesh, write_text};
+use blendfit::mesh::NodeGrid;
+use blendfit::synth;
+use clap::Args;
+use std::path::PathBuf;
+
+/// `blendfit mesh MODEL.json -o OUT.{obj,ply,stl,glb}`
+#[derive(Args)]
+pub struct MeshArgs {
+    /// Model file (JSON).
+    model: PathBuf,
+    /// Output mesh (.obj, .ply, .stl or .glb).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Node mesh NUxNV (default: the model file's).
+    #[arg(long)]
+    resolution: Option<String>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+}
+
+/// `blendfit sample MODEL.json -o POINTS.ply --points N [--view X,Y,Z] [--noise SIGMA] [--seed S]`
+#[derive(Args)]
+pub struct SampleArgs {
+    /// Model file (JSON).
+    model: PathBuf,
+    /// Output point cloud (.ply).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Number of points.
+    #[arg(long, default_value_t = 2000)]
+    points: usize,
+    /// Scanner direction (where the scanner is, seen from the object): first hits only.
+    #[arg(long)]
+    view: Option<String>,
+    /// Gaussian noise standard deviation, in model units.
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+}
+
+/// `blendfit gallery -o DIR`
+#[derive(Args)]
+pub struct GalleryArgs {
+    /// Output folder.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Overwrite existing files.
+    #[arg(long)]
+    force: bool,
+}
+
+pub fn mesh(a: MeshArgs) -> Result<()> {
+    let mut f = ModelFile::read(&a.model)?;
+    if let Some(r) = &a.resolution {
+        let (nu, nv) = parse_res(r)?;
+        f.mesh = MeshResolution { nu, nv };
+    }
+    let grid = f.grid().with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
+    let mesh = grid.to_trimesh(&f.model);
+    write_mesh(&a.output, &mesh, a.force)?;
+    eprintln!("wrote {} ({} vertices, {} triangles, genus {})", a.output.display(), mesh.vertices.len(), mesh.faces.len(), u8::from(f.model.genus));
+    Ok(())
+}
+
+pub fn sample(a: SampleArgs) -> Result<()> {
+    let f = ModelFile::read(&a.model)?;
+    let samples = match &a.view {
+        Some(v) => synth::sample_view(&f.model, a.points, parse_vec3(v).context("--view")?, a.noise, a.seed)?,
+        None => synth::sample_surface(&f.model, a.points, a.noise, a.seed)?,
+    };
+    let (cloud, _) = PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
+    write_cloud_ply(&a.output, &cloud, a.force)?;
+    eprintln!("wrote {} ({} points)", a.output.display(), cloud.len());
+    Ok(())
+}
+
+pub fn gallery(a: GalleryArgs) -> Result<()> {
+    ensure_dir(&a.output)?;
+    for (name, model) in blendfit::gallery::gallery() {
+        let file = ModelFile::new(model, MeshResolution { nu: 33, nv: 33 });
+        write_text(&a.output.join(format!("{name}.json")), &file.to_json(), a.force)?;
+        let grid = NodeGrid::new(33, 33, file.model.genus)?;
+        write_mesh(&a.output.join(format!("{name}.obj")), &grid.to_trimesh(&file.model), a.force)?;
+        println!("{name}: {}/{name}.json, {name}.obj", a.output.display());
+    }
+    Ok(())
+}
