@@ -210,6 +210,10 @@ impl<'o> Fitter<'o> {
                 let pose = n.starts_with("center") || n.starts_with("rotation");
                 let size = n.starts_with(rough) && (n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3"));
                 let blend = n.starts_with("blend.") || n.ends_with(".a4") || n.ends_with(".a5");
+                let off = (n.starts_with("deform.taper") && !self.opts.taper) || (n.starts_with("deform.bend") && !self.opts.bend);
+                if off {
+                    return false;
+                }
                 match set {
                     StageSet::Rough => pose || size,
                     StageSet::Blend => pose || size || blend,
@@ -280,8 +284,8 @@ impl<'o> Fitter<'o> {
             history.push(out.e_after);
             fails = if out.accepted { 0 } else { fails + 1 };
             let n = history.len();
-            let stalled = n > 5 && (history[n - 6] - history[n - 1]) <= 1e-5 * history[n - 6].abs() + 1e-30;
-            if fails >= 2 || (stalled && !self.genus_state.pending()) {
+            let stalled = n > 5 && (history[n - 6] - history[n - 1]) <= 1e-6 * history[n - 6].abs() + 1e-30;
+            if fails >= 3 || (stalled && !self.genus_state.pending()) {
                 break;
             }
         }
@@ -433,6 +437,15 @@ fn median(d: &[f64]) -> f64 {
     let mid = v.len() / 2;
     let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
     *m
+}
+
+/// RMS closest-point distance from `points` to the surface of `model` (user units).
+pub fn surface_rms(model: &Model, points: &[Vec3]) -> f64 {
+    let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
+    let mut m = Vec::new();
+    correspond::correspond(model, grid, points, Correspondence::Surface, &mut m);
+    let s: f64 = m.iter().map(|m| m.map_or(0.0, |m| m.dist * m.dist)).sum();
+    (s / points.len().max(1) as f64).sqrt()
 }
 
 /// Length of the bounding-box diagonal.

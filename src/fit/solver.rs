@@ -17,6 +17,9 @@ use crate::primitive::Uv;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
+/// Data per parallel work item; sums run over chunks in a fixed order (determinism).
+const CHUNK: usize = 256;
+
 /// A datum with its frozen match and weight.
 #[derive(Debug, Clone, Copy)]
 pub struct Attached {
@@ -48,19 +51,21 @@ fn residual_of(model: &Model, a: &Attached, kind: Residual) -> Vec3 {
 
 /// Frozen-correspondence energy ½ Σ w ‖P r‖².
 pub fn energy(model: &Model, data: &[Attached], kind: Residual) -> f64 {
-    0.5 * data
-        .par_iter()
-        .map(|a| a.w * residual_of(model, a, kind).norm_squared())
-        .sum::<f64>()
+    // Fixed-size chunks summed in order: bit-identical results whatever the thread count.
+    let parts: Vec<f64> = data
+        .par_chunks(CHUNK)
+        .map(|c| c.iter().map(|a| a.w * residual_of(model, a, kind).norm_squared()).sum::<f64>())
+        .collect();
+    0.5 * parts.iter().sum::<f64>()
 }
 
 /// Normal matrix H and force f_q restricted to the `active` parameter indices, plus E.
 pub fn normal_equations(model: &Model, data: &[Attached], active: &[usize], kind: Residual) -> (DMatrix<f64>, DVector<f64>, f64) {
     let m = active.len();
     let zero = || (DMatrix::<f64>::zeros(m, m), DVector::<f64>::zeros(m), 0.0, Vec::new(), vec![Vec3::zeros(); m]);
-    let (h, g, e) = data
-        .par_iter()
-        .fold(zero, |(mut h, mut g, mut e, mut jac, mut rows), a| {
+    let parts: Vec<_> = data
+        .par_chunks(CHUNK)
+        .map(|chunk| chunk.iter().fold(zero(), |(mut h, mut g, mut e, mut jac, mut rows), a| {
             let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
             let r = a.z - pe.x;
             for (k, &i) in active.iter().enumerate() {
@@ -90,12 +95,11 @@ pub fn normal_equations(model: &Model, data: &[Attached], active: &[usize], kind
                 }
             }
             (h, g, e, jac, rows)
-        })
-        .map(|(h, g, e, _, _)| (h, g, e))
-        .reduce(
-            || (DMatrix::zeros(m, m), DVector::zeros(m), 0.0),
-            |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
-        );
+        }))
+        .collect();
+    let (h, g, e) = parts
+        .into_iter()
+        .fold((DMatrix::zeros(m, m), DVector::zeros(m), 0.0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
     let mut h = h;
     for k in 0..m {
         for l in 0..k {
@@ -184,6 +188,9 @@ pub fn step(
             st.dt *= 0.5;
         }
     }
+    // No decrease even with heavy damping: the frozen problem is at its minimum. Start the next
+    // iteration (new matches) from the initial damping, not from the exhausted one.
+    *st = StepState::INITIAL;
     StepOutcome { e_before: e0, e_after: e0, accepted: false }
 }
 
