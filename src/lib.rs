@@ -2,3 +2,4 @@
 pub mod cloud;
 pub mod io;
 pub mod mesh;
+pub mod render;

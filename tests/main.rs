@@ -1,0 +1,3 @@
+mod it {
+    pub mod render;
+}
