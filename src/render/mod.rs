@@ -6,9 +6,10 @@
 
 pub mod camera;
 pub mod colormap;
-mod font;
+pub(crate) mod font;
 pub mod image;
 pub mod options;
+pub mod plot;
 mod overlay;
 pub mod raster;
 

@@ -67,7 +67,7 @@ pub struct RenderOptions {
     pub point_radius_px: f64,
     /// How far behind the mesh surface (as a fraction of the scene's bounding radius) a point
     /// may lie and still be drawn, so points on the surface are not lost to depth quantisation
-    /// or the mesh's chordal error; 0 ..= 1. Default value: 0.01.
+    /// or the mesh's chordal error; 0 ..= 1. Default value: 0.02.
     pub point_depth_bias: f64,
     /// Fraction of the half shorter image side left free around the bounding sphere,
     /// 0 ..= 0.9. Default value: 0.12.
@@ -89,7 +89,7 @@ impl RenderOptions {
         back_color: [215, 90, 75],
         point_color: [255, 140, 0],
         point_radius_px: 2.5,
-        point_depth_bias: 0.01,
+        point_depth_bias: 0.02,
         margin: 0.12,
         overlay: true,
     };

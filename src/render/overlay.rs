@@ -66,8 +66,11 @@ pub fn axis_triad(img: &mut Image, cam: &Camera, background: [u8; 3]) {
         let (dx, dy) = cam.screen_dir(&v);
         let tip = (o.0 + len * dx, o.1 + len * dy);
         line(img, o, tip, 3, c);
-        let lx = o.0 + (len + 9.0) * dx - 5.0;
-        let ly = o.1 + (len + 9.0) * dy - 7.0;
+        if dx.hypot(dy) < 0.3 {
+            continue; // pointing at or away from the viewer: a label would sit on the origin
+        }
+        let lx = o.0 + (len + 10.0) * dx - 5.0;
+        let ly = o.1 + (len + 10.0) * dy - 7.0;
         draw_text(img, lx as i64, ly as i64, name, TEXT_SCALE, c, false);
     }
     img.fill_rect(o.0 as i64 - 2, o.1 as i64 - 2, 4, 4, ink(background));

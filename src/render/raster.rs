@@ -10,7 +10,7 @@
 //! interpolation of depth and per-vertex normals; a face whose geometric normal points away
 //! from the camera is a *back face* and is drawn in [`RenderOptions::back_color`]. Shading is
 //! Lambert + Blinn highlight from one directional light fixed to the camera (upper left, in
-//! front) plus ambient. Points are disc splats, depth-tested against the mesh with a bias, then
+//! front), a weak mirrored fill light and ambient. Points are disc splats, depth-tested against the mesh with a bias, then
 //! the overlays (axis triad, scale bar, legend) are drawn.
 
 use nalgebra::Vector3;
@@ -231,8 +231,10 @@ fn light_dir(cam: &Camera) -> Vector3<f64> {
     (-0.4 * cam.right + 0.55 * cam.up + 0.75 * cam.back).normalize()
 }
 
-const AMBIENT: f64 = 0.30;
-const DIFFUSE: f64 = 0.70;
+const AMBIENT: f64 = 0.28;
+const DIFFUSE: f64 = 0.62;
+/// A weak fill light from the lower right so the side away from the key light keeps its shape.
+const FILL: f64 = 0.22;
 const SPECULAR: f64 = 0.18;
 
 /// Colour of a surface of colour `base` with unit normal `n` (towards the viewer's side).
@@ -243,7 +245,9 @@ fn shade(base: [u8; 3], n: Option<Vector3<f64>>, light: Vector3<f64>, eye: Vecto
     let diff = n.dot(&light).max(0.0);
     let half = (light + eye).normalize();
     let spec = if diff > 0.0 { n.dot(&half).max(0.0).powi(40) } else { 0.0 };
-    let k = AMBIENT + DIFFUSE * diff;
+    // the fill light mirrors the key light through the view axis (lower right, in front)
+    let fill_dir = 2.0 * light.dot(&eye) * eye - light;
+    let k = AMBIENT + DIFFUSE * diff + FILL * n.dot(&fill_dir).max(0.0);
     base.map(|c| (c as f64 * k + 255.0 * SPECULAR * spec).round().clamp(0.0, 255.0) as u8)
 }
 
