@@ -3,3 +3,4 @@ pub mod cloud;
 pub mod io;
 pub mod mesh;
 pub mod render;
+pub mod report;

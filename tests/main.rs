@@ -1,3 +1,4 @@
 mod it {
     pub mod render;
+    pub mod report;
 }

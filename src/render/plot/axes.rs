@@ -51,7 +51,7 @@ pub(crate) struct Frame {
 
 impl Frame {
     pub fn new(opts: &PlotOptions, x: (f64, f64), y: (f64, f64), log_y: bool) -> Frame {
-        let top = if opts.title.is_some() { 34.0 } else { 16.0 };
+        let top = if opts.title.is_some() { 36.0 } else { 22.0 };
         let (left, right, bottom) = (78.0, 20.0, 48.0);
         Frame {
             left,

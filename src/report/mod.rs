@@ -1,0 +1,116 @@
+//! A self-contained HTML report of a fit: summary, parameter table, figures, notes.
+//!
+//! [`write_report`] writes one file, `DIR/index.html`, with inline CSS and every figure
+//! embedded as a `data:` URI (PNG as `image/png`, SVG as `image/svg+xml`, both base64), so the
+//! file can be moved, mailed or archived alone and opens without any network access. A
+//! Content-Security-Policy meta tag forbids the page from loading anything but inline styles,
+//! inline script and `data:` images. A small inline script sets
+//! `document.body.dataset.imagesOk` (`data-images-ok`) to `"true"` after `load` when every
+//! `<img>` decoded (`complete && naturalWidth > 0`), otherwise `"false"`; before `load` it
+//! is `"pending"`.
+
+mod base64;
+mod html;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+pub use html::render_html;
+
+/// Everything a report shows, in order: title, summary table, parameter table, figures, notes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Report {
+    /// Page title and top heading.
+    pub title: String,
+    /// `(name, value with unit)` rows, e.g. `("RMS distance", "0.0021 m")`, shown as given.
+    pub summary: Vec<(String, String)>,
+    /// Fitted parameters.
+    pub parameters: Vec<ParamRow>,
+    /// Figures, shown in order with their captions.
+    pub figures: Vec<Figure>,
+    /// Free-text notes (plain text, escaped), shown as a list at the end.
+    pub notes: Vec<String>,
+}
+
+/// One fitted parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamRow {
+    /// Parameter name as in the model (e.g. `a1`, `eps1`, `controls[2]`).
+    pub name: String,
+    /// Fitted value, in `unit`; shown with 6 significant digits.
+    pub value: f64,
+    /// One-sigma standard error in `unit`, if known; shown as `± …` or `—`.
+    pub std_error: Option<f64>,
+    /// Unit text (e.g. `m`, `rad`, or empty for dimensionless).
+    pub unit: String,
+}
+
+/// A figure and its caption.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Caption shown under the figure (plain text, escaped).
+    pub caption: String,
+    /// The image itself.
+    pub kind: FigureKind,
+}
+
+/// The bytes or text of a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FigureKind {
+    /// A PNG file's bytes (e.g. from [`Image::to_png`](crate::render::Image::to_png)).
+    Png(Vec<u8>),
+    /// An SVG document (e.g. from [`Plot::to_svg`](crate::render::plot::Plot::to_svg)).
+    Svg(String),
+}
+
+/// Why [`write_report`] failed.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// `path` (the report's `index.html`) exists and overwriting was not asked for.
+    #[error("{path} exists; pass overwrite to replace it")]
+    Exists {
+        /// The existing file.
+        path: PathBuf,
+    },
+    /// Creating the directory or writing / renaming a file at `path` failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The directory or file that could not be written.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+/// Writes `report` as `dir/index.html` and returns that path.
+///
+/// Creates `dir` (and parents) if missing. If `dir/index.html` already exists the call fails
+/// with [`ReportError::Exists`] unless `overwrite` is true. The page is written to a temporary
+/// file in `dir` and renamed over `index.html`, so readers never see a half-written report.
+pub fn write_report(dir: &Path, report: &Report, overwrite: bool) -> Result<PathBuf, ReportError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| ReportError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let target = dir.join("index.html");
+    if target.exists() && !overwrite {
+        return Err(ReportError::Exists { path: target });
+    }
+    let tmp = dir.join(format!(".index.html.tmp-{}", std::process::id()));
+    let html = render_html(report);
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(html.as_bytes())?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(&tmp)(e));
+    }
+    if let Err(e) = std::fs::rename(&tmp, &target) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(&target)(e));
+    }
+    Ok(target)
+}
