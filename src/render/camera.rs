@@ -36,7 +36,9 @@ pub struct Camera {
 /// The bounding sphere `(centre, radius)` of `points`: centre of the axis-aligned box, radius
 /// the largest distance from it. Non-finite points are skipped; with none left, or radius 0,
 /// the radius is 1 (so a lone point still gets a sensible scale).
-pub fn bounding_sphere<'a>(points: impl Iterator<Item = &'a Vector3<f64>> + Clone) -> (Vector3<f64>, f64) {
+pub fn bounding_sphere<'a>(
+    points: impl Iterator<Item = &'a Vector3<f64>> + Clone,
+) -> (Vector3<f64>, f64) {
     let finite = points.filter(|p| p.iter().all(|c| c.is_finite()));
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
@@ -60,7 +62,11 @@ pub fn view_basis(view_dir: Vector3<f64>, up: Vector3<f64>) -> [Vector3<f64>; 3]
     let b = view_dir.normalize();
     let mut u = up.normalize();
     if u.cross(&b).norm() < 1e-6 {
-        u = if b.y.abs() < 0.9 { Vector3::y() } else { Vector3::x() };
+        u = if b.y.abs() < 0.9 {
+            Vector3::y()
+        } else {
+            Vector3::x()
+        };
     }
     let r = u.cross(&b).normalize();
     let t = b.cross(&r);

@@ -164,7 +164,13 @@ pub(crate) fn draw_text(
 /// 1e-3 ≤ |x| < 1e5, otherwise `m e±k` with trailing zeros removed (e.g. `0.25`, `1200`, `5e-4`).
 pub fn format_number(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
-        return if x.is_nan() { "nan".into() } else if x == 0.0 { "0".into() } else { format!("{x}") };
+        return if x.is_nan() {
+            "nan".into()
+        } else if x == 0.0 {
+            "0".into()
+        } else {
+            format!("{x}")
+        };
     }
     let a = x.abs();
     if (1e-3..1e5).contains(&a) {

@@ -4,13 +4,15 @@
 //! Everything here takes plain data (a [`TriMesh`](crate::mesh::TriMesh), points, samples) and
 //! is deterministic: the same input gives the same bytes.
 
+#![warn(missing_docs)]
+
 pub mod camera;
 pub mod colormap;
 pub(crate) mod font;
 pub mod image;
 pub mod options;
-pub mod plot;
 mod overlay;
+pub mod plot;
 pub mod raster;
 
 pub use font::format_number;

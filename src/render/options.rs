@@ -97,7 +97,12 @@ impl RenderOptions {
     /// Sets the image size in pixels; each side must be in 16 ..= 8192.
     pub fn with_size(mut self, width: u32, height: u32) -> Result<Self, OptionError> {
         check((16..=8192).contains(&width), "width", width, "16 ..= 8192")?;
-        check((16..=8192).contains(&height), "height", height, "16 ..= 8192")?;
+        check(
+            (16..=8192).contains(&height),
+            "height",
+            height,
+            "16 ..= 8192",
+        )?;
         self.width = width;
         self.height = height;
         Ok(self)
@@ -140,7 +145,12 @@ impl RenderOptions {
 
     /// Sets the splat radius in pixels, 0.5 ..= 50.
     pub fn with_point_radius_px(mut self, r: f64) -> Result<Self, OptionError> {
-        check((0.5..=50.0).contains(&r), "point_radius_px", r, "0.5 ..= 50")?;
+        check(
+            (0.5..=50.0).contains(&r),
+            "point_radius_px",
+            r,
+            "0.5 ..= 50",
+        )?;
         self.point_radius_px = r;
         Ok(self)
     }

@@ -11,7 +11,8 @@ const TEXT_SCALE: u32 = 2;
 
 /// Dark text on a light background, light text on a dark one.
 fn ink(background: [u8; 3]) -> [u8; 3] {
-    let l = 0.299 * background[0] as f64 + 0.587 * background[1] as f64 + 0.114 * background[2] as f64;
+    let l =
+        0.299 * background[0] as f64 + 0.587 * background[1] as f64 + 0.114 * background[2] as f64;
     if l > 128.0 {
         [30, 30, 30]
     } else {
@@ -92,7 +93,15 @@ pub fn scale_bar(img: &mut Image, cam: &Camera, background: [u8; 3]) {
     let label = format_number(len);
     let tw = text_width(&label, TEXT_SCALE) as f64;
     let ty = y - 10.0 - (GLYPH_H * TEXT_SCALE) as f64;
-    draw_text(img, ((x0 + x1 - tw) / 2.0) as i64, ty as i64, &label, TEXT_SCALE, c, false);
+    draw_text(
+        img,
+        ((x0 + x1 - tw) / 2.0) as i64,
+        ty as i64,
+        &label,
+        TEXT_SCALE,
+        c,
+        false,
+    );
 }
 
 /// The colour legend on the right: a viridis bar from `range.0` (bottom) to `range.1` (top),

@@ -98,7 +98,11 @@ pub fn view_directions(oblique: Vector3<f64>, n: usize) -> Vec<Vector3<f64>> {
 /// Renders with an explicit camera (its size must match `opts`).
 pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image {
     if let Some(v) = &scene.point_values {
-        assert_eq!(v.len(), scene.points.len(), "point_values.len() != points.len()");
+        assert_eq!(
+            v.len(),
+            scene.points.len(),
+            "point_values.len() != points.len()"
+        );
     }
     let mut fb = Frame::new(opts);
     if let Some(mesh) = scene.mesh {
@@ -179,7 +183,11 @@ fn draw_mesh(fb: &mut Frame, mesh: &TriMesh, cam: &Camera, opts: &RenderOptions)
             if !front {
                 nn = -nn;
             }
-            let base = if front { opts.front_color } else { opts.back_color };
+            let base = if front {
+                opts.front_color
+            } else {
+                opts.back_color
+            };
             let c = shade(base, nn.try_normalize(1e-12), light, cam.back);
             let (x, y) = ((idx % fb.w) as i64, (idx / fb.w) as i64);
             fb.color.set_pixel(x, y, c);
@@ -200,8 +208,12 @@ fn raster_triangle(
     }
     let xs = s.map(|v| v.0);
     let ys = s.map(|v| v.1);
-    let x0 = (xs.iter().cloned().fold(f64::INFINITY, f64::min) - 0.5).floor().max(0.0) as usize;
-    let y0 = (ys.iter().cloned().fold(f64::INFINITY, f64::min) - 0.5).floor().max(0.0) as usize;
+    let x0 = (xs.iter().cloned().fold(f64::INFINITY, f64::min) - 0.5)
+        .floor()
+        .max(0.0) as usize;
+    let y0 = (ys.iter().cloned().fold(f64::INFINITY, f64::min) - 0.5)
+        .floor()
+        .max(0.0) as usize;
     let x1 = (xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - 0.5).ceil();
     let y1 = (ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - 0.5).ceil();
     let x1 = (x1.max(-1.0) as i64).min(fb.w as i64 - 1);
@@ -238,17 +250,30 @@ const FILL: f64 = 0.22;
 const SPECULAR: f64 = 0.18;
 
 /// Colour of a surface of colour `base` with unit normal `n` (towards the viewer's side).
-fn shade(base: [u8; 3], n: Option<Vector3<f64>>, light: Vector3<f64>, eye: Vector3<f64>) -> [u8; 3] {
+fn shade(
+    base: [u8; 3],
+    n: Option<Vector3<f64>>,
+    light: Vector3<f64>,
+    eye: Vector3<f64>,
+) -> [u8; 3] {
     let Some(n) = n else {
         return base.map(|c| (c as f64 * AMBIENT) as u8);
     };
     let diff = n.dot(&light).max(0.0);
     let half = (light + eye).normalize();
-    let spec = if diff > 0.0 { n.dot(&half).max(0.0).powi(40) } else { 0.0 };
+    let spec = if diff > 0.0 {
+        n.dot(&half).max(0.0).powi(40)
+    } else {
+        0.0
+    };
     // the fill light mirrors the key light through the view axis (lower right, in front)
     let fill_dir = 2.0 * light.dot(&eye) * eye - light;
     let k = AMBIENT + DIFFUSE * diff + FILL * n.dot(&fill_dir).max(0.0);
-    base.map(|c| (c as f64 * k + 255.0 * SPECULAR * spec).round().clamp(0.0, 255.0) as u8)
+    base.map(|c| {
+        (c as f64 * k + 255.0 * SPECULAR * spec)
+            .round()
+            .clamp(0.0, 255.0) as u8
+    })
 }
 
 fn draw_points(

@@ -9,6 +9,8 @@
 //! `<img>` decoded (`complete && naturalWidth > 0`), otherwise `"false"`; before `load` it
 //! is `"pending"`.
 
+#![warn(missing_docs)]
+
 mod base64;
 mod html;
 

@@ -14,7 +14,9 @@ use super::render::uv_sphere;
 
 /// A fresh empty directory under the test tmp dir.
 fn fresh_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report").join(name);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("report")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -34,7 +36,9 @@ fn sample_report() -> Report {
     let knots = [-h, -h, -h, 0.0, h, h, h];
     let controls = [(-h, 0.0), (-h / 2.0, 0.2), (h / 2.0, 0.8), (h, 1.0)];
     let alpha = alpha_plot(&curve, &knots, &controls, &PlotOptions::DEFAULT);
-    let residuals: Vec<f64> = (0..500).map(|i| ((i as f64) * 0.731).sin() * 0.01).collect();
+    let residuals: Vec<f64> = (0..500)
+        .map(|i| ((i as f64) * 0.731).sin() * 0.01)
+        .collect();
     let hist = histogram_plot(&residuals, 25, "distance (m)", &PlotOptions::DEFAULT);
     Report {
         title: "Fit of <sphere> & friends".into(),
@@ -85,19 +89,37 @@ fn report_is_self_contained_with_every_figure_in_order() {
     assert!(!html.contains("<sphere>"), "title must be escaped");
     assert!(html.contains("Fit of &lt;sphere&gt; &amp; friends"));
     assert_eq!(html.matches("<img src=\"data:image/png;base64,").count(), 2);
-    assert_eq!(html.matches("<img src=\"data:image/svg+xml;base64,").count(), 1);
+    assert_eq!(
+        html.matches("<img src=\"data:image/svg+xml;base64,")
+            .count(),
+        1
+    );
     let pos: Vec<usize> = r
         .figures
         .iter()
-        .map(|f| html.find(&format!("{}</figcaption>", f.caption)).expect("caption"))
+        .map(|f| {
+            html.find(&format!("{}</figcaption>", f.caption))
+                .expect("caption")
+        })
         .collect();
     assert!(pos.windows(2).all(|w| w[0] < w[1]), "figures in order");
-    for text in ["RMS distance", "0.0021 m", "a1", "1.00012", "± 0.00120000", "eps1", "—"] {
+    for text in [
+        "RMS distance",
+        "0.0021 m",
+        "a1",
+        "1.00012",
+        "± 0.00120000",
+        "eps1",
+        "—",
+    ] {
         assert!(html.contains(text), "missing {text}");
     }
     assert!(html.contains("data-images-ok=\"pending\"") && html.contains("imagesOk"));
     // no temp file left behind
-    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("index.html")]);
 }
 
@@ -187,19 +209,36 @@ fn report_renders_in_headless_chromium() {
     let args = vec![
         format!("--screenshot={}", shot.display()),
         "--window-size=1200,900".to_string(),
+        // without this, a virtual-time screenshot can catch the SVG half-rastered
+        "--run-all-compositor-stages-before-draw".to_string(),
         "--virtual-time-budget=5000".to_string(),
     ];
     let (ok, _) = run_with_timeout(&mut chromium(&dir.join("profile1"), &args, &url), limit);
     assert!(ok && shot.exists(), "chromium screenshot failed");
     let img = Image::from_png(&std::fs::read(&shot).unwrap()).unwrap();
     assert_eq!((img.width(), img.height()), (1200, 900));
-    let colours: BTreeSet<[u8; 3]> = img.data().chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+    let colours: BTreeSet<[u8; 3]> = img
+        .data()
+        .chunks_exact(3)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
     let ink = img.count_not([255, 255, 255]);
-    assert!(colours.len() > 50, "only {} colours: blank page?", colours.len());
+    assert!(
+        colours.len() > 50,
+        "only {} colours: blank page?",
+        colours.len()
+    );
     assert!(ink > 1200 * 900 / 50, "only {ink} non-white pixels");
 
-    let args = vec!["--dump-dom".to_string(), "--virtual-time-budget=5000".to_string()];
+    let args = vec![
+        "--dump-dom".to_string(),
+        "--virtual-time-budget=5000".to_string(),
+    ];
     let (ok, dom) = run_with_timeout(&mut chromium(&dir.join("profile2"), &args, &url), limit);
     assert!(ok, "chromium --dump-dom failed");
-    assert!(dom.contains("data-images-ok=\"true\""), "images not all decoded: {}", &dom[..dom.len().min(300)]);
+    assert!(
+        dom.contains("data-images-ok=\"true\""),
+        "images not all decoded: {}",
+        &dom[..dom.len().min(300)]
+    );
 }

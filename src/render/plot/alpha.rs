@@ -48,7 +48,13 @@ pub fn alpha_plot(
     f.draw(&mut plot, opts, ("u (rad)", "α(u)"), &x_ticks, &y_ticks);
     for a in [0.0, 1.0] {
         let pts = vec![(f.left, f.py(a)), (f.right(), f.py(a))];
-        plot.push("bound", Shape::Line { pts, stroke: Stroke::dashed([150; 3], 1.0, 5.0, 3.0) });
+        plot.push(
+            "bound",
+            Shape::Line {
+                pts,
+                stroke: Stroke::dashed([150; 3], 1.0, 5.0, 3.0),
+            },
+        );
     }
     knot_markers(&mut plot, &f, knots);
     if !controls.is_empty() {
@@ -58,7 +64,13 @@ pub fn alpha_plot(
     }
     if !curve.is_empty() {
         let pts = curve.iter().map(|&(u, a)| (f.px(u), f.py(a))).collect();
-        let e = plot.push("alpha-curve", Shape::Line { pts, stroke: Stroke::solid(CURVE, 2.2) });
+        let e = plot.push(
+            "alpha-curve",
+            Shape::Line {
+                pts,
+                stroke: Stroke::solid(CURVE, 2.2),
+            },
+        );
         e.data = vec![
             ("u", join_exact(curve.iter().map(|p| p.0))),
             ("alpha", join_exact(curve.iter().map(|p| p.1))),
@@ -67,7 +79,14 @@ pub fn alpha_plot(
     for &(u, a) in controls {
         let c = (f.px(u), f.py(a), 4.5);
         let stroke = Some(Stroke::solid([255; 3], 1.2));
-        let e = plot.push("control", Shape::Circle { c, fill: CONTROL, stroke });
+        let e = plot.push(
+            "control",
+            Shape::Circle {
+                c,
+                fill: CONTROL,
+                stroke,
+            },
+        );
         e.data = vec![("u", format!("{u:?}")), ("alpha", format!("{a:?}"))];
     }
     plot
@@ -90,7 +109,17 @@ fn knot_markers(plot: &mut Plot, f: &Frame, knots: &[f64]) {
         prev = Some(u);
         let (x, y) = (f.px(u), f.py(0.0) + 2.0 + level as f64 * KNOT_STACK_PX);
         let pts = vec![(x, y), (x - 4.5, y + 7.0), (x + 4.5, y + 7.0)];
-        let e = plot.push("knot", Shape::Polygon { pts, fill: KNOT, stroke: None });
-        e.data = vec![("u", format!("{u:?}")), ("multiplicity-index", level.to_string())];
+        let e = plot.push(
+            "knot",
+            Shape::Polygon {
+                pts,
+                fill: KNOT,
+                stroke: None,
+            },
+        );
+        e.data = vec![
+            ("u", format!("{u:?}")),
+            ("multiplicity-index", level.to_string()),
+        ];
     }
 }

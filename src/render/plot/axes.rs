@@ -32,9 +32,7 @@ pub fn nice_ticks(lo: f64, hi: f64, max_n: usize) -> Vec<f64> {
     };
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
-    (first..=last)
-        .map(at)
-        .collect()
+    (first..=last).map(at).collect()
 }
 
 /// The plot area and its data ranges (`y` in log10 units when `log_y`).
@@ -109,25 +107,70 @@ impl Frame {
         for (x, label) in x_ticks {
             let px = self.px(*x);
             let grid = vec![(px, self.top), (px, self.bottom())];
-            plot.push("grid", Shape::Line { pts: grid, stroke: Stroke::solid(GRID, 1.0) });
+            plot.push(
+                "grid",
+                Shape::Line {
+                    pts: grid,
+                    stroke: Stroke::solid(GRID, 1.0),
+                },
+            );
             let tick = vec![(px, self.bottom()), (px, self.bottom() + 5.0)];
-            plot.push("tick", Shape::Line { pts: tick, stroke: Stroke::solid(FRAME, 1.0) });
-            self.text(plot, "tick-label", (px, self.bottom() + 19.0), label, Anchor::Middle, false);
+            plot.push(
+                "tick",
+                Shape::Line {
+                    pts: tick,
+                    stroke: Stroke::solid(FRAME, 1.0),
+                },
+            );
+            self.text(
+                plot,
+                "tick-label",
+                (px, self.bottom() + 19.0),
+                label,
+                Anchor::Middle,
+                false,
+            );
         }
         for (y, label) in y_ticks {
             let py = self.py(*y);
             let grid = vec![(self.left, py), (self.right(), py)];
-            plot.push("grid", Shape::Line { pts: grid, stroke: Stroke::solid(GRID, 1.0) });
+            plot.push(
+                "grid",
+                Shape::Line {
+                    pts: grid,
+                    stroke: Stroke::solid(GRID, 1.0),
+                },
+            );
             let tick = vec![(self.left - 5.0, py), (self.left, py)];
-            plot.push("tick", Shape::Line { pts: tick, stroke: Stroke::solid(FRAME, 1.0) });
-            self.text(plot, "tick-label", (self.left - 8.0, py + 5.0), label, Anchor::End, false);
+            plot.push(
+                "tick",
+                Shape::Line {
+                    pts: tick,
+                    stroke: Stroke::solid(FRAME, 1.0),
+                },
+            );
+            self.text(
+                plot,
+                "tick-label",
+                (self.left - 8.0, py + 5.0),
+                label,
+                Anchor::End,
+                false,
+            );
         }
         let xl = (self.left + self.width / 2.0, self.bottom() + 40.0);
         self.text(plot, "axis-label", xl, labels.0, Anchor::Middle, false);
         let yl = (17.0, self.top + self.height / 2.0);
         self.text(plot, "axis-label", yl, labels.1, Anchor::Middle, true);
         if let Some(t) = &opts.title {
-            self.text(plot, "title", (opts.width as f64 / 2.0, 22.0), t, Anchor::Middle, false);
+            self.text(
+                plot,
+                "title",
+                (opts.width as f64 / 2.0, 22.0),
+                t,
+                Anchor::Middle,
+                false,
+            );
         }
     }
 

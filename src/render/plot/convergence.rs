@@ -38,7 +38,11 @@ pub fn convergence_plot(
     let logs = shown.iter().map(|p| p.1.log10());
     let lo = logs.clone().fold(f64::INFINITY, f64::min);
     let hi = logs.fold(f64::NEG_INFINITY, f64::max);
-    let (y0, mut y1) = if lo <= hi { (lo.floor(), hi.ceil()) } else { (-3.0, 0.0) };
+    let (y0, mut y1) = if lo <= hi {
+        (lo.floor(), hi.ceil())
+    } else {
+        (-3.0, 0.0)
+    };
     if y1 <= y0 {
         y1 = y0 + 1.0;
     }
@@ -57,15 +61,31 @@ pub fn convergence_plot(
     f.draw(&mut plot, opts, ("iteration", "error"), &x_ticks, &y_ticks);
     stages(&mut plot, &f, stage_boundaries);
     if !shown.is_empty() {
-        let pts = shown.iter().map(|&(i, e)| (f.px(i as f64), f.py(e.log10()))).collect();
-        let e = plot.push("series", Shape::Line { pts, stroke: Stroke::solid(SERIES, 2.0) });
+        let pts = shown
+            .iter()
+            .map(|&(i, e)| (f.px(i as f64), f.py(e.log10())))
+            .collect();
+        let e = plot.push(
+            "series",
+            Shape::Line {
+                pts,
+                stroke: Stroke::solid(SERIES, 2.0),
+            },
+        );
         e.data = vec![
             ("iteration", join_exact(shown.iter().map(|p| p.0 as f64))),
             ("error", join_exact(shown.iter().map(|p| p.1))),
         ];
     } else {
         let at = (f.left + f.width / 2.0, f.top + f.height / 2.0);
-        f.text(&mut plot, "no-data", at, "no positive errors to show", Anchor::Middle, false);
+        f.text(
+            &mut plot,
+            "no-data",
+            at,
+            "no positive errors to show",
+            Anchor::Middle,
+            false,
+        );
     }
     plot
 }
@@ -75,10 +95,19 @@ fn stages(plot: &mut Plot, f: &Frame, stage_boundaries: &[(usize, String)]) {
     for (iter, label) in stage_boundaries {
         let x = f.px(*iter as f64);
         let pts = vec![(x, f.top), (x, f.bottom())];
-        let e = plot.push("stage", Shape::Line { pts, stroke: Stroke::dashed(STAGE, 1.3, 6.0, 4.0) });
+        let e = plot.push(
+            "stage",
+            Shape::Line {
+                pts,
+                stroke: Stroke::dashed(STAGE, 1.3, 6.0, 4.0),
+            },
+        );
         e.data = vec![("iteration", iter.to_string()), ("label", label.clone())];
         let w = label.chars().count() as f64 * 12.0;
-        let row = row_end.iter().position(|&end| end + 6.0 < x).unwrap_or(row_end.len());
+        let row = row_end
+            .iter()
+            .position(|&end| end + 6.0 < x)
+            .unwrap_or(row_end.len());
         if row == row_end.len() {
             row_end.push(0.0);
         }

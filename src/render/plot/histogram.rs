@@ -49,7 +49,14 @@ pub fn histogram_plot(values: &[f64], bins: usize, x_label: &str, opts: &PlotOpt
         let y = f.py(c as f64);
         let r = (x0, y, x1 - x0, f.bottom() - y);
         let stroke = (bins <= 100).then_some(Stroke::solid([255; 3], 0.8));
-        let e = plot.push("bar", Shape::Rect { r, fill: Some(BAR), stroke });
+        let e = plot.push(
+            "bar",
+            Shape::Rect {
+                r,
+                fill: Some(BAR),
+                stroke,
+            },
+        );
         e.data = vec![
             ("lo", format!("{b0:?}")),
             ("hi", format!("{b1:?}")),
@@ -58,7 +65,14 @@ pub fn histogram_plot(values: &[f64], bins: usize, x_label: &str, opts: &PlotOpt
     }
     if finite.is_empty() {
         let at = (f.left + f.width / 2.0, f.top + f.height / 2.0);
-        f.text(&mut plot, "no-data", at, "no finite values", Anchor::Middle, false);
+        f.text(
+            &mut plot,
+            "no-data",
+            at,
+            "no finite values",
+            Anchor::Middle,
+            false,
+        );
     }
     plot
 }

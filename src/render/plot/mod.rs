@@ -55,8 +55,18 @@ impl PlotOptions {
 
     /// Sets the size in pixels (width 200 ..= 4096, height 150 ..= 4096).
     pub fn with_size(mut self, width: u32, height: u32) -> Result<Self, OptionError> {
-        check((200..=4096).contains(&width), "width", width, "200 ..= 4096")?;
-        check((150..=4096).contains(&height), "height", height, "150 ..= 4096")?;
+        check(
+            (200..=4096).contains(&width),
+            "width",
+            width,
+            "200 ..= 4096",
+        )?;
+        check(
+            (150..=4096).contains(&height),
+            "height",
+            height,
+            "150 ..= 4096",
+        )?;
         self.width = width;
         self.height = height;
         Ok(self)
@@ -113,15 +123,37 @@ impl Stroke {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Shape {
     /// An open polyline.
-    Line { pts: Vec<(f64, f64)>, stroke: Stroke },
+    Line {
+        pts: Vec<(f64, f64)>,
+        stroke: Stroke,
+    },
     /// A closed polygon, filled and optionally outlined.
-    Polygon { pts: Vec<(f64, f64)>, fill: [u8; 3], stroke: Option<Stroke> },
+    Polygon {
+        pts: Vec<(f64, f64)>,
+        fill: [u8; 3],
+        stroke: Option<Stroke>,
+    },
     /// An axis-aligned rectangle `(x, y, w, h)`, filled (or not) and optionally outlined.
-    Rect { r: (f64, f64, f64, f64), fill: Option<[u8; 3]>, stroke: Option<Stroke> },
+    Rect {
+        r: (f64, f64, f64, f64),
+        fill: Option<[u8; 3]>,
+        stroke: Option<Stroke>,
+    },
     /// A circle `(cx, cy, radius)`.
-    Circle { c: (f64, f64, f64), fill: [u8; 3], stroke: Option<Stroke> },
+    Circle {
+        c: (f64, f64, f64),
+        fill: [u8; 3],
+        stroke: Option<Stroke>,
+    },
     /// Text with its baseline anchor; `vertical` rotates it −90° about the anchor.
-    Text { at: (f64, f64), text: String, size: f64, anchor: Anchor, vertical: bool, color: [u8; 3] },
+    Text {
+        at: (f64, f64),
+        text: String,
+        size: f64,
+        anchor: Anchor,
+        vertical: bool,
+        color: [u8; 3],
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -38,13 +38,30 @@ fn path(pts: &[(f64, f64)], close: bool) -> Option<tiny_skia::Path> {
     pb.finish()
 }
 
-fn fill_and_stroke(pm: &mut Pixmap, p: Option<tiny_skia::Path>, fill: Option<[u8; 3]>, s: Option<&Stroke>) {
+fn fill_and_stroke(
+    pm: &mut Pixmap,
+    p: Option<tiny_skia::Path>,
+    fill: Option<[u8; 3]>,
+    s: Option<&Stroke>,
+) {
     let Some(p) = p else { return };
     if let Some(f) = fill {
-        pm.fill_path(&p, &paint(f), FillRule::Winding, Transform::identity(), None);
+        pm.fill_path(
+            &p,
+            &paint(f),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
     if let Some(s) = s {
-        pm.stroke_path(&p, &paint(s.color), &sk_stroke(s), Transform::identity(), None);
+        pm.stroke_path(
+            &p,
+            &paint(s.color),
+            &sk_stroke(s),
+            Transform::identity(),
+            None,
+        );
     }
 }
 
@@ -59,7 +76,9 @@ pub(crate) fn draw(plot: &Plot) -> Image {
     pm.fill(Color::WHITE);
     for e in &plot.elements {
         match &e.shape {
-            Shape::Line { pts, stroke } => fill_and_stroke(&mut pm, path(pts, false), None, Some(stroke)),
+            Shape::Line { pts, stroke } => {
+                fill_and_stroke(&mut pm, path(pts, false), None, Some(stroke))
+            }
             Shape::Polygon { pts, fill, stroke } => {
                 fill_and_stroke(&mut pm, path(pts, true), Some(*fill), stroke.as_ref())
             }
@@ -82,7 +101,15 @@ pub(crate) fn draw(plot: &Plot) -> Image {
         img.set_pixel(x as i64, y as i64, [px.red(), px.green(), px.blue()]);
     }
     for e in &plot.elements {
-        if let Shape::Text { at, text, size, anchor, vertical, color } = &e.shape {
+        if let Shape::Text {
+            at,
+            text,
+            size,
+            anchor,
+            vertical,
+            color,
+        } = &e.shape
+        {
             let s = font_scale(*size);
             let w = text_width(text, s) as f64;
             let shift = match anchor {
@@ -93,9 +120,25 @@ pub(crate) fn draw(plot: &Plot) -> Image {
             let gh = (GLYPH_H * s) as f64;
             if *vertical {
                 // baseline on x (glyph tops to the left), text running up from y + shift
-                draw_text(&mut img, (at.0 - gh) as i64, (at.1 + shift) as i64, text, s, *color, true);
+                draw_text(
+                    &mut img,
+                    (at.0 - gh) as i64,
+                    (at.1 + shift) as i64,
+                    text,
+                    s,
+                    *color,
+                    true,
+                );
             } else {
-                draw_text(&mut img, (at.0 - shift) as i64, (at.1 - gh) as i64, text, s, *color, false);
+                draw_text(
+                    &mut img,
+                    (at.0 - shift) as i64,
+                    (at.1 - gh) as i64,
+                    text,
+                    s,
+                    *color,
+                    false,
+                );
             }
         }
     }
