@@ -105,8 +105,8 @@ pub fn scale_bar(img: &mut Image, cam: &Camera, background: [u8; 3]) {
 }
 
 /// The colour legend on the right: a viridis bar from `range.0` (bottom) to `range.1` (top),
-/// the two ends labelled.
-pub fn legend(img: &mut Image, range: (f64, f64), background: [u8; 3]) {
+/// the two ends labelled, and `label` (if any) written upwards beside the bar.
+pub fn legend(img: &mut Image, range: (f64, f64), label: Option<&str>, background: [u8; 3]) {
     let h = (img.height() as i64 / 3).max(20);
     let w = 12;
     let x = img.width() as i64 - 24 - w;
@@ -122,4 +122,19 @@ pub fn legend(img: &mut Image, range: (f64, f64), background: [u8; 3]) {
         let lx = (x + w / 2 - tw / 2).min(img.width() as i64 - tw - 4);
         draw_text(img, lx, yy, &label, TEXT_SCALE, c, false);
     }
+    if let Some(text) = label {
+        let s = if text_width(text, TEXT_SCALE) as i64 <= h {
+            TEXT_SCALE
+        } else {
+            1
+        };
+        let tw = text_width(text, s) as i64;
+        let gx = x - 8 - (GLYPH_H * s) as i64;
+        draw_text(img, gx, y0 + (h + tw) / 2, text, s, c, true);
+    }
+}
+
+/// A caption in the top-left corner (e.g. the view's name).
+pub fn caption(img: &mut Image, text: &str, background: [u8; 3]) {
+    draw_text(img, 10, 10, text, TEXT_SCALE, ink(background), false);
 }

@@ -33,6 +33,9 @@ pub struct Scene<'a> {
     /// [`colormap::viridis`] over the finite values' `[min, max]`, which the legend shows.
     /// NaN values are drawn grey. `None`: all points in [`RenderOptions::point_color`].
     pub point_values: Option<Vec<f64>>,
+    /// What the values are, with unit (e.g. `"distance (m)"`), written beside the legend.
+    /// Printable ASCII reads best (the built-in font has no other glyphs but α and π).
+    pub value_label: Option<String>,
 }
 
 impl<'a> Scene<'a> {
@@ -63,12 +66,38 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Image {
 /// Renders `n` views of `scene` at one common scale (the fit depends only on the bounding
 /// sphere): `n = 1` is `opts.view_dir`; otherwise front (from −y), side (from +x), oblique
 /// (`opts.view_dir`), top (from +z), then further views orbiting z at the oblique elevation.
+/// With `opts.overlay` each image is captioned with its view's name (see [`view_names`]).
 /// Combine them with [`Image::tile`].
 pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image> {
     let (c, r) = scene.bounding_sphere();
+    let names = view_names(n);
     view_directions(opts.view_dir, n)
         .into_iter()
-        .map(|v| render_camera(scene, opts, &Camera::fit_view(c, r, opts, v)))
+        .zip(names)
+        .map(|(v, name)| {
+            let mut img = render_camera(scene, opts, &Camera::fit_view(c, r, opts, v));
+            if opts.overlay && n > 1 {
+                overlay::caption(&mut img, &name, opts.background);
+            }
+            img
+        })
+        .collect()
+}
+
+/// The names of the views [`render_views`] draws: `front (-y)`, `side (+x)`, `oblique`,
+/// `top (+z)`, then `orbit 1`, `orbit 2`, …; `["oblique"]` for `n = 1`.
+pub fn view_names(n: usize) -> Vec<String> {
+    if n == 1 {
+        return vec!["oblique".into()];
+    }
+    let fixed = ["front (-y)", "side (+x)", "oblique", "top (+z)"];
+    (0..n)
+        .map(|k| {
+            fixed
+                .get(k)
+                .map(|s| s.to_string())
+                .unwrap_or_else(|| format!("orbit {}", k - 3))
+        })
         .collect()
 }
 
@@ -115,7 +144,8 @@ pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image
         overlay::axis_triad(&mut img, cam, opts.background);
         overlay::scale_bar(&mut img, cam, opts.background);
         if let Some(range) = range {
-            overlay::legend(&mut img, range, opts.background);
+            let label = scene.value_label.as_deref();
+            overlay::legend(&mut img, range, label, opts.background);
         }
     }
     img

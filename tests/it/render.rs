@@ -196,6 +196,7 @@ fn point_behind_mesh_hidden_point_in_front_and_on_surface_shown() {
         mesh: Some(&mesh),
         points: vec![behind, front, on],
         point_values: None,
+        value_label: None,
     };
     let opts = top_view();
     let img = render(&scene, &opts);
@@ -262,6 +263,7 @@ fn same_input_same_png_bytes() {
         mesh: Some(&mesh),
         points,
         point_values: Some(vals),
+        value_label: Some("distance (m)".into()),
     };
     let a = render(&scene, &RenderOptions::DEFAULT).to_png();
     let b = render(&scene, &RenderOptions::DEFAULT).to_png();
@@ -352,13 +354,15 @@ fn example_pictures() {
         mesh: Some(&mesh),
         points,
         point_values: Some(vals),
+        value_label: Some("distance (m)".into()),
     };
     let img = render(&scene, &RenderOptions::DEFAULT);
     std::fs::write(dir.join("sphere_points.png"), img.to_png()).unwrap();
     let t = torus(1.0, 0.35, 64, 32);
     let mut pts = Vec::new();
     for k in 0..300 {
-        let (u, w) = (k as f64 * 0.37, k as f64 * 1.13);
+        // golden-ratio sequences in both angles
+        let (u, w) = (k as f64 * 0.618034 * TAU, k as f64 * 0.754878 * TAU);
         let rho = 1.0 + 0.36 * w.cos();
         pts.push(Vector3::new(rho * u.cos(), rho * u.sin(), 0.36 * w.sin()));
     }
@@ -366,6 +370,7 @@ fn example_pictures() {
         mesh: Some(&t),
         points: pts,
         point_values: None,
+        value_label: None,
     };
     let views = render_views(&scene, &RenderOptions::DEFAULT, 3);
     std::fs::write(
@@ -382,6 +387,44 @@ fn example_pictures() {
         .unwrap();
     let img = render(&Scene::with_mesh(&hemi), &below);
     std::fs::write(dir.join("open_hemisphere.png"), img.to_png()).unwrap();
+}
+
+#[test]
+fn empty_and_points_only_scenes_render() {
+    let img = render(&Scene::default(), &RenderOptions::DEFAULT);
+    assert_eq!((img.width(), img.height()), (640, 480));
+    let bare = render(&Scene::default(), &top_view());
+    assert_eq!(
+        bare.count_not([255; 3]),
+        0,
+        "nothing but background without overlay"
+    );
+    let scene = Scene {
+        points: vec![
+            Vector3::new(1.0, 2.0, 3.0),
+            Vector3::new(f64::NAN, 0.0, 0.0),
+        ],
+        point_values: Some(vec![f64::NAN, 1.0]),
+        ..Scene::default()
+    };
+    let img = render(&scene, &top_view());
+    let (c, r) = scene.bounding_sphere();
+    let cam = Camera::fit(c, r, &top_view());
+    assert_eq!(
+        pixel_at(&img, &cam, scene.points[0]),
+        blendfit::render::colormap::NO_VALUE
+    );
+}
+
+#[test]
+#[should_panic(expected = "point_values.len() != points.len()")]
+fn mismatched_point_values_panic() {
+    let scene = Scene {
+        points: vec![Vector3::zeros()],
+        point_values: Some(vec![]),
+        ..Scene::default()
+    };
+    render(&scene, &RenderOptions::DEFAULT);
 }
 
 mod plot;
