@@ -19,8 +19,10 @@ pub struct Image {
 pub struct PngDecodeError(#[from] png::DecodingError);
 
 impl Image {
-    /// A `width × height` image filled with `fill` (RGB, 0–255 per channel).
+    /// A `width × height` image filled with `fill` (RGB, 0–255 per channel); a zero side is
+    /// taken as 1 pixel (PNG has no empty images).
     pub fn new(width: u32, height: u32, fill: [u8; 3]) -> Self {
+        let (width, height) = (width.max(1), height.max(1));
         let n = width as usize * height as usize;
         let mut data = Vec::with_capacity(n * 3);
         for _ in 0..n {

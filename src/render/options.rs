@@ -176,6 +176,34 @@ impl RenderOptions {
     }
 }
 
+impl RenderOptions {
+    /// These options with every field forced into its valid range (fields are public, so a
+    /// caller may have set them directly): sizes and numbers are clamped, NaN numbers and
+    /// zero or non-finite vectors become their defaults. The renderer uses this copy.
+    pub fn sanitized(&self) -> RenderOptions {
+        let d = &Self::DEFAULT;
+        let num =
+            |v: f64, lo: f64, hi: f64, def: f64| if v.is_nan() { def } else { v.clamp(lo, hi) };
+        let vec = |v: Vector3<f64>, def: Vector3<f64>| {
+            if v.iter().all(|c| c.is_finite()) && v.norm() > 1e-12 {
+                v
+            } else {
+                def
+            }
+        };
+        RenderOptions {
+            width: self.width.clamp(16, 8192),
+            height: self.height.clamp(16, 8192),
+            view_dir: vec(self.view_dir, d.view_dir),
+            up: vec(self.up, d.up),
+            point_radius_px: num(self.point_radius_px, 0.5, 50.0, d.point_radius_px),
+            point_depth_bias: num(self.point_depth_bias, 0.0, 1.0, d.point_depth_bias),
+            margin: num(self.margin, 0.0, 0.9, d.margin),
+            ..self.clone()
+        }
+    }
+}
+
 impl Default for RenderOptions {
     fn default() -> Self {
         Self::DEFAULT

@@ -59,6 +59,7 @@ impl<'a> Scene<'a> {
 /// # Panics
 /// If `scene.point_values` is `Some` with a length different from `scene.points`.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Image {
+    let opts = &opts.sanitized();
     let (c, r) = scene.bounding_sphere();
     render_camera(scene, opts, &Camera::fit(c, r, opts))
 }
@@ -69,6 +70,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Image {
 /// With `opts.overlay` each image is captioned with its view's name (see [`view_names`]).
 /// Combine them with [`Image::tile`].
 pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image> {
+    let opts = &opts.sanitized();
     let (c, r) = scene.bounding_sphere();
     let names = view_names(n);
     view_directions(opts.view_dir, n)
@@ -124,8 +126,12 @@ pub fn view_directions(oblique: Vector3<f64>, n: usize) -> Vec<Vector3<f64>> {
     dirs
 }
 
-/// Renders with an explicit camera (its size must match `opts`).
+/// Renders with an explicit camera (fit it with the same `opts`, e.g. [`Camera::fit`]).
+///
+/// # Panics
+/// As [`render`].
 pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image {
+    let opts = &opts.sanitized();
     if let Some(v) = &scene.point_values {
         assert_eq!(
             v.len(),

@@ -217,6 +217,61 @@ fn point_behind_mesh_hidden_point_in_front_and_on_surface_shown() {
     assert_eq!(pixel_at(&img, &cam, behind), opts.point_color);
 }
 
+/// Points exactly on the unit sphere (outside the inscribed mesh by at most its chordal error
+/// 1 − cos(π/48) ≈ 0.2 %) show where the sphere faces the camera and are hidden on the far side.
+#[test]
+fn points_on_a_sphere_show_in_front_and_hide_behind() {
+    let mesh = uv_sphere(1.0, 48, 24);
+    let opts = RenderOptions::DEFAULT.with_overlay(false);
+    let dirs: Vec<Vector3<f64>> = (0..300)
+        .map(|k| {
+            let z = 1.0 - 2.0 * (k as f64 + 0.5) / 300.0;
+            let ph = k as f64 * 2.399963;
+            let s = (1.0 - z * z).sqrt();
+            Vector3::new(s * ph.cos(), s * ph.sin(), z)
+        })
+        .collect();
+    let scene = Scene {
+        mesh: Some(&mesh),
+        points: dirs.clone(),
+        ..Scene::default()
+    };
+    let img = render(&scene, &opts);
+    let (c, r) = scene.bounding_sphere();
+    let cam = Camera::fit(c, r, &opts);
+    let (mut front, mut back) = (0, 0);
+    for p in &dirs {
+        let facing = p.dot(&cam.back);
+        let shown = pixel_at(&img, &cam, *p) == opts.point_color;
+        if facing > 0.15 {
+            assert!(shown, "front point {p:?} hidden");
+            front += 1;
+        } else if facing < -0.15 {
+            assert!(!shown, "far-side point {p:?} drawn");
+            back += 1;
+        }
+    }
+    assert!(front > 100 && back > 100);
+}
+
+#[test]
+fn options_set_directly_out_of_range_are_clamped() {
+    let mut o = RenderOptions::DEFAULT;
+    o.width = 0;
+    o.margin = f64::NAN;
+    o.view_dir = Vector3::zeros();
+    let img = render(&Scene::default(), &o);
+    assert_eq!((img.width(), img.height()), (16, 480));
+    let s = o.sanitized();
+    assert_eq!(
+        (s.margin, s.view_dir),
+        (
+            RenderOptions::DEFAULT.margin,
+            RenderOptions::DEFAULT.view_dir
+        )
+    );
+}
+
 #[test]
 fn back_face_gets_back_colour() {
     let tri = TriMesh {
