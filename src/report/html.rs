@@ -59,7 +59,22 @@ fn sig6(x: f64) -> String {
 /// The complete HTML page for `report` (UTF-8, no external references).
 pub fn render_html(report: &Report) -> String {
     let mut h = String::new();
-    let title = esc(&report.title);
+    head(&mut h, &esc(&report.title));
+    summary(&mut h, report);
+    parameters(&mut h, report);
+    figures(&mut h, report);
+    if !report.notes.is_empty() {
+        h.push_str("<h2>Notes</h2>\n<ul class=\"notes\">\n");
+        for n in &report.notes {
+            let _ = writeln!(h, "<li>{}</li>", esc(n));
+        }
+        h.push_str("</ul>\n");
+    }
+    let _ = write!(h, "<script>{SCRIPT}</script>\n</body>\n</html>\n");
+    h
+}
+
+fn head(h: &mut String, title: &str) {
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
@@ -69,37 +84,49 @@ pub fn render_html(report: &Report) -> String {
          <title>{title}</title>\n<style>{STYLE}</style>\n</head>\n\
          <body data-images-ok=\"pending\">\n<h1>{title}</h1>\n"
     );
-    if !report.summary.is_empty() {
-        h.push_str("<h2>Summary</h2>\n<table class=\"summary\">\n");
-        for (k, v) in &report.summary {
-            let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
-        }
-        h.push_str("</table>\n");
+}
+
+fn summary(h: &mut String, report: &Report) {
+    if report.summary.is_empty() {
+        return;
     }
-    if !report.parameters.is_empty() {
-        h.push_str(
-            "<h2>Parameters</h2>\n<table class=\"parameters\">\n\
-             <tr><th>name</th><th>value</th><th>std. error</th><th>unit</th></tr>\n",
+    h.push_str("<h2>Summary</h2>\n<table class=\"summary\">\n");
+    for (k, v) in &report.summary {
+        let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
+    }
+    h.push_str("</table>\n");
+}
+
+fn parameters(h: &mut String, report: &Report) {
+    if report.parameters.is_empty() {
+        return;
+    }
+    h.push_str(
+        "<h2>Parameters</h2>\n<table class=\"parameters\">\n\
+         <tr><th>name</th><th>value</th><th>std. error</th><th>unit</th></tr>\n",
+    );
+    for p in &report.parameters {
+        let se = p
+            .std_error
+            .map(|s| format!("± {}", sig6(s)))
+            .unwrap_or_else(|| "—".into());
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td></tr>",
+            esc(&p.name),
+            sig6(p.value),
+            esc(&se),
+            esc(&p.unit)
         );
-        for p in &report.parameters {
-            let se = p
-                .std_error
-                .map(|s| format!("± {}", sig6(s)))
-                .unwrap_or_else(|| "—".into());
-            let _ = writeln!(
-                h,
-                "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td></tr>",
-                esc(&p.name),
-                sig6(p.value),
-                esc(&se),
-                esc(&p.unit)
-            );
-        }
-        h.push_str("</table>\n");
     }
-    if !report.figures.is_empty() {
-        h.push_str("<h2>Figures</h2>\n");
+    h.push_str("</table>\n");
+}
+
+fn figures(h: &mut String, report: &Report) {
+    if report.figures.is_empty() {
+        return;
     }
+    h.push_str("<h2>Figures</h2>\n");
     for (k, f) in report.figures.iter().enumerate() {
         let (mime, b64) = match &f.kind {
             FigureKind::Png(b) => ("image/png", base64::encode(b)),
@@ -113,13 +140,4 @@ pub fn render_html(report: &Report) -> String {
             n = k + 1
         );
     }
-    if !report.notes.is_empty() {
-        h.push_str("<h2>Notes</h2>\n<ul class=\"notes\">\n");
-        for n in &report.notes {
-            let _ = writeln!(h, "<li>{}</li>", esc(n));
-        }
-        h.push_str("</ul>\n");
-    }
-    let _ = write!(h, "<script>{SCRIPT}</script>\n</body>\n</html>\n");
-    h
 }

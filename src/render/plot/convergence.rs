@@ -25,27 +25,7 @@ pub fn convergence_plot(
         .copied()
         .filter(|(_, e)| e.is_finite() && *e > 0.0)
         .collect();
-    let iters = shown
-        .iter()
-        .map(|p| p.0)
-        .chain(stage_boundaries.iter().map(|s| s.0));
-    let (mut x0, mut x1) = iters.fold((usize::MAX, 0), |(lo, hi), i| (lo.min(i), hi.max(i)));
-    if x0 > x1 {
-        (x0, x1) = (0, 1);
-    } else if x0 == x1 {
-        x1 = x0 + 1;
-    }
-    let logs = shown.iter().map(|p| p.1.log10());
-    let lo = logs.clone().fold(f64::INFINITY, f64::min);
-    let hi = logs.fold(f64::NEG_INFINITY, f64::max);
-    let (y0, mut y1) = if lo <= hi {
-        (lo.floor(), hi.ceil())
-    } else {
-        (-3.0, 0.0)
-    };
-    if y1 <= y0 {
-        y1 = y0 + 1.0;
-    }
+    let ((x0, x1), (y0, y1)) = ranges(&shown, stage_boundaries);
     let mut plot = Plot::new(opts.width, opts.height);
     let f = Frame::new(opts, (x0 as f64, x1 as f64), (y0, y1), true);
     let x_ticks: Vec<_> = nice_ticks(x0 as f64, x1 as f64, 8)
@@ -88,6 +68,36 @@ pub fn convergence_plot(
         );
     }
     plot
+}
+
+/// Iteration range covering data and boundaries (at least 1 wide) and the whole-decade log10
+/// range of the shown errors (at least one decade; 1e-3..1e0 without data).
+fn ranges(
+    shown: &[(usize, f64)],
+    stage_boundaries: &[(usize, String)],
+) -> ((usize, usize), (f64, f64)) {
+    let iters = shown
+        .iter()
+        .map(|p| p.0)
+        .chain(stage_boundaries.iter().map(|s| s.0));
+    let (mut x0, mut x1) = iters.fold((usize::MAX, 0), |(lo, hi), i| (lo.min(i), hi.max(i)));
+    if x0 > x1 {
+        (x0, x1) = (0, 1);
+    } else if x0 == x1 {
+        x1 = x0 + 1;
+    }
+    let logs = shown.iter().map(|p| p.1.log10());
+    let lo = logs.clone().fold(f64::INFINITY, f64::min);
+    let hi = logs.fold(f64::NEG_INFINITY, f64::max);
+    let (y0, mut y1) = if lo <= hi {
+        (lo.floor(), hi.ceil())
+    } else {
+        (-3.0, 0.0)
+    };
+    if y1 <= y0 {
+        y1 = y0 + 1.0;
+    }
+    ((x0, x1), (y0, y1))
 }
 
 fn stages(plot: &mut Plot, f: &Frame, stage_boundaries: &[(usize, String)]) {
