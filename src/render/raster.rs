@@ -338,22 +338,26 @@ fn draw_points(
             (Some(range), Some(v)) => colormap::map_value(v[k], range),
             _ => opts.point_color,
         };
-        let rim = color.map(|c| (c as f64 * 0.45) as u8);
-        let ri = r.ceil() as i64;
-        for yy in cy - ri..=cy + ri {
-            for xx in cx - ri..=cx + ri {
-                if xx < 0 || yy < 0 || xx as usize >= fb.w || yy as usize >= fb.h {
-                    continue;
-                }
-                let d = ((xx as f64 + 0.5 - x).powi(2) + (yy as f64 + 0.5 - y).powi(2)).sqrt();
-                let idx = yy as usize * fb.w + xx as usize;
-                if d > r || depth <= fb.pz[idx] || depth + disc_bias < fb.zbuf[idx] {
-                    continue;
-                }
-                fb.pz[idx] = depth;
-                let c = if d > r - 1.0 && r >= 2.0 { rim } else { color };
-                fb.color.set_pixel(xx, yy, c);
+        splat(fb, (x, y, depth), r, disc_bias, color);
+    }
+}
+
+/// Draws a disc of radius `r` px at `(x, y)` with a darker 1-px rim (for r ≥ 2), depth-tested
+/// against other points exactly and against the mesh with `mesh_bias` (scene units).
+fn splat(fb: &mut Frame, (x, y, depth): (f64, f64, f64), r: f64, mesh_bias: f64, color: [u8; 3]) {
+    let rim = color.map(|c| (c as f64 * 0.45) as u8);
+    let (cx, cy) = (x.floor() as i64, y.floor() as i64);
+    let ri = r.ceil() as i64;
+    for yy in (cy - ri).max(0)..=(cy + ri).min(fb.h as i64 - 1) {
+        for xx in (cx - ri).max(0)..=(cx + ri).min(fb.w as i64 - 1) {
+            let d = ((xx as f64 + 0.5 - x).powi(2) + (yy as f64 + 0.5 - y).powi(2)).sqrt();
+            let idx = yy as usize * fb.w + xx as usize;
+            if d > r || depth <= fb.pz[idx] || depth + mesh_bias < fb.zbuf[idx] {
+                continue;
             }
+            fb.pz[idx] = depth;
+            let c = if d > r - 1.0 && r >= 2.0 { rim } else { color };
+            fb.color.set_pixel(xx, yy, c);
         }
     }
 }
