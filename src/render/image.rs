@@ -146,6 +146,32 @@ impl Image {
         out
     }
 
+    /// This image shrunk by an integer factor `k` (≥ 1) with a box filter: each output pixel is
+    /// the rounded mean of a `k × k` block (partial blocks at the right/bottom are dropped).
+    pub fn downsample(self, k: u32) -> Image {
+        if k <= 1 {
+            return self;
+        }
+        let (w, h) = (self.width / k, self.height / k);
+        let mut out = Image::new(w, h, [0; 3]);
+        let n = k * k;
+        for y in 0..out.height {
+            for x in 0..out.width {
+                let mut sum = [0u32; 3];
+                for dy in 0..k {
+                    for dx in 0..k {
+                        let p = self.pixel(x * k + dx, y * k + dy);
+                        for c in 0..3 {
+                            sum[c] += p[c] as u32;
+                        }
+                    }
+                }
+                out.set_pixel(x as i64, y as i64, sum.map(|s| ((s + n / 2) / n) as u8));
+            }
+        }
+        out
+    }
+
     /// Number of pixels whose colour differs from `c`.
     pub fn count_not(&self, c: [u8; 3]) -> usize {
         self.data.chunks_exact(3).filter(|p| *p != c).count()

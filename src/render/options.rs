@@ -72,6 +72,10 @@ pub struct RenderOptions {
     /// Fraction of the half shorter image side left free around the bounding sphere,
     /// 0 ..= 0.9. Default value: 0.12.
     pub margin: f64,
+    /// Supersampling factor per axis, 1 ..= 4: the mesh and points are drawn at this many
+    /// times the resolution and box-filtered down, which smooths silhouettes (at k² times the
+    /// work); 1 gives hard, exactly-coloured pixels. Default value: 2.
+    pub supersample: u32,
     /// Draw the axis triad (bottom left), the scale bar (bottom right) and, with per-point
     /// values, the colour legend (right). Default value: true.
     pub overlay: bool,
@@ -91,6 +95,7 @@ impl RenderOptions {
         point_radius_px: 2.5,
         point_depth_bias: 0.02,
         margin: 0.12,
+        supersample: 2,
         overlay: true,
     };
 
@@ -169,6 +174,13 @@ impl RenderOptions {
         Ok(self)
     }
 
+    /// Sets the supersampling factor, 1 ..= 4.
+    pub fn with_supersample(mut self, k: u32) -> Result<Self, OptionError> {
+        check((1..=4).contains(&k), "supersample", k, "1 ..= 4")?;
+        self.supersample = k;
+        Ok(self)
+    }
+
     /// Turns the triad, scale bar and legend on or off.
     pub fn with_overlay(mut self, on: bool) -> Self {
         self.overlay = on;
@@ -199,6 +211,7 @@ impl RenderOptions {
             point_radius_px: num(self.point_radius_px, 0.5, 50.0, d.point_radius_px),
             point_depth_bias: num(self.point_depth_bias, 0.0, 1.0, d.point_depth_bias),
             margin: num(self.margin, 0.0, 0.9, d.margin),
+            supersample: self.supersample.clamp(1, 4),
             ..self.clone()
         }
     }

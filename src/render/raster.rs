@@ -11,7 +11,8 @@
 //! from the camera is a *back face* and is drawn in [`RenderOptions::back_color`]. Shading is
 //! Lambert + Blinn highlight from one directional light fixed to the camera (upper left, in
 //! front), a weak mirrored fill light and ambient. Points are disc splats, depth-tested against the mesh with a bias, then
-//! the overlays (axis triad, scale bar, legend) are drawn.
+//! the image is box-filtered down from [`RenderOptions::supersample`]× resolution and the
+//! overlays (axis triad, scale bar, legend) are drawn on it.
 
 use nalgebra::Vector3;
 
@@ -139,13 +140,26 @@ pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image
             "point_values.len() != points.len()"
         );
     }
-    let mut fb = Frame::new(opts);
+    // draw at k× resolution, box-filter down; overlays at the final resolution
+    let k = opts.supersample;
+    let big = RenderOptions {
+        width: opts.width * k,
+        height: opts.height * k,
+        point_radius_px: opts.point_radius_px * k as f64,
+        ..opts.clone()
+    };
+    let big_cam = Camera {
+        scale: cam.scale * k as f64,
+        size: (big.width, big.height),
+        ..cam.clone()
+    };
+    let mut fb = Frame::new(&big);
     if let Some(mesh) = scene.mesh {
-        draw_mesh(&mut fb, mesh, cam, opts);
+        draw_mesh(&mut fb, mesh, &big_cam, &big);
     }
     let range = scene.point_values.as_deref().map(colormap::value_range);
-    draw_points(&mut fb, scene, cam, opts, range);
-    let mut img = fb.color;
+    draw_points(&mut fb, scene, &big_cam, &big, range, k as f64);
+    let mut img = fb.color.downsample(k);
     if opts.overlay {
         overlay::axis_triad(&mut img, cam, opts.background);
         overlay::scale_bar(&mut img, cam, opts.background);
@@ -318,6 +332,7 @@ fn draw_points(
     cam: &Camera,
     opts: &RenderOptions,
     range: Option<(f64, f64)>,
+    rim_px: f64,
 ) {
     let bias = opts.point_depth_bias * cam.radius;
     let r = opts.point_radius_px;
@@ -338,13 +353,20 @@ fn draw_points(
             (Some(range), Some(v)) => colormap::map_value(v[k], range),
             _ => opts.point_color,
         };
-        splat(fb, (x, y, depth), r, disc_bias, color);
+        splat(fb, (x, y, depth), (r, rim_px), disc_bias, color);
     }
 }
 
-/// Draws a disc of radius `r` px at `(x, y)` with a darker 1-px rim (for r ≥ 2), depth-tested
-/// against other points exactly and against the mesh with `mesh_bias` (scene units).
-fn splat(fb: &mut Frame, (x, y, depth): (f64, f64, f64), r: f64, mesh_bias: f64, color: [u8; 3]) {
+/// Draws a disc of radius `r` px at `(x, y)` with a darker rim `rim` px wide (when r ≥ 2 rim),
+/// depth-tested against other points exactly and against the mesh with `mesh_bias` (scene
+/// units).
+fn splat(
+    fb: &mut Frame,
+    (x, y, depth): (f64, f64, f64),
+    (r, rim_w): (f64, f64),
+    mesh_bias: f64,
+    color: [u8; 3],
+) {
     let rim = color.map(|c| (c as f64 * 0.45) as u8);
     let (cx, cy) = (x.floor() as i64, y.floor() as i64);
     let ri = r.ceil() as i64;
@@ -356,7 +378,11 @@ fn splat(fb: &mut Frame, (x, y, depth): (f64, f64, f64), r: f64, mesh_bias: f64,
                 continue;
             }
             fb.pz[idx] = depth;
-            let c = if d > r - 1.0 && r >= 2.0 { rim } else { color };
+            let c = if d > r - rim_w && r >= 2.0 * rim_w {
+                rim
+            } else {
+                color
+            };
             fb.color.set_pixel(xx, yy, c);
         }
     }

@@ -102,9 +102,12 @@ fn merge(a: &TriMesh, b: &TriMesh) -> TriMesh {
     m
 }
 
+/// Seen from +z, no overlay, no supersampling (hard pixels with exact colours).
 fn top_view() -> RenderOptions {
     RenderOptions::DEFAULT
         .with_view_dir(Vector3::z())
+        .unwrap()
+        .with_supersample(1)
         .unwrap()
         .with_overlay(false)
 }
@@ -222,7 +225,10 @@ fn point_behind_mesh_hidden_point_in_front_and_on_surface_shown() {
 #[test]
 fn points_on_a_sphere_show_in_front_and_hide_behind() {
     let mesh = uv_sphere(1.0, 48, 24);
-    let opts = RenderOptions::DEFAULT.with_overlay(false);
+    let opts = RenderOptions::DEFAULT
+        .with_overlay(false)
+        .with_supersample(1)
+        .unwrap();
     let dirs: Vec<Vector3<f64>> = (0..300)
         .map(|k| {
             let z = 1.0 - 2.0 * (k as f64 + 0.5) / 300.0;
