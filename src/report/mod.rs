@@ -8,6 +8,23 @@
 //! `document.body.dataset.imagesOk` (`data-images-ok`) to `"true"` after `load` when every
 //! `<img>` decoded (`complete && naturalWidth > 0`), otherwise `"false"`; before `load` it
 //! is `"pending"`.
+//!
+//! ```
+//! use blendfit::report::{write_report, Figure, FigureKind, Report};
+//!
+//! let dir = std::env::temp_dir().join(format!("blendfit-doc-report-{}", std::process::id()));
+//! let report = Report {
+//!     title: "Fit".into(),
+//!     summary: vec![("RMS distance".into(), "0.002 m".into())],
+//!     figures: vec![Figure { caption: "nothing much".into(), kind: FigureKind::Svg(
+//!         "<svg xmlns='http://www.w3.org/2000/svg' width='10' height='10'/>".into()) }],
+//!     ..Report::default()
+//! };
+//! let index = write_report(&dir, &report, true)?;
+//! assert!(std::fs::read_to_string(&index)?.contains("data:image/svg+xml;base64,"));
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 
