@@ -28,13 +28,18 @@ const KNOT_STACK_PX: f64 = 8.0;
 ///
 /// The y axis spans [−0.16, 1.05] so the knot markers have room below α = 0; dashed lines
 /// (`class="bound"`) mark α = 0 and α = 1. Axis labels are "u (rad)" and "α(u)". Data-to-pixel
-/// transform: see the [module docs](super).
+/// transform: see the [module docs](super). Pairs or knots with a non-finite number are left
+/// out (of the drawing and of the data attributes).
 pub fn alpha_plot(
     curve: &[(f64, f64)],
     knots: &[f64],
     controls: &[(f64, f64)],
     opts: &PlotOptions,
 ) -> Plot {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let curve: Vec<(f64, f64)> = curve.iter().copied().filter(finite).collect();
+    let controls: Vec<(f64, f64)> = controls.iter().copied().filter(finite).collect();
+    let knots: Vec<f64> = knots.iter().copied().filter(|k| k.is_finite()).collect();
     let mut plot = Plot::new(opts.width, opts.height);
     let f = Frame::new(opts, (-FRAC_PI_2, FRAC_PI_2), (Y_MIN, Y_MAX), false);
     let x_ticks: Vec<_> = [-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5]
@@ -56,7 +61,7 @@ pub fn alpha_plot(
             },
         );
     }
-    knot_markers(&mut plot, &f, knots);
+    knot_markers(&mut plot, &f, &knots);
     if !controls.is_empty() {
         let pts = controls.iter().map(|&(u, a)| (f.px(u), f.py(a))).collect();
         let stroke = Stroke::dashed(CONTROL, 1.2, 6.0, 4.0);
@@ -76,7 +81,7 @@ pub fn alpha_plot(
             ("alpha", join_exact(curve.iter().map(|p| p.1))),
         ];
     }
-    for &(u, a) in controls {
+    for &(u, a) in &controls {
         let c = (f.px(u), f.py(a), 4.5);
         let stroke = Some(Stroke::solid([255; 3], 1.2));
         let e = plot.push(
