@@ -1,6 +1,9 @@
-//! The one integration-test binary: one module per area (the lead adds more).
+//! The one integration-test binary: one module per area.
 
 mod it {
+    pub mod cli;
     pub mod fit;
     pub mod io;
+    pub mod render;
+    pub mod report;
 }

@@ -49,6 +49,9 @@ pub struct FitArgs {
     /// Print exactly one JSON object (the report) on stdout.
     #[arg(long)]
     json: bool,
+    /// Write an HTML report (renders, α(u), convergence, residuals) into this folder.
+    #[arg(long)]
+    report: Option<PathBuf>,
     /// Write one JSON line per iteration.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -166,6 +169,9 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let mut result = result?;
     result.report.dropped = loaded.dropped_nonfinite;
     write_outputs(&result, a.mesh.as_deref(), a.save.as_deref(), a.trace.as_deref(), opts.grid, a.force)?;
+    if let Some(dir) = &a.report {
+        super::pictures::write_fit_report(dir, &result, &loaded.cloud, &a.input.display().to_string(), a.force)?;
+    }
     if a.json {
         println!("{}", serde_json::to_string(&result.report)?);
     } else if !a.quiet {
@@ -229,8 +235,9 @@ pub fn demo(a: DemoArgs) -> Result<()> {
     let r = fit::fit(&cloud, &opts)?;
     write_outputs(&r, Some(&a.output.join("fit.obj")), Some(&a.output.join("fit.json")), Some(&a.output.join("trace.jsonl")), opts.grid, a.force)?;
     write_text(&a.output.join("report.json"), &serde_json::to_string_pretty(&r.report)?, a.force)?;
+    super::pictures::write_fit_report(&a.output.join("report"), &r, &cloud, "blendfit demo: bullet (sphere + cylinder), 2000 points, 0.5 % noise", a.force)?;
     print_summary(&r.report, &scan.display().to_string());
-    println!("wrote {}/{{scan.ply, fit.obj, fit.json, trace.jsonl, report.json}}", a.output.display());
+    println!("wrote {}/{{scan.ply, fit.obj, fit.json, trace.jsonl, report.json, report/index.html}}", a.output.display());
     Ok(())
 }
 

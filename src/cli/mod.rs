@@ -1,6 +1,7 @@
 //! Subcommands: parse arguments, call the library, print.
 
 mod fit;
+mod pictures;
 mod shapes;
 
 use anyhow::{bail, Context, Result};
@@ -30,6 +31,10 @@ enum Command {
     Sample(shapes::SampleArgs),
     /// Write the paper's example shapes as model files and meshes.
     Gallery(shapes::GalleryArgs),
+    /// Render a model (and points) to a PNG.
+    Render(pictures::RenderArgs),
+    /// Plot a model's blending function α(u) to SVG or PNG.
+    Plot(pictures::PlotArgs),
 }
 
 /// Runs the command line.
@@ -41,6 +46,8 @@ pub fn run() -> Result<()> {
         Command::Mesh(a) => shapes::mesh(a),
         Command::Sample(a) => shapes::sample(a),
         Command::Gallery(a) => shapes::gallery(a),
+        Command::Render(a) => pictures::render_cmd(a),
+        Command::Plot(a) => pictures::plot_cmd(a),
     }
 }
 
