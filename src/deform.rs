@@ -35,8 +35,13 @@ pub struct Deformation {
 
 impl Deformation {
     /// Parameter names in Jacobian-column order.
-    pub const PARAM_NAMES: [&'static str; 5] =
-        ["taper_x", "taper_y", "bend_amount", "bend_offset", "bend_extent"];
+    pub const PARAM_NAMES: [&'static str; 5] = [
+        "taper_x",
+        "taper_y",
+        "bend_amount",
+        "bend_offset",
+        "bend_extent",
+    ];
 
     /// The identity deformation (b3 = 1 so that bending can start from b1 = 0).
     pub const IDENTITY: Self = Self {
@@ -49,7 +54,13 @@ impl Deformation {
 
     /// Parameters in column order.
     pub fn to_array(&self) -> [f64; 5] {
-        [self.taper_x, self.taper_y, self.bend_amount, self.bend_offset, self.bend_extent]
+        [
+            self.taper_x,
+            self.taper_y,
+            self.bend_amount,
+            self.bend_offset,
+            self.bend_extent,
+        ]
     }
 
     /// From a slice in column order.
@@ -146,7 +157,11 @@ impl Deformation {
             Vec3::new(-PI * b1 * (zeta + b2) * sb, 0.0, 0.0),
         ];
         DeformedEval {
-            pos: Vec3::new((t1 * zeta + 1.0) * p.x + b1 * cb, (t2 * zeta + 1.0) * p.y, p.z),
+            pos: Vec3::new(
+                (t1 * zeta + 1.0) * p.x + b1 * cb,
+                (t2 * zeta + 1.0) * p.y,
+                p.z,
+            ),
             du: jt * e.du,
             dv: jt * e.dv,
             dparams,

@@ -149,7 +149,11 @@ impl Model {
         }
         let qn: f64 = self.pose.rotation.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !qn.is_finite() || (qn - 1.0).abs() > 1e-6 {
-            return bad("pose.rotation".into(), qn, "must be a unit quaternion (w, x, y, z)");
+            return bad(
+                "pose.rotation".into(),
+                qn,
+                "must be a unit quaternion (w, x, y, z)",
+            );
         }
         let check_prim = |name: &str, p: &Primitive| {
             p.check().map_err(|(f, value, why)| ModelError::Param {
@@ -206,9 +210,9 @@ impl Model {
         };
         let c = alpha.controls();
         match self.genus {
-            Genus::Zero if torus.a4 != 1.0 || torus.a5 != 1.0 => {
-                structure("shape.s1: genus 0 keeps the supertoroid's hole closed (hole_x = hole_y = 1)")
-            }
+            Genus::Zero if torus.a4 != 1.0 || torus.a5 != 1.0 => structure(
+                "shape.s1: genus 0 keeps the supertoroid's hole closed (hole_x = hole_y = 1)",
+            ),
             Genus::One if c[0] != 1.0 || c[c.len() - 1] != 1.0 => {
                 structure("blend.controls: genus 1 needs the first and last control value = 1")
             }
@@ -259,11 +263,20 @@ impl Model {
             Shape::Blend { s1, s2, alpha } => {
                 names.extend(prim("s1", s1));
                 names.extend(prim("s2", s2));
-                names.extend(alpha.param_names().into_iter().map(|n| format!("blend.{n}")));
+                names.extend(
+                    alpha
+                        .param_names()
+                        .into_iter()
+                        .map(|n| format!("blend.{n}")),
+                );
             }
         }
         if self.deformation.is_some() {
-            names.extend(Deformation::PARAM_NAMES.iter().map(|n| format!("deform.{n}")));
+            names.extend(
+                Deformation::PARAM_NAMES
+                    .iter()
+                    .map(|n| format!("deform.{n}")),
+            );
         }
         names
     }
@@ -323,7 +336,11 @@ impl Model {
                     "eps1" | "eps2" => (EPS_MIN, EPS_MAX),
                     _ => (a_min, f64::INFINITY),
                 };
-                *x = if x.is_nan() { lo.max(a_min) } else { x.clamp(lo, hi) };
+                *x = if x.is_nan() {
+                    lo.max(a_min)
+                } else {
+                    x.clamp(lo, hi)
+                };
             }
             p.set_params(&q);
         };
@@ -355,7 +372,12 @@ impl Model {
     pub fn tangents(&self, uv: &Uv) -> PointEval {
         let s = self.shape.tangents(uv, self.deformation.as_ref());
         let r = self.pose.rotation_matrix();
-        PointEval { x: self.pose.c() + r * s.pos, xu: r * s.du, xv: r * s.dv, body: s.pos }
+        PointEval {
+            x: self.pose.c() + r * s.pos,
+            xu: r * s.du,
+            xv: r * s.dv,
+            body: s.pos,
+        }
     }
 
     /// Position, tangents and the full Jacobian Λ (columns in layout order, written to `jac`).

@@ -79,7 +79,12 @@ fn add_noise(p: Vec3, sigma: f64, r: &mut ChaCha8Rng) -> Vec3 {
 }
 
 /// `n` approximately area-uniform samples of the whole surface, with Gaussian noise σ.
-pub fn sample_surface(model: &Model, n: usize, sigma: f64, seed: u64) -> Result<Vec<Sample>, SampleError> {
+pub fn sample_surface(
+    model: &Model,
+    n: usize,
+    sigma: f64,
+    seed: u64,
+) -> Result<Vec<Sample>, SampleError> {
     if !(sigma >= 0.0 && sigma.is_finite()) {
         return Err(SampleError::BadNoise(sigma));
     }
@@ -104,14 +109,22 @@ pub fn sample_surface(model: &Model, n: usize, sigma: f64, seed: u64) -> Result<
         let u = grid_u(i) + r.random_range(0.0..1.0) * PI / FINE as f64;
         let v = grid_v(j) + r.random_range(0.0..1.0) * 2.0 * PI / FINE as f64;
         let p = model.position(&Uv::new(u, v));
-        out.push(Sample { point: add_noise(p, sigma, &mut r), u, v });
+        out.push(Sample {
+            point: add_noise(p, sigma, &mut r),
+            u,
+            v,
+        });
     }
     Ok(out)
 }
 
 /// Orthonormal image-plane basis (e1, e2) for a camera looking along −d.
 fn view_basis(d: &Vec3) -> (Vec3, Vec3) {
-    let helper = if d.z.abs() < 0.9 { Vec3::z() } else { Vec3::x() };
+    let helper = if d.z.abs() < 0.9 {
+        Vec3::z()
+    } else {
+        Vec3::x()
+    };
     let e1 = helper.cross(d).normalize();
     (e1, d.cross(&e1))
 }
@@ -123,7 +136,13 @@ struct Triangle {
 }
 
 /// `n` hits of an orthographic scanner placed in direction `view` (first surface hit per ray).
-pub fn sample_view(model: &Model, n: usize, view: [f64; 3], sigma: f64, seed: u64) -> Result<Vec<Sample>, SampleError> {
+pub fn sample_view(
+    model: &Model,
+    n: usize,
+    view: [f64; 3],
+    sigma: f64,
+    seed: u64,
+) -> Result<Vec<Sample>, SampleError> {
     let d = Vec3::from(view);
     if !(d.norm() > 0.0 && d.iter().all(|x| x.is_finite())) {
         return Err(SampleError::BadView(view));
@@ -160,11 +179,17 @@ pub fn sample_view(model: &Model, n: usize, view: [f64; 3], sigma: f64, seed: u6
         tries += 1;
         let a = r.random_range(bins.lo.0..bins.hi.0);
         let b = r.random_range(bins.lo.1..bins.hi.1);
-        let Some((uv0, _)) = bins.first_hit(&tris, a, b) else { continue };
+        let Some((uv0, _)) = bins.first_hit(&tris, a, b) else {
+            continue;
+        };
         let origin = e1 * a + e2 * b;
         if let Some((u, v)) = refine_hit(model, origin, d, uv0, size) {
             let p = model.position(&Uv::new(u, v));
-            out.push(Sample { point: add_noise(p, sigma, &mut r), u, v });
+            out.push(Sample {
+                point: add_noise(p, sigma, &mut r),
+                u,
+                v,
+            });
         }
     }
     if out.is_empty() && n > 0 {
@@ -174,7 +199,13 @@ pub fn sample_view(model: &Model, n: usize, view: [f64; 3], sigma: f64, seed: u6
 }
 
 /// Newton on `x(u, v) − (o + t d) = 0` from the triangle hit; returns (u, v) when converged.
-fn refine_hit(model: &Model, o: Vec3, d: Vec3, (mut u, mut v): (f64, f64), size: f64) -> Option<(f64, f64)> {
+fn refine_hit(
+    model: &Model,
+    o: Vec3,
+    d: Vec3,
+    (mut u, mut v): (f64, f64),
+    size: f64,
+) -> Option<(f64, f64)> {
     let mut jac = Vec::new();
     for _ in 0..30 {
         let e = model.eval(&Uv::new(u, v), &mut jac);
@@ -213,7 +244,9 @@ impl Bins {
         let (lo, hi) = ((lo.0 - pad, lo.1 - pad), (hi.0 + pad, hi.1 + pad));
         let n = 128;
         let mut cells = vec![Vec::new(); n * n];
-        let cell_of = |x: f64, l: f64, h: f64| (((x - l) / (h - l)) * n as f64).clamp(0.0, n as f64 - 1.0) as usize;
+        let cell_of = |x: f64, l: f64, h: f64| {
+            (((x - l) / (h - l)) * n as f64).clamp(0.0, n as f64 - 1.0) as usize
+        };
         for (k, t) in tris.iter().enumerate() {
             let (mut a0, mut a1, mut b0, mut b1) = (n, 0, n, 0);
             for &(a, b) in &t.ab {
@@ -237,7 +270,9 @@ impl Bins {
         let mut best: Option<((f64, f64), f64)> = None;
         for &k in &self.cells[ca * self.n + cb] {
             let t = &tris[k as usize];
-            let Some(w) = barycentric(t.ab, (a, b)) else { continue };
+            let Some(w) = barycentric(t.ab, (a, b)) else {
+                continue;
+            };
             let depth = w[0] * t.depth[0] + w[1] * t.depth[1] + w[2] * t.depth[2];
             if best.is_none_or(|(_, bd)| depth > bd) {
                 let u = w[0] * t.uv[0].0 + w[1] * t.uv[1].0 + w[2] * t.uv[2].0;

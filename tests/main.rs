@@ -6,4 +6,5 @@ mod it {
     pub mod io;
     pub mod render;
     pub mod report;
+    pub mod synth;
 }

@@ -238,7 +238,10 @@ impl BlendFunction {
     fn span(&self, u: f64) -> usize {
         let l = self.knots.len();
         if u >= self.t(l + 1) {
-            return (2..=l).rev().find(|&k| self.t(k) < self.t(k + 1)).unwrap_or(l);
+            return (2..=l)
+                .rev()
+                .find(|&k| self.t(k) < self.t(k + 1))
+                .unwrap_or(l);
         }
         // Binary search over k in [2, L]: largest k with t_k <= u.
         let (mut lo, mut hi) = (2usize, l);
@@ -282,14 +285,20 @@ impl BlendFunction {
         let p2 = (1.0 - a2) * d1 + a2 * d2;
         let value = (1.0 - b) * p1 + b * p2;
         let du = 2.0 * (p2 - p1) / (tk1 - tk);
-        let dcontrols = [(1.0 - b) * (1.0 - a1), (1.0 - b) * a1 + b * (1.0 - a2), b * a2];
+        let dcontrols = [
+            (1.0 - b) * (1.0 - a1),
+            (1.0 - b) * a1 + b * (1.0 - a2),
+            b * a2,
+        ];
         let mut dknots = Vec::new();
         if with_knots {
             dknots = vec![0.0; l.saturating_sub(2)];
             let sq = |x: f64| x * x;
             let g_km1 = (1.0 - b) * (d1 - d0) * (u - tk1) / sq(tk1 - tkm1);
-            let g_k = (p2 - p1) * (u - tk1) / sq(tk1 - tk) + b * (d2 - d1) * (u - tk2) / sq(tk2 - tk);
-            let g_k1 = -(p2 - p1) * (u - tk) / sq(tk1 - tk) - (1.0 - b) * (d1 - d0) * (u - tkm1) / sq(tk1 - tkm1);
+            let g_k =
+                (p2 - p1) * (u - tk1) / sq(tk1 - tk) + b * (d2 - d1) * (u - tk2) / sq(tk2 - tk);
+            let g_k1 = -(p2 - p1) * (u - tk) / sq(tk1 - tk)
+                - (1.0 - b) * (d1 - d0) * (u - tkm1) / sq(tk1 - tkm1);
             let g_k2 = -b * (d2 - d1) * (u - tk) / sq(tk2 - tk);
             // Entry t_i is movable knot j = i − 3 (t_{j+3} = knots[j+1]) for i in 3..=L.
             for (i, g) in [(k - 1, g_km1), (k, g_k), (k + 1, g_k1), (k + 2, g_k2)] {

@@ -9,7 +9,7 @@ pub mod bspline;
 
 pub use bspline::{AlphaEval, BlendError, BlendFunction};
 
-use crate::deform::{DeformedEval, Deformation};
+use crate::deform::{Deformation, DeformedEval};
 use crate::math::Vec3;
 use crate::primitive::{Primitive, Uv};
 use serde::{Deserialize, Serialize};
@@ -82,7 +82,11 @@ impl Shape {
         match self {
             Shape::Single { s1 } => {
                 let d = deformed(s1, uv, t);
-                ShapeEval { pos: d.pos, du: d.du, dv: d.dv }
+                ShapeEval {
+                    pos: d.pos,
+                    du: d.du,
+                    dv: d.dv,
+                }
             }
             Shape::Blend { s1, s2, alpha } => {
                 let (d1, d2) = (deformed(s1, uv, t), deformed(s2, uv, t));

@@ -3,7 +3,9 @@
 use super::{ensure_dir, parse_res};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
-use blendfit::fit::{self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver};
+use blendfit::fit::{
+    self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver,
+};
 use blendfit::io::model_file::{MeshResolution, ModelFile};
 use blendfit::io::{read_cloud, write_mesh, write_text};
 use blendfit::synth;
@@ -98,7 +100,8 @@ pub struct ExperimentArgs {
 }
 
 fn options(a: &FitArgs) -> Result<FitOptions> {
-    let model = ModelKind::parse(&a.model).with_context(|| format!("--model '{}': expected se, se+se, se+st or auto", a.model))?;
+    let model = ModelKind::parse(&a.model)
+        .with_context(|| format!("--model '{}': expected se, se+se, se+st or auto", a.model))?;
     let solver = match a.solver.as_str() {
         "lm" => Solver::Lm,
         "dynamics" => Solver::Dynamics,
@@ -158,7 +161,11 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let loaded = read_cloud(&a.input)?;
     let spinner = (!a.quiet && !a.json && std::io::stderr().is_terminal()).then(|| {
         let pb = indicatif::ProgressBar::new_spinner();
-        pb.set_message(format!("fitting {} ({} points)", opts.model.name(), loaded.cloud.len()));
+        pb.set_message(format!(
+            "fitting {} ({} points)",
+            opts.model.name(),
+            loaded.cloud.len()
+        ));
         pb.enable_steady_tick(std::time::Duration::from_millis(100));
         pb
     });
@@ -168,9 +175,22 @@ pub fn fit(a: FitArgs) -> Result<()> {
     }
     let mut result = result?;
     result.report.dropped = loaded.dropped_nonfinite;
-    write_outputs(&result, a.mesh.as_deref(), a.save.as_deref(), a.trace.as_deref(), opts.grid, a.force)?;
+    write_outputs(
+        &result,
+        a.mesh.as_deref(),
+        a.save.as_deref(),
+        a.trace.as_deref(),
+        opts.grid,
+        a.force,
+    )?;
     if let Some(dir) = &a.report {
-        super::pictures::write_fit_report(dir, &result, &loaded.cloud, &a.input.display().to_string(), a.force)?;
+        super::pictures::write_fit_report(
+            dir,
+            &result,
+            &loaded.cloud,
+            &a.input.display().to_string(),
+            a.force,
+        )?;
     }
     if a.json {
         println!("{}", serde_json::to_string(&result.report)?);
@@ -180,12 +200,25 @@ pub fn fit(a: FitArgs) -> Result<()> {
     Ok(())
 }
 
-fn write_outputs(r: &FitResult, mesh: Option<&Path>, save: Option<&Path>, trace: Option<&Path>, grid: (usize, usize), force: bool) -> Result<()> {
+fn write_outputs(
+    r: &FitResult,
+    mesh: Option<&Path>,
+    save: Option<&Path>,
+    trace: Option<&Path>,
+    grid: (usize, usize),
+    force: bool,
+) -> Result<()> {
     if let Some(p) = mesh {
         write_mesh(p, &r.grid.to_trimesh(&r.model), force)?;
     }
     if let Some(p) = save {
-        let f = ModelFile::new(r.model.clone(), MeshResolution { nu: grid.0, nv: grid.1 });
+        let f = ModelFile::new(
+            r.model.clone(),
+            MeshResolution {
+                nu: grid.0,
+                nv: grid.1,
+            },
+        );
         write_text(p, &f.to_json(), force)?;
     }
     if let Some(p) = trace {
@@ -201,23 +234,49 @@ fn write_outputs(r: &FitResult, mesh: Option<&Path>, save: Option<&Path>, trace:
 
 /// The human-readable summary (units: the input's length unit, seconds, %).
 pub fn print_summary(r: &FitReport, name: &str) {
-    println!("{name}: model {} (genus {}), {} points ({} dropped, {} outliers)", r.model, r.genus, r.points, r.dropped, r.outliers);
-    println!("  rms {:.6} (input units) = {:.3} % of bbox diagonal;  mse {:.4} %", r.rms, r.rms_pct, r.mse_pct);
-    println!("  {} iterations, {:.3} s, solver {}, stop: {:?}", r.iterations, r.seconds, r.solver, r.stop_reason);
+    println!(
+        "{name}: model {} (genus {}), {} points ({} dropped, {} outliers)",
+        r.model, r.genus, r.points, r.dropped, r.outliers
+    );
+    println!(
+        "  rms {:.6} (input units) = {:.3} % of bbox diagonal;  mse {:.4} %",
+        r.rms, r.rms_pct, r.mse_pct
+    );
+    println!(
+        "  {} iterations, {:.3} s, solver {}, stop: {:?}",
+        r.iterations, r.seconds, r.solver, r.stop_reason
+    );
     for e in &r.genus_events {
-        println!("  genus change at iteration {} ({}): {}", e.iteration, e.stage, e.trigger);
+        println!(
+            "  genus change at iteration {} ({}): {}",
+            e.iteration, e.stage, e.trigger
+        );
     }
     for c in &r.candidates {
-        println!("  candidate {:<6} genus {} rms {:.6}  params {:>2}  BIC {:.1}", c.model, c.genus, c.rms, c.parameters, c.bic);
+        println!(
+            "  candidate {:<6} genus {} rms {:.6}  params {:>2}  BIC {:.1}",
+            c.model, c.genus, c.rms, c.parameters, c.bic
+        );
     }
-    println!("  {:<18} {:>14} {:>12}  unit", "parameter", "value", "std error");
+    println!(
+        "  {:<18} {:>14} {:>12}  unit",
+        "parameter", "value", "std error"
+    );
     for p in &r.parameters {
-        let se = p.std_error.map_or("fixed".to_string(), |s| format!("{s:.3e}"));
+        let se = p
+            .std_error
+            .map_or("fixed".to_string(), |s| format!("{s:.3e}"));
         println!("  {:<18} {:>14.6} {:>12}  {}", p.name, p.value, se, p.unit);
     }
 }
 
-fn fit_model_cloud(model: &blendfit::model::Model, n: usize, view: Option<[f64; 3]>, noise: f64, seed: u64) -> Result<PointCloud> {
+fn fit_model_cloud(
+    model: &blendfit::model::Model,
+    n: usize,
+    view: Option<[f64; 3]>,
+    noise: f64,
+    seed: u64,
+) -> Result<PointCloud> {
     let s = match view {
         Some(v) => synth::sample_view(model, n, v, noise, seed)?,
         None => synth::sample_surface(model, n, noise, seed)?,
@@ -233,11 +292,31 @@ pub fn demo(a: DemoArgs) -> Result<()> {
     blendfit::io::write_cloud_ply(&scan, &cloud, a.force)?;
     let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
     let r = fit::fit(&cloud, &opts)?;
-    write_outputs(&r, Some(&a.output.join("fit.obj")), Some(&a.output.join("fit.json")), Some(&a.output.join("trace.jsonl")), opts.grid, a.force)?;
-    write_text(&a.output.join("report.json"), &serde_json::to_string_pretty(&r.report)?, a.force)?;
-    super::pictures::write_fit_report(&a.output.join("report"), &r, &cloud, "blendfit demo: bullet (sphere + cylinder), 2000 points, 0.5 % noise", a.force)?;
+    write_outputs(
+        &r,
+        Some(&a.output.join("fit.obj")),
+        Some(&a.output.join("fit.json")),
+        Some(&a.output.join("trace.jsonl")),
+        opts.grid,
+        a.force,
+    )?;
+    write_text(
+        &a.output.join("report.json"),
+        &serde_json::to_string_pretty(&r.report)?,
+        a.force,
+    )?;
+    super::pictures::write_fit_report(
+        &a.output.join("report"),
+        &r,
+        &cloud,
+        "blendfit demo: bullet (sphere + cylinder), 2000 points, 0.5 % noise",
+        a.force,
+    )?;
     print_summary(&r.report, &scan.display().to_string());
-    println!("wrote {}/{{scan.ply, fit.obj, fit.json, trace.jsonl, report.json, report/index.html}}", a.output.display());
+    println!(
+        "wrote {}/{{scan.ply, fit.obj, fit.json, trace.jsonl, report.json, report/index.html}}",
+        a.output.display()
+    );
     Ok(())
 }
 
@@ -245,18 +324,72 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
     ensure_dir(&a.output)?;
     // (name, gallery model, fit kind, L, grid, points, paper: MSE %, #parm, iterations)
     let rows = [
-        ("light bulb", "light_bulb", ModelKind::SeSe, 9, (17, 17), 2024, 1.27, 27, 150),
-        ("sphere/cylinder", "bullet", ModelKind::SeSe, 9, (17, 17), 2015, 3.64, 27, 223),
-        ("torus", "torus", ModelKind::SeSt, 3, (16, 12), 1503, 0.62, 17, 147),
+        (
+            "light bulb",
+            "light_bulb",
+            ModelKind::SeSe,
+            9,
+            (17, 17),
+            2024,
+            1.27,
+            27,
+            150,
+        ),
+        (
+            "sphere/cylinder",
+            "bullet",
+            ModelKind::SeSe,
+            9,
+            (17, 17),
+            2015,
+            3.64,
+            27,
+            223,
+        ),
+        (
+            "torus",
+            "torus",
+            ModelKind::SeSt,
+            3,
+            (16, 12),
+            1503,
+            0.62,
+            17,
+            147,
+        ),
     ];
-    println!("{:<16} {:>7} {:>9} {:>9} {:>6} {:>3} {:>6} {:>6} {:>8} | paper: {:>6} {:>5} {:>5}", "data", "points", "rms %", "MSE %", "#parm", "L", "mesh", "iter", "time s", "MSE %", "#parm", "iter");
+    println!(
+        "{:<16} {:>7} {:>9} {:>9} {:>6} {:>3} {:>6} {:>6} {:>8} | paper: {:>6} {:>5} {:>5}",
+        "data",
+        "points",
+        "rms %",
+        "MSE %",
+        "#parm",
+        "L",
+        "mesh",
+        "iter",
+        "time s",
+        "MSE %",
+        "#parm",
+        "iter"
+    );
     for (label, name, kind, l, grid, n, p_mse, p_parm, p_iter) in rows {
         let truth = blendfit::gallery::by_name(name).expect("gallery model");
         let cloud = fit_model_cloud(&truth, n, None, 0.0, 7)?;
-        let opts = FitOptions::DEFAULT.with_model(kind).with_knots(l)?.with_grid(grid.0, grid.1)?;
+        let opts = FitOptions::DEFAULT
+            .with_model(kind)
+            .with_knots(l)?
+            .with_grid(grid.0, grid.1)?;
         let r = fit::fit(&cloud, &opts)?;
         let stem = name.replace('/', "_");
-        write_outputs(&r, Some(&a.output.join(format!("{stem}.obj"))), Some(&a.output.join(format!("{stem}.json"))), None, grid, a.force)?;
+        write_outputs(
+            &r,
+            Some(&a.output.join(format!("{stem}.obj"))),
+            Some(&a.output.join(format!("{stem}.json"))),
+            None,
+            grid,
+            a.force,
+        )?;
         let rep = &r.report;
         println!(
             "{label:<16} {:>7} {:>9.3} {:>9.4} {:>6} {l:>3} {:>6} {:>6} {:>8.3} | paper: {p_mse:>5.2}% {p_parm:>5} {p_iter:>5}",
@@ -266,13 +399,29 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
     println!("(our MSE % is spec §9's surface-residual definition; the paper's normalisation is unknown)");
     if a.real.is_dir() {
         println!("\nreal scans in {}:", a.real.display());
-        let mut files: Vec<_> = std::fs::read_dir(&a.real)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.to_string_lossy().ends_with("_2k.ply")).collect();
+        let mut files: Vec<_> = std::fs::read_dir(&a.real)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.to_string_lossy().ends_with("_2k.ply"))
+            .collect();
         files.sort();
         for f in files {
             let loaded = read_cloud(&f)?;
-            let r = fit::fit(&loaded.cloud, &FitOptions::DEFAULT.with_model(ModelKind::Auto))?;
-            let name = f.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-            println!("  {name:<48} {:<6} genus {} rms {:.3} % of diag  {:>5} it  {:.2} s", r.report.model, r.report.genus, r.report.rms_pct, r.report.iterations, r.report.seconds);
+            let r = fit::fit(
+                &loaded.cloud,
+                &FitOptions::DEFAULT.with_model(ModelKind::Auto),
+            )?;
+            let name = f
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            println!(
+                "  {name:<48} {:<6} genus {} rms {:.3} % of diag  {:>5} it  {:.2} s",
+                r.report.model,
+                r.report.genus,
+                r.report.rms_pct,
+                r.report.iterations,
+                r.report.seconds
+            );
         }
     }
     Ok(())

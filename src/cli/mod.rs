@@ -53,15 +53,27 @@ pub fn run() -> Result<()> {
 
 /// Parses `NUxNV`.
 pub fn parse_res(s: &str) -> Result<(usize, usize)> {
-    let (a, b) = s.split_once(['x', 'X']).with_context(|| format!("resolution '{s}': expected NUxNV, e.g. 17x17"))?;
-    let a = a.trim().parse().with_context(|| format!("resolution '{s}': NU is not a whole number"))?;
-    let b = b.trim().parse().with_context(|| format!("resolution '{s}': NV is not a whole number"))?;
+    let (a, b) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("resolution '{s}': expected NUxNV, e.g. 17x17"))?;
+    let a = a
+        .trim()
+        .parse()
+        .with_context(|| format!("resolution '{s}': NU is not a whole number"))?;
+    let b = b
+        .trim()
+        .parse()
+        .with_context(|| format!("resolution '{s}': NV is not a whole number"))?;
     Ok((a, b))
 }
 
 /// Parses `X,Y,Z`.
 pub fn parse_vec3(s: &str) -> Result<[f64; 3]> {
-    let v: Vec<f64> = s.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("'{s}': expected three numbers X,Y,Z"))?;
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("'{s}': expected three numbers X,Y,Z"))?;
     if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
         bail!("'{s}': expected three finite numbers X,Y,Z");
     }

@@ -55,8 +55,15 @@ pub struct PlotArgs {
 }
 
 /// A scene of the model's mesh at 33×33 and optional points with their surface distances.
-fn scene_images(model: &Model, points: &[Vector3<f64>], opts: &RenderOptions, views: usize) -> Image {
-    let mesh = NodeGrid::new(33, 33, model.genus).expect("valid grid").to_trimesh(model);
+fn scene_images(
+    model: &Model,
+    points: &[Vector3<f64>],
+    opts: &RenderOptions,
+    views: usize,
+) -> Image {
+    let mesh = NodeGrid::new(33, 33, model.genus)
+        .expect("valid grid")
+        .to_trimesh(model);
     let mut scene = Scene::with_mesh(&mesh);
     if !points.is_empty() {
         scene.points = points.to_vec();
@@ -66,12 +73,20 @@ fn scene_images(model: &Model, points: &[Vector3<f64>], opts: &RenderOptions, vi
     if views <= 1 {
         render(&scene, opts)
     } else {
-        Image::tile(&render_views(&scene, opts, views), views, 4, [255, 255, 255])
+        Image::tile(
+            &render_views(&scene, opts, views),
+            views,
+            4,
+            [255, 255, 255],
+        )
     }
 }
 
 fn point_distances(model: &Model, points: &[Vector3<f64>]) -> Vec<f64> {
-    points.iter().map(|p| blendfit::fit::surface_rms(model, std::slice::from_ref(p))).collect()
+    points
+        .iter()
+        .map(|p| blendfit::fit::surface_rms(model, std::slice::from_ref(p)))
+        .collect()
 }
 
 pub fn render_cmd(a: RenderArgs) -> Result<()> {
@@ -91,29 +106,53 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     };
     let img = scene_images(&f.model, &points, &opts, views);
     write_bytes(&a.output, &img.to_png(), a.force)?;
-    eprintln!("wrote {} ({}x{})", a.output.display(), img.width(), img.height());
+    eprintln!(
+        "wrote {} ({}x{})",
+        a.output.display(),
+        img.width(),
+        img.height()
+    );
     Ok(())
 }
 
 /// The α(u) plot of a blended model, or `None` for a single primitive.
 pub fn alpha_of(model: &Model) -> Option<Plot> {
-    let Shape::Blend { alpha, .. } = &model.shape else { return None };
+    let Shape::Blend { alpha, .. } = &model.shape else {
+        return None;
+    };
     let curve: Vec<(f64, f64)> = (0..=200)
         .map(|k| {
             let u = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 200.0;
             (u, alpha.value(u))
         })
         .collect();
-    let controls: Vec<(f64, f64)> = alpha.greville().into_iter().zip(alpha.controls().iter().copied()).collect();
-    Some(alpha_plot(&curve, alpha.knots(), &controls, &PlotOptions::DEFAULT))
+    let controls: Vec<(f64, f64)> = alpha
+        .greville()
+        .into_iter()
+        .zip(alpha.controls().iter().copied())
+        .collect();
+    Some(alpha_plot(
+        &curve,
+        alpha.knots(),
+        &controls,
+        &PlotOptions::DEFAULT,
+    ))
 }
 
 pub fn plot_cmd(a: PlotArgs) -> Result<()> {
     let f = ModelFile::read(&a.model)?;
     let Some(plot) = alpha_of(&f.model) else {
-        bail!("{}: the model has a single primitive, so there is no blending function to plot", a.model.display());
+        bail!(
+            "{}: the model has a single primitive, so there is no blending function to plot",
+            a.model.display()
+        );
     };
-    let ext = a.output.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = a
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     match ext.as_str() {
         "svg" => write_text(&a.output, &plot.to_svg(), a.force)?,
         "png" => write_bytes(&a.output, &plot.to_png(), a.force)?,
@@ -124,12 +163,21 @@ pub fn plot_cmd(a: PlotArgs) -> Result<()> {
 }
 
 fn png(caption: String, img: &Image) -> Figure {
-    Figure { caption, kind: FigureKind::Png(img.to_png()) }
+    Figure {
+        caption,
+        kind: FigureKind::Png(img.to_png()),
+    }
 }
 
 /// Writes `DIR/index.html`: summary, parameters, renders of the initial model and each stage's end,
 /// the final fit from three views, α(u), convergence and residual histogram.
-pub fn write_fit_report(dir: &Path, r: &FitResult, cloud: &PointCloud, title: &str, force: bool) -> Result<()> {
+pub fn write_fit_report(
+    dir: &Path,
+    r: &FitResult,
+    cloud: &PointCloud,
+    title: &str,
+    force: bool,
+) -> Result<()> {
     let opts = RenderOptions::DEFAULT.with_size(420, 320)?;
     let pts = cloud.points();
     let rep = &r.report;
@@ -138,7 +186,11 @@ pub fn write_fit_report(dir: &Path, r: &FitResult, cloud: &PointCloud, title: &s
         let mut m = r.model.clone();
         if m.params().len() == params.len() {
             m.set_params(params);
-            m.genus = if genus == 1 { blendfit::model::Genus::One } else { blendfit::model::Genus::Zero };
+            m.genus = if genus == 1 {
+                blendfit::model::Genus::One
+            } else {
+                blendfit::model::Genus::Zero
+            };
         }
         m
     };
@@ -149,31 +201,88 @@ pub fn write_fit_report(dir: &Path, r: &FitResult, cloud: &PointCloud, title: &s
         }
     }
     if let Some(first) = r.trace.first() {
-        figures.push(png("after the first iteration".into(), &scene_images(&model_at(&first.params, first.genus), pts, &opts, 1)));
+        figures.push(png(
+            "after the first iteration".into(),
+            &scene_images(&model_at(&first.params, first.genus), pts, &opts, 1),
+        ));
     }
     for t in &stage_ends {
-        figures.push(png(format!("end of stage '{}' (iteration {}, genus {})", t.stage, t.iteration, t.genus), &scene_images(&model_at(&t.params, t.genus), pts, &opts, 1)));
+        figures.push(png(
+            format!(
+                "end of stage '{}' (iteration {}, genus {})",
+                t.stage, t.iteration, t.genus
+            ),
+            &scene_images(&model_at(&t.params, t.genus), pts, &opts, 1),
+        ));
     }
-    figures.push(png("final fit, three views; points coloured by distance to the surface".into(), &scene_images(&r.model, pts, &opts, 3)));
+    figures.push(png(
+        "final fit, three views; points coloured by distance to the surface".into(),
+        &scene_images(&r.model, pts, &opts, 3),
+    ));
     if let Some(p) = alpha_of(&r.model) {
-        figures.push(Figure { caption: "blending function α(u) with knots and control values".into(), kind: FigureKind::Svg(p.to_svg()) });
+        figures.push(Figure {
+            caption: "blending function α(u) with knots and control values".into(),
+            kind: FigureKind::Svg(p.to_svg()),
+        });
     }
-    let series: Vec<(usize, f64)> = r.trace.iter().map(|t| (t.iteration, t.rms.max(1e-300))).collect();
-    let bounds: Vec<(usize, String)> = stage_ends.iter().map(|t| (t.iteration, t.stage.clone())).collect();
-    figures.push(Figure { caption: "RMS residual (input units) of the data in use vs iteration".into(), kind: FigureKind::Svg(convergence_plot(&series, &bounds, &PlotOptions::DEFAULT).to_svg()) });
+    let series: Vec<(usize, f64)> = r
+        .trace
+        .iter()
+        .map(|t| (t.iteration, t.rms.max(1e-300)))
+        .collect();
+    let bounds: Vec<(usize, String)> = stage_ends
+        .iter()
+        .map(|t| (t.iteration, t.stage.clone()))
+        .collect();
+    figures.push(Figure {
+        caption: "RMS residual (input units) of the data in use vs iteration".into(),
+        kind: FigureKind::Svg(convergence_plot(&series, &bounds, &PlotOptions::DEFAULT).to_svg()),
+    });
     let d = point_distances(&r.model, pts);
-    figures.push(Figure { caption: "histogram of point-to-surface distances".into(), kind: FigureKind::Svg(histogram_plot(&d, 40, "distance (input units)", &PlotOptions::DEFAULT).to_svg()) });
+    figures.push(Figure {
+        caption: "histogram of point-to-surface distances".into(),
+        kind: FigureKind::Svg(
+            histogram_plot(&d, 40, "distance (input units)", &PlotOptions::DEFAULT).to_svg(),
+        ),
+    });
     let summary = vec![
         ("model".into(), rep.model.clone()),
         ("genus".into(), rep.genus.to_string()),
-        ("points".into(), format!("{} ({} dropped, {} outliers)", rep.points, rep.dropped, rep.outliers)),
-        ("RMS".into(), format!("{:.6} input units ({:.3} % of bbox diagonal)", rep.rms, rep.rms_pct)),
+        (
+            "points".into(),
+            format!(
+                "{} ({} dropped, {} outliers)",
+                rep.points, rep.dropped, rep.outliers
+            ),
+        ),
+        (
+            "RMS".into(),
+            format!(
+                "{:.6} input units ({:.3} % of bbox diagonal)",
+                rep.rms, rep.rms_pct
+            ),
+        ),
         ("MSE".into(), format!("{:.4} %", rep.mse_pct)),
         ("iterations".into(), rep.iterations.to_string()),
         ("time".into(), format!("{:.3} s", rep.seconds)),
     ];
-    let parameters = rep.parameters.iter().map(|p| ParamRow { name: p.name.clone(), value: p.value, std_error: p.std_error, unit: p.unit.clone() }).collect();
-    let report = Report { title: title.into(), summary, parameters, figures, notes: vec![] };
+    let parameters = rep
+        .parameters
+        .iter()
+        .map(|p| ParamRow {
+            name: p.name.clone(),
+            value: p.value,
+            std_error: p.std_error,
+            unit: p.unit.clone(),
+        })
+        .collect();
+    let report = Report {
+        title: title.into(),
+        summary,
+        parameters,
+        figures,
+        notes: vec![],
+    };
     blendfit::report::write_report(dir, &report, force)?;
     Ok(())
 }

@@ -68,20 +68,35 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
         let (nu, nv) = parse_res(r)?;
         f.mesh = MeshResolution { nu, nv };
     }
-    let grid = f.grid().with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
+    let grid = f
+        .grid()
+        .with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
     let mesh = grid.to_trimesh(&f.model);
     write_mesh(&a.output, &mesh, a.force)?;
-    eprintln!("wrote {} ({} vertices, {} triangles, genus {})", a.output.display(), mesh.vertices.len(), mesh.faces.len(), u8::from(f.model.genus));
+    eprintln!(
+        "wrote {} ({} vertices, {} triangles, genus {})",
+        a.output.display(),
+        mesh.vertices.len(),
+        mesh.faces.len(),
+        u8::from(f.model.genus)
+    );
     Ok(())
 }
 
 pub fn sample(a: SampleArgs) -> Result<()> {
     let f = ModelFile::read(&a.model)?;
     let samples = match &a.view {
-        Some(v) => synth::sample_view(&f.model, a.points, parse_vec3(v).context("--view")?, a.noise, a.seed)?,
+        Some(v) => synth::sample_view(
+            &f.model,
+            a.points,
+            parse_vec3(v).context("--view")?,
+            a.noise,
+            a.seed,
+        )?,
         None => synth::sample_surface(&f.model, a.points, a.noise, a.seed)?,
     };
-    let (cloud, _) = PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
+    let (cloud, _) =
+        PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
     write_cloud_ply(&a.output, &cloud, a.force)?;
     eprintln!("wrote {} ({} points)", a.output.display(), cloud.len());
     Ok(())
@@ -91,9 +106,17 @@ pub fn gallery(a: GalleryArgs) -> Result<()> {
     ensure_dir(&a.output)?;
     for (name, model) in blendfit::gallery::gallery() {
         let file = ModelFile::new(model, MeshResolution { nu: 33, nv: 33 });
-        write_text(&a.output.join(format!("{name}.json")), &file.to_json(), a.force)?;
+        write_text(
+            &a.output.join(format!("{name}.json")),
+            &file.to_json(),
+            a.force,
+        )?;
         let grid = NodeGrid::new(33, 33, file.model.genus)?;
-        write_mesh(&a.output.join(format!("{name}.obj")), &grid.to_trimesh(&file.model), a.force)?;
+        write_mesh(
+            &a.output.join(format!("{name}.obj")),
+            &grid.to_trimesh(&file.model),
+            a.force,
+        )?;
         println!("{name}: {}/{name}.json, {name}.obj", a.output.display());
     }
     Ok(())

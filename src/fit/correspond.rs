@@ -64,14 +64,21 @@ pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
         let (h11, h12, h22) = (e.xu.dot(&e.xu), e.xu.dot(&e.xv), e.xv.dot(&e.xv));
         let (g1, g2) = (e.xu.dot(&r), e.xv.dot(&r));
         let scale = h11 + h22 + 1e-300;
-        let (a, d) = (h11 * (1.0 + mu) + 1e-12 * scale, h22 * (1.0 + mu) + 1e-12 * scale);
+        let (a, d) = (
+            h11 * (1.0 + mu) + 1e-12 * scale,
+            h22 * (1.0 + mu) + 1e-12 * scale,
+        );
         let det = a * d - h12 * h12;
         if !(det.is_finite() && det > 0.0) {
             break;
         }
         let du = (-(d * g1) + h12 * g2) / det;
         let dv = (-(a * g2) + h12 * g1) / det;
-        let (nu, nv) = chart(model.genus, u + du.clamp(-0.2, 0.2), v + dv.clamp(-0.2, 0.2));
+        let (nu, nv) = chart(
+            model.genus,
+            u + du.clamp(-0.2, 0.2),
+            v + dv.clamp(-0.2, 0.2),
+        );
         let ne = model.tangents(&Uv::new(nu, nv));
         let nphi = (ne.x - z).norm_squared();
         if nphi < phi {
@@ -97,7 +104,11 @@ fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
     let n = e.xv.cross(&e.xu);
     let dir = if n.norm() > 1e-12 * (e.xu.norm() * e.xv.norm() + 1e-300) {
         let n = n.normalize();
-        if n.dot(&r) < 0.0 { -n } else { n }
+        if n.dot(&r) < 0.0 {
+            -n
+        } else {
+            n
+        }
     } else if dist > 0.0 {
         r / dist
     } else {
@@ -116,7 +127,10 @@ impl NodeSearch {
     /// Builds the search over the model's nodes.
     pub fn new(model: &Model, grid: NodeGrid) -> Self {
         let pos = grid.node_positions(model);
-        Self { grid, index: PointIndex::new(&pos) }
+        Self {
+            grid,
+            index: PointIndex::new(&pos),
+        }
     }
 
     /// (u, v) of the node nearest to `z`.
@@ -129,7 +143,13 @@ impl NodeSearch {
 
 /// Updates every datum's match for `model`. `prev` holds the previous matches (warm start) and
 /// is overwritten.
-pub fn correspond(model: &Model, grid: NodeGrid, data: &[Vec3], mode: Correspondence, prev: &mut Vec<Option<Match>>) {
+pub fn correspond(
+    model: &Model,
+    grid: NodeGrid,
+    data: &[Vec3],
+    mode: Correspondence,
+    prev: &mut Vec<Option<Match>>,
+) {
     let search = NodeSearch::new(model, grid);
     prev.resize(data.len(), None);
     prev.par_iter_mut().zip(data.par_iter()).for_each(|(m, z)| {
@@ -141,7 +161,11 @@ pub fn correspond(model: &Model, grid: NodeGrid, data: &[Vec3], mode: Correspond
                 match *m {
                     Some(old) => {
                         let warm = closest_point(model, z, old.u, old.v);
-                        if warm.dist <= from_node.dist { warm } else { from_node }
+                        if warm.dist <= from_node.dist {
+                            warm
+                        } else {
+                            from_node
+                        }
                     }
                     None => from_node,
                 }

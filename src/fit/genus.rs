@@ -51,8 +51,21 @@ impl GenusState {
 /// Layout names held fixed by the genus constraints.
 pub fn fixed_params(m: &Model) -> Vec<String> {
     match (&m.shape, m.genus) {
-        (Shape::Blend { s1: Primitive::Supertoroid(_), .. }, Genus::Zero) => vec!["s1.a4".into(), "s1.a5".into()],
-        (Shape::Blend { s1: Primitive::Supertoroid(_), alpha, .. }, Genus::One) => {
+        (
+            Shape::Blend {
+                s1: Primitive::Supertoroid(_),
+                ..
+            },
+            Genus::Zero,
+        ) => vec!["s1.a4".into(), "s1.a5".into()],
+        (
+            Shape::Blend {
+                s1: Primitive::Supertoroid(_),
+                alpha,
+                ..
+            },
+            Genus::One,
+        ) => {
             vec!["blend.c0".into(), format!("blend.c{}", alpha.n_knots())]
         }
         _ => Vec::new(),
@@ -62,7 +75,12 @@ pub fn fixed_params(m: &Model) -> Vec<String> {
 /// Overwrites the fixed parameters with their constraint values.
 pub fn apply_fixed(m: &mut Model) {
     let genus = m.genus;
-    if let Shape::Blend { s1: Primitive::Supertoroid(t), alpha, .. } = &mut m.shape {
+    if let Shape::Blend {
+        s1: Primitive::Supertoroid(t),
+        alpha,
+        ..
+    } = &mut m.shape
+    {
         match genus {
             Genus::Zero => (t.a4, t.a5) = (1.0, 1.0),
             Genus::One => {
@@ -87,7 +105,12 @@ pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
 
 /// The genus test after a step; returns an event text when the genus switched.
 pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<String> {
-    let Shape::Blend { s1: Primitive::Supertoroid(t), alpha, .. } = &f.model.shape else {
+    let Shape::Blend {
+        s1: Primitive::Supertoroid(t),
+        alpha,
+        ..
+    } = &f.model.shape
+    else {
         return None;
     };
     let c = alpha.controls();
@@ -106,7 +129,11 @@ pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<S
         Genus::Zero => Genus::One,
         Genus::One => Genus::Zero,
     };
-    let text = format!("genus {} -> {}: c0 = {c0:.6}, cL = {cl:.6}, a4 = {a4:.6}, a5 = {a5:.6}", u8::from(f.model.genus), u8::from(new));
+    let text = format!(
+        "genus {} -> {}: c0 = {c0:.6}, cL = {cl:.6}, a4 = {a4:.6}, a5 = {a5:.6}",
+        u8::from(f.model.genus),
+        u8::from(new)
+    );
     // Snap to the pinched state (both constraints hold), then refold.
     f.model.genus = Genus::Zero;
     apply_fixed(&mut f.model);
@@ -136,7 +163,12 @@ fn nearest_grid(grid: NodeGrid, u: f64, v: f64) -> usize {
 }
 
 /// Attachments pulling every node that no datum claims toward its nearest datum (beyond the paper).
-pub fn unclaimed_node_pulls(m: &Model, grid: NodeGrid, data: &[Vec3], matches: &[Option<Match>]) -> Vec<Attached> {
+pub fn unclaimed_node_pulls(
+    m: &Model,
+    grid: NodeGrid,
+    data: &[Vec3],
+    matches: &[Option<Match>],
+) -> Vec<Attached> {
     let mut claimed = vec![false; grid.n_nodes()];
     for mm in matches.iter().flatten() {
         claimed[nearest_grid(grid, mm.u, mm.v)] = true;
@@ -146,13 +178,24 @@ pub fn unclaimed_node_pulls(m: &Model, grid: NodeGrid, data: &[Vec3], matches: &
     for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {
         let uv = grid.node_uv(id);
         let x = m.position(&uv);
-        let Some((k, d2)) = index.nearest(&x) else { continue };
+        let Some((k, d2)) = index.nearest(&x) else {
+            continue;
+        };
         let d = d2.sqrt();
         if d <= 0.0 {
             continue;
         }
         let z = data[k];
-        out.push(Attached { z, m: Match { u: uv.u.theta, v: uv.v.theta, dist: d, dir: (z - x) / d }, w: 1.0 });
+        out.push(Attached {
+            z,
+            m: Match {
+                u: uv.u.theta,
+                v: uv.v.theta,
+                dist: d,
+                dir: (z - x) / d,
+            },
+            w: 1.0,
+        });
     }
     out
 }

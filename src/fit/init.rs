@@ -27,9 +27,14 @@ impl Normalization {
     pub fn of(points: &[Vec3]) -> Option<Self> {
         let n = points.len() as f64;
         let centroid = points.iter().fold(Vec3::zeros(), |a, p| a + p) / n;
-        let s2 = points.iter().map(|p| (p - centroid).norm_squared()).sum::<f64>() / n;
+        let s2 = points
+            .iter()
+            .map(|p| (p - centroid).norm_squared())
+            .sum::<f64>()
+            / n;
         let scale = s2.sqrt();
-        (scale.is_finite() && scale > 0.0 && scale > 1e-12 * centroid.norm()).then_some(Self { centroid, scale })
+        (scale.is_finite() && scale > 0.0 && scale > 1e-12 * centroid.norm())
+            .then_some(Self { centroid, scale })
     }
 
     /// A user point in the fitting frame.
@@ -86,7 +91,10 @@ pub fn principal_axes(points: &[Vec3]) -> (Mat3, Vec3) {
 }
 
 /// Candidate starts: (rotation, semi-axes a1, a2, a3) with model z along principal axis k.
-pub fn candidate_frames(points: &[Vec3], both_directions: bool) -> Vec<(UnitQuaternion<f64>, [f64; 3])> {
+pub fn candidate_frames(
+    points: &[Vec3],
+    both_directions: bool,
+) -> Vec<(UnitQuaternion<f64>, [f64; 3])> {
     let (axes, sd) = principal_axes(points);
     let mut out = Vec::new();
     for k in 0..3 {
@@ -99,7 +107,10 @@ pub fn candidate_frames(points: &[Vec3], both_directions: bool) -> Vec<(UnitQuat
             let y = z.cross(&x);
             let r = Rotation3::from_matrix_unchecked(Mat3::from_columns(&[x, y, z]));
             let a = |i: usize| (3f64.sqrt() * sd[i]).max(0.05);
-            out.push((UnitQuaternion::from_rotation_matrix(&r), [a((k + 1) % 3), a((k + 2) % 3), a(k)]));
+            out.push((
+                UnitQuaternion::from_rotation_matrix(&r),
+                [a((k + 1) % 3), a((k + 2) % 3), a(k)],
+            ));
         }
     }
     out

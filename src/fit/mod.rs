@@ -83,7 +83,13 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
 }
 
 /// Fits one model family.
-fn fit_kind(cloud: &PointCloud, opts: &FitOptions, kind: ModelKind, norm: Normalization, start: Instant) -> FitResult {
+fn fit_kind(
+    cloud: &PointCloud,
+    opts: &FitOptions,
+    kind: ModelKind,
+    norm: Normalization,
+    start: Instant,
+) -> FitResult {
     let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
     let subset = subset_indices(data.len(), opts.seed);
     let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
@@ -128,11 +134,24 @@ fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
 
 /// The paper's initialisation (spec §6.7) at a candidate pose: unit-frame sizes, ε = 1, α ≡ 0,
 /// closed hole, identity deformation.
-fn initial_model(kind: ModelKind, opts: &FitOptions, rot: nalgebra::UnitQuaternion<f64>, a: [f64; 3]) -> Model {
-    let se = Superellipsoid { a1: a[0], a2: a[1], a3: a[2], eps1: 1.0, eps2: 1.0 };
+fn initial_model(
+    kind: ModelKind,
+    opts: &FitOptions,
+    rot: nalgebra::UnitQuaternion<f64>,
+    a: [f64; 3],
+) -> Model {
+    let se = Superellipsoid {
+        a1: a[0],
+        a2: a[1],
+        a3: a[2],
+        eps1: 1.0,
+        eps2: 1.0,
+    };
     let alpha = || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
     let shape = match kind {
-        ModelKind::Se | ModelKind::Auto => Shape::Single { s1: Primitive::Superellipsoid(se) },
+        ModelKind::Se | ModelKind::Auto => Shape::Single {
+            s1: Primitive::Superellipsoid(se),
+        },
         ModelKind::SeSe => Shape::Blend {
             s1: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)),
             s2: Primitive::Superellipsoid(se),
@@ -181,7 +200,8 @@ pub(crate) struct Fitter<'o> {
 
 impl<'o> Fitter<'o> {
     fn new(model: Model, opts: &'o FitOptions, start: Instant) -> Self {
-        let grid = NodeGrid::new(opts.grid.0, opts.grid.1, model.genus).expect("grid validated by FitOptions");
+        let grid = NodeGrid::new(opts.grid.0, opts.grid.1, model.genus)
+            .expect("grid validated by FitOptions");
         Self {
             model,
             grid,
@@ -201,16 +221,22 @@ impl<'o> Fitter<'o> {
     /// Names of the parameters that `set` moves, minus those fixed by the genus constraints.
     fn active(&self, set: StageSet) -> Vec<usize> {
         let names = self.model.param_names();
-        let rough = if matches!(self.model.shape, Shape::Blend { .. }) { "s2." } else { "s1." };
+        let rough = if matches!(self.model.shape, Shape::Blend { .. }) {
+            "s2."
+        } else {
+            "s1."
+        };
         let fixed = genus::fixed_params(&self.model);
         names
             .iter()
             .enumerate()
             .filter(|(_, n)| {
                 let pose = n.starts_with("center") || n.starts_with("rotation");
-                let size = n.starts_with(rough) && (n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3"));
+                let size = n.starts_with(rough)
+                    && (n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3"));
                 let blend = n.starts_with("blend.") || n.ends_with(".a4") || n.ends_with(".a5");
-                let off = (n.starts_with("deform.taper") && !self.opts.taper) || (n.starts_with("deform.bend") && !self.opts.bend);
+                let off = (n.starts_with("deform.taper") && !self.opts.taper)
+                    || (n.starts_with("deform.bend") && !self.opts.bend);
                 if off {
                     return false;
                 }
@@ -228,7 +254,11 @@ impl<'o> Fitter<'o> {
     fn out_of_budget(&mut self) -> bool {
         if self.iterations >= self.opts.max_iterations {
             self.stop = Some(StopReason::IterationLimit);
-        } else if self.opts.max_seconds.is_some_and(|s| self.start.elapsed().as_secs_f64() > s) {
+        } else if self
+            .opts
+            .max_seconds
+            .is_some_and(|s| self.start.elapsed().as_secs_f64() > s)
+        {
             self.stop = Some(StopReason::TimeLimit);
         }
         self.stop.is_some()
@@ -236,18 +266,38 @@ impl<'o> Fitter<'o> {
 
     /// Current matches with robust weights.
     fn attach(&mut self, data: &[Vec3]) -> Vec<Attached> {
-        correspond::correspond(&self.model, self.grid, data, self.opts.correspondence, &mut self.matches);
-        let dists: Vec<f64> = self.matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
+        correspond::correspond(
+            &self.model,
+            self.grid,
+            data,
+            self.opts.correspondence,
+            &mut self.matches,
+        );
+        let dists: Vec<f64> = self
+            .matches
+            .iter()
+            .map(|m| m.map_or(0.0, |m| m.dist))
+            .collect();
         let weights = robust_weights(&dists, self.opts.robust);
-        self.last_rms = (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
+        self.last_rms =
+            (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
         let mut out: Vec<Attached> = data
             .iter()
             .zip(&self.matches)
             .zip(weights)
-            .map(|((z, m), w)| Attached { z: *z, m: m.expect("matched"), w })
+            .map(|((z, m), w)| Attached {
+                z: *z,
+                m: m.expect("matched"),
+                w,
+            })
             .collect();
         if self.genus_state.node_pull {
-            out.extend(genus::unclaimed_node_pulls(&self.model, self.grid, data, &self.matches));
+            out.extend(genus::unclaimed_node_pulls(
+                &self.model,
+                self.grid,
+                data,
+                &self.matches,
+            ));
         }
         out
     }
@@ -277,48 +327,93 @@ impl<'o> Fitter<'o> {
                 m.project(A_MIN);
                 genus::apply_fixed(m);
             };
-            let out = solver::step(&mut self.model, &attached, &active, kind, lm, &mut st, &project);
+            let out = solver::step(
+                &mut self.model,
+                &attached,
+                &active,
+                kind,
+                lm,
+                &mut st,
+                &project,
+            );
             self.iterations += 1;
-            let event = if self.opts.genus_change { genus::check(self, name, &out) } else { None };
-            self.trace.push((name.to_string(), self.last_rms, self.model.genus, self.model.params(), event));
+            let event = if self.opts.genus_change {
+                genus::check(self, name, &out)
+            } else {
+                None
+            };
+            self.trace.push((
+                name.to_string(),
+                self.last_rms,
+                self.model.genus,
+                self.model.params(),
+                event,
+            ));
             history.push(out.e_after);
             fails = if out.accepted { 0 } else { fails + 1 };
             let n = history.len();
-            let stalled = n > 5 && (history[n - 6] - history[n - 1]) <= 1e-6 * history[n - 6].abs() + 1e-30;
+            let stalled =
+                n > 5 && (history[n - 6] - history[n - 1]) <= 1e-6 * history[n - 6].abs() + 1e-30;
             if fails >= 3 || (stalled && !self.genus_state.pending()) {
                 break;
             }
         }
         self.attach(data);
-        self.stages.push((name.to_string(), self.iterations - first, data.len(), self.last_rms));
+        self.stages.push((
+            name.to_string(),
+            self.iterations - first,
+            data.len(),
+            self.last_rms,
+        ));
     }
 
     /// Spec §6.6 heuristic: the supertoroid starts with the rough spheroid's extents.
     fn copy_sizes_to_torus(&mut self) {
-        if let Shape::Blend { s1: Primitive::Supertoroid(t), s2, .. } = &mut self.model.shape {
+        if let Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            s2,
+            ..
+        } = &mut self.model.shape
+        {
             let q = s2.params();
             (t.a1, t.a2, t.a3) = (q[0], q[1], q[2]);
         }
     }
 
     /// Final figures in user units.
-    fn finish(mut self, cloud: &PointCloud, data: &[Vec3], norm: Normalization, kind: ModelKind, start: Instant) -> FitResult {
+    fn finish(
+        mut self,
+        cloud: &PointCloud,
+        data: &[Vec3],
+        norm: Normalization,
+        kind: ModelKind,
+        start: Instant,
+    ) -> FitResult {
         self.attach(data);
         let s = norm.scale;
-        let d: Vec<f64> = self.matches.iter().map(|m| m.map_or(0.0, |m| m.dist) * s).collect();
+        let d: Vec<f64> = self
+            .matches
+            .iter()
+            .map(|m| m.map_or(0.0, |m| m.dist) * s)
+            .collect();
         let n = d.len() as f64;
         let mse = d.iter().map(|x| x * x).sum::<f64>() / n;
         let rms = mse.sqrt();
         let diag = bbox_diagonal(cloud.points());
         let scale_med = 1.4826 * median(&d);
-        let outliers = d.iter().filter(|&&x| x > 3.0 * 2.5 * scale_med.max(1e-300)).count();
+        let outliers = d
+            .iter()
+            .filter(|&&x| x > 3.0 * 2.5 * scale_med.max(1e-300))
+            .count();
         let parameters = self.parameter_report(data, norm);
         let user = norm.to_user(&self.model);
         let trace = self
             .trace
             .iter()
             .enumerate()
-            .map(|(i, (stage, r, g, q, ev))| trace_record(&self.model, i + 1, stage, r * s, *g, q, ev.clone(), norm))
+            .map(|(i, (stage, r, g, q, ev))| {
+                trace_record(&self.model, i + 1, stage, r * s, *g, q, ev.clone(), norm)
+            })
             .collect();
         let report = FitReport {
             model: kind.name().into(),
@@ -341,19 +436,30 @@ impl<'o> Fitter<'o> {
             stages: self
                 .stages
                 .iter()
-                .map(|(name, it, pts, r)| StageReport { name: name.clone(), iterations: *it, points: *pts, rms: r * s })
+                .map(|(name, it, pts, r)| StageReport {
+                    name: name.clone(),
+                    iterations: *it,
+                    points: *pts,
+                    rms: r * s,
+                })
                 .collect(),
             genus_events: self.events.clone(),
             candidates: Vec::new(),
         };
-        FitResult { model: user, grid: self.grid, report, trace }
+        FitResult {
+            model: user,
+            grid: self.grid,
+            report,
+            trace,
+        }
     }
 
     /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
     fn parameter_report(&mut self, data: &[Vec3], norm: Normalization) -> Vec<ParamReport> {
         let attached = self.attach(data);
         let active = self.active(StageSet::All);
-        let (h, _, e) = solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
+        let (h, _, e) =
+            solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
         let dof = (attached.len() as f64 - active.len() as f64).max(1.0);
         let sigma2 = 2.0 * e / dof;
         let cov = solver::pseudo_inverse(&h) * sigma2;
@@ -379,7 +485,16 @@ impl<'o> Fitter<'o> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn trace_record(model: &Model, iteration: usize, stage: &str, rms: f64, g: Genus, q: &[f64], event: Option<String>, norm: Normalization) -> TraceRecord {
+fn trace_record(
+    model: &Model,
+    iteration: usize,
+    stage: &str,
+    rms: f64,
+    g: Genus,
+    q: &[f64],
+    event: Option<String>,
+    norm: Normalization,
+) -> TraceRecord {
     let mut m = model.clone();
     let c_ends;
     let holes;
@@ -404,7 +519,16 @@ fn trace_record(model: &Model, iteration: usize, stage: &str, rms: f64, g: Genus
             };
         }
     }
-    TraceRecord { iteration, stage: stage.into(), rms, genus: g.into(), c_ends, holes, event, params: norm.to_user(&m).params() }
+    TraceRecord {
+        iteration,
+        stage: stage.into(),
+        rms,
+        genus: g.into(),
+        c_ends,
+        holes,
+        event,
+        params: norm.to_user(&m).params(),
+    }
 }
 
 /// The unit of a layout parameter: `length`, `rad` or `1`.
@@ -451,7 +575,9 @@ pub fn surface_rms(model: &Model, points: &[Vec3]) -> f64 {
 /// Length of the bounding-box diagonal.
 pub fn bbox_diagonal(p: &[Vec3]) -> f64 {
     let lo = p.iter().fold(Vec3::repeat(f64::INFINITY), |a, x| a.inf(x));
-    let hi = p.iter().fold(Vec3::repeat(f64::NEG_INFINITY), |a, x| a.sup(x));
+    let hi = p
+        .iter()
+        .fold(Vec3::repeat(f64::NEG_INFINITY), |a, x| a.sup(x));
     (hi - lo).norm()
 }
 
@@ -463,20 +589,39 @@ pub mod select {
     use super::*;
 
     /// Runs the candidates and returns the chosen fit with every candidate's figures.
-    pub fn auto(cloud: &PointCloud, opts: &FitOptions, norm: Normalization, start: Instant) -> FitResult {
+    pub fn auto(
+        cloud: &PointCloud,
+        opts: &FitOptions,
+        norm: Normalization,
+        start: Instant,
+    ) -> FitResult {
         let mut results: Vec<FitResult> = [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt]
             .into_iter()
             .map(|k| fit_kind(cloud, opts, k, norm, Instant::now()))
             .collect();
         let m = cloud.len() as f64;
-        let bic = |r: &FitResult| m * (r.report.rms * r.report.rms / (norm.scale * norm.scale)).max(1e-300).ln() + r.report.shape_parameters as f64 * m.ln();
+        let bic = |r: &FitResult| {
+            m * (r.report.rms * r.report.rms / (norm.scale * norm.scale))
+                .max(1e-300)
+                .ln()
+                + r.report.shape_parameters as f64 * m.ln()
+        };
         let candidates: Vec<CandidateReport> = results
             .iter()
-            .map(|r| CandidateReport { model: r.report.model.clone(), genus: r.report.genus, rms: r.report.rms, parameters: r.report.shape_parameters, bic: bic(r) })
+            .map(|r| CandidateReport {
+                model: r.report.model.clone(),
+                genus: r.report.genus,
+                rms: r.report.rms,
+                parameters: r.report.shape_parameters,
+                bic: bic(r),
+            })
             .collect();
-        let best = (0..results.len()).min_by(|&a, &b| candidates[a].bic.total_cmp(&candidates[b].bic)).expect("three candidates");
+        let best = (0..results.len())
+            .min_by(|&a, &b| candidates[a].bic.total_cmp(&candidates[b].bic))
+            .expect("three candidates");
         let mut chosen = results.swap_remove(best);
-        chosen.report.iterations = results.iter().map(|r| r.report.iterations).sum::<usize>() + chosen.report.iterations;
+        chosen.report.iterations =
+            results.iter().map(|r| r.report.iterations).sum::<usize>() + chosen.report.iterations;
         chosen.report.candidates = candidates;
         chosen.report.seconds = start.elapsed().as_secs_f64();
         chosen

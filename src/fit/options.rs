@@ -29,9 +29,14 @@ impl ModelKind {
 
     /// Parses a CLI name.
     pub fn parse(s: &str) -> Option<Self> {
-        [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt, ModelKind::Auto]
-            .into_iter()
-            .find(|k| k.name() == s)
+        [
+            ModelKind::Se,
+            ModelKind::SeSe,
+            ModelKind::SeSt,
+            ModelKind::Auto,
+        ]
+        .into_iter()
+        .find(|k| k.name() == s)
     }
 }
 
@@ -149,7 +154,11 @@ impl FitOptions {
     /// Sets the knot count L (3..=64).
     pub fn with_knots(mut self, l: usize) -> Result<Self, OptionError> {
         if !(3..=64).contains(&l) {
-            return Err(OptionError { name: "--knots", value: l.to_string(), why: "must be in 3..=64" });
+            return Err(OptionError {
+                name: "--knots",
+                value: l.to_string(),
+                why: "must be in 3..=64",
+            });
         }
         self.knots = l;
         Ok(self)
@@ -157,7 +166,11 @@ impl FitOptions {
     /// Sets the node mesh (each side in 4..=257).
     pub fn with_grid(mut self, nu: usize, nv: usize) -> Result<Self, OptionError> {
         if !(4..=257).contains(&nu) || !(4..=257).contains(&nv) {
-            return Err(OptionError { name: "--grid", value: format!("{nu}x{nv}"), why: "each side must be in 4..=257" });
+            return Err(OptionError {
+                name: "--grid",
+                value: format!("{nu}x{nv}"),
+                why: "each side must be in 4..=257",
+            });
         }
         self.grid = (nu, nv);
         Ok(self)
@@ -176,7 +189,11 @@ impl FitOptions {
     /// Sets the total iteration cap (≥ 1).
     pub fn with_max_iterations(mut self, n: usize) -> Result<Self, OptionError> {
         if n == 0 {
-            return Err(OptionError { name: "--max-iterations", value: n.to_string(), why: "must be >= 1" });
+            return Err(OptionError {
+                name: "--max-iterations",
+                value: n.to_string(),
+                why: "must be >= 1",
+            });
         }
         self.max_iterations = n;
         Ok(self)
@@ -184,7 +201,11 @@ impl FitOptions {
     /// Sets the time limit (> 0 s).
     pub fn with_max_seconds(mut self, s: f64) -> Result<Self, OptionError> {
         if !(s > 0.0 && s.is_finite()) {
-            return Err(OptionError { name: "--max-seconds", value: s.to_string(), why: "must be a positive number of seconds" });
+            return Err(OptionError {
+                name: "--max-seconds",
+                value: s.to_string(),
+                why: "must be a positive number of seconds",
+            });
         }
         self.max_seconds = Some(s);
         Ok(self)

@@ -54,52 +54,75 @@ pub fn energy(model: &Model, data: &[Attached], kind: Residual) -> f64 {
     // Fixed-size chunks summed in order: bit-identical results whatever the thread count.
     let parts: Vec<f64> = data
         .par_chunks(CHUNK)
-        .map(|c| c.iter().map(|a| a.w * residual_of(model, a, kind).norm_squared()).sum::<f64>())
+        .map(|c| {
+            c.iter()
+                .map(|a| a.w * residual_of(model, a, kind).norm_squared())
+                .sum::<f64>()
+        })
         .collect();
     0.5 * parts.iter().sum::<f64>()
 }
 
 /// Normal matrix H and force f_q restricted to the `active` parameter indices, plus E.
-pub fn normal_equations(model: &Model, data: &[Attached], active: &[usize], kind: Residual) -> (DMatrix<f64>, DVector<f64>, f64) {
+pub fn normal_equations(
+    model: &Model,
+    data: &[Attached],
+    active: &[usize],
+    kind: Residual,
+) -> (DMatrix<f64>, DVector<f64>, f64) {
     let m = active.len();
-    let zero = || (DMatrix::<f64>::zeros(m, m), DVector::<f64>::zeros(m), 0.0, Vec::new(), vec![Vec3::zeros(); m]);
+    let zero = || {
+        (
+            DMatrix::<f64>::zeros(m, m),
+            DVector::<f64>::zeros(m),
+            0.0,
+            Vec::new(),
+            vec![Vec3::zeros(); m],
+        )
+    };
     let parts: Vec<_> = data
         .par_chunks(CHUNK)
-        .map(|chunk| chunk.iter().fold(zero(), |(mut h, mut g, mut e, mut jac, mut rows), a| {
-            let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
-            let r = a.z - pe.x;
-            for (k, &i) in active.iter().enumerate() {
-                rows[k] = jac[i];
-            }
-            match kind {
-                Residual::Projected => {
-                    let n = a.m.dir;
-                    let rn = n.dot(&r);
-                    e += 0.5 * a.w * rn * rn;
-                    for k in 0..m {
-                        let jk = n.dot(&rows[k]);
-                        g[k] += a.w * jk * rn;
-                        for l in 0..=k {
-                            h[(k, l)] += a.w * jk * n.dot(&rows[l]);
+        .map(|chunk| {
+            chunk
+                .iter()
+                .fold(zero(), |(mut h, mut g, mut e, mut jac, mut rows), a| {
+                    let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
+                    let r = a.z - pe.x;
+                    for (k, &i) in active.iter().enumerate() {
+                        rows[k] = jac[i];
+                    }
+                    match kind {
+                        Residual::Projected => {
+                            let n = a.m.dir;
+                            let rn = n.dot(&r);
+                            e += 0.5 * a.w * rn * rn;
+                            for k in 0..m {
+                                let jk = n.dot(&rows[k]);
+                                g[k] += a.w * jk * rn;
+                                for l in 0..=k {
+                                    h[(k, l)] += a.w * jk * n.dot(&rows[l]);
+                                }
+                            }
+                        }
+                        Residual::Full => {
+                            e += 0.5 * a.w * r.norm_squared();
+                            for k in 0..m {
+                                g[k] += a.w * rows[k].dot(&r);
+                                for l in 0..=k {
+                                    h[(k, l)] += a.w * rows[k].dot(&rows[l]);
+                                }
+                            }
                         }
                     }
-                }
-                Residual::Full => {
-                    e += 0.5 * a.w * r.norm_squared();
-                    for k in 0..m {
-                        g[k] += a.w * rows[k].dot(&r);
-                        for l in 0..=k {
-                            h[(k, l)] += a.w * rows[k].dot(&rows[l]);
-                        }
-                    }
-                }
-            }
-            (h, g, e, jac, rows)
-        }))
+                    (h, g, e, jac, rows)
+                })
+        })
         .collect();
     let (h, g, e) = parts
         .into_iter()
-        .fold((DMatrix::zeros(m, m), DVector::zeros(m), 0.0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
+        .fold((DMatrix::zeros(m, m), DVector::zeros(m), 0.0), |a, b| {
+            (a.0 + b.0, a.1 + b.1, a.2 + b.2)
+        });
     let mut h = h;
     for k in 0..m {
         for l in 0..k {
@@ -180,7 +203,11 @@ pub fn step(
             } else {
                 st.dt = (st.dt * 1.2).min(1.0);
             }
-            return StepOutcome { e_before: e0, e_after: e1, accepted: true };
+            return StepOutcome {
+                e_before: e0,
+                e_after: e1,
+                accepted: true,
+            };
         }
         if lm {
             st.mu *= 4.0;
@@ -191,12 +218,17 @@ pub fn step(
     // No decrease even with heavy damping: the frozen problem is at its minimum. Start the next
     // iteration (new matches) from the initial damping, not from the exhausted one.
     *st = StepState::INITIAL;
-    StepOutcome { e_before: e0, e_after: e0, accepted: false }
+    StepOutcome {
+        e_before: e0,
+        e_after: e0,
+        accepted: false,
+    }
 }
 
 /// Inverse of H on its range (SVD pseudo-inverse; the quaternion gauge direction is excluded).
 pub fn pseudo_inverse(h: &DMatrix<f64>) -> DMatrix<f64> {
     let svd = h.clone().svd(true, true);
     let smax = svd.singular_values.max();
-    svd.pseudo_inverse(1e-10 * smax.max(1e-300)).unwrap_or_else(|_| DMatrix::zeros(h.nrows(), h.ncols()))
+    svd.pseudo_inverse(1e-10 * smax.max(1e-300))
+        .unwrap_or_else(|_| DMatrix::zeros(h.nrows(), h.ncols()))
 }

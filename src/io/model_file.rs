@@ -124,17 +124,28 @@ impl ModelFile {
             path: path.into(),
             line: e.line(),
             column: e.column(),
-            message: e.to_string().split(" at line").next().unwrap_or("").to_string(),
+            message: e
+                .to_string()
+                .split(" at line")
+                .next()
+                .unwrap_or("")
+                .to_string(),
         })?;
         let header = |message: String| ModelFileError::Header {
             path: path.into(),
             message,
         };
         if f.format != FORMAT {
-            return Err(header(format!("format: expected \"{FORMAT}\", got \"{}\"", f.format)));
+            return Err(header(format!(
+                "format: expected \"{FORMAT}\", got \"{}\"",
+                f.format
+            )));
         }
         if f.version != VERSION {
-            return Err(header(format!("version: this blendfit reads version {VERSION}, got {}", f.version)));
+            return Err(header(format!(
+                "version: this blendfit reads version {VERSION}, got {}",
+                f.version
+            )));
         }
         f.model.check().map_err(|source| ModelFileError::Invalid {
             path: path.into(),
@@ -175,7 +186,11 @@ mod tests {
     use crate::primitive::{Primitive, Superellipsoid};
 
     fn sphere_file() -> String {
-        ModelFile::new(Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0))), MeshResolution::default()).to_json()
+        ModelFile::new(
+            Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0))),
+            MeshResolution::default(),
+        )
+        .to_json()
     }
 
     #[test]
@@ -189,16 +204,28 @@ mod tests {
     fn errors_name_the_field() {
         let t = sphere_file();
         let cases = [
-            (t.replace("\"eps1\": 1.0", "\"eps1\": -1.0"), "shape.s1.eps1"),
+            (
+                t.replace("\"eps1\": 1.0", "\"eps1\": -1.0"),
+                "shape.s1.eps1",
+            ),
             (t.replace("\"a2\": 1.0", "\"a2\": 0.0"), "shape.s1.a2"),
-            (t.replace("\"a2\": 1.0", "\"a2\": 1.0, \"bogus\": 3"), "unknown field `bogus`"),
+            (
+                t.replace("\"a2\": 1.0", "\"a2\": 1.0, \"bogus\": 3"),
+                "unknown field `bogus`",
+            ),
             (t.replace("\"version\": 1", "\"version\": 7"), "version"),
             (t.replace("\"nu\": 17", "\"nu\": 2"), "mesh"),
-            (t.replace("\"genus\": 0", "\"genus\": 5"), "genus must be 0 or 1"),
+            (
+                t.replace("\"genus\": 0", "\"genus\": 5"),
+                "genus must be 0 or 1",
+            ),
         ];
         for (text, want) in cases {
             let e = ModelFile::parse(&text, "m.json").unwrap_err().to_string();
-            assert!(e.contains(want) && e.starts_with("m.json"), "{e} should mention {want}");
+            assert!(
+                e.contains(want) && e.starts_with("m.json"),
+                "{e} should mention {want}"
+            );
         }
     }
 }

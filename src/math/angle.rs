@@ -113,7 +113,10 @@ mod tests {
     fn snapping_is_tight() {
         let a = Angle::new(FRAC_PI_2 + 1e-12);
         assert!(a.cos != 0.0, "1e-12 away from π/2 must not snap");
-        assert!((a.cos + 1e-12).abs() < 1e-15, "cos ≈ −1e−12 (rounding of π/2 ≈ 6e−17)");
+        assert!(
+            (a.cos + 1e-12).abs() < 1e-15,
+            "cos ≈ −1e−12 (rounding of π/2 ≈ 6e−17)"
+        );
     }
 
     #[test]
@@ -121,7 +124,10 @@ mod tests {
         for t in [-10.0, -PI, PI, 3.5, 0.0, 7.0 * PI] {
             let w = wrap_pi(t);
             assert!(w > -PI && w <= PI, "{t} -> {w}");
-            assert!(((w - t) / (2.0 * PI)).fract().abs() < 1e-9 || ((w - t) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9);
+            assert!(
+                ((w - t) / (2.0 * PI)).fract().abs() < 1e-9
+                    || ((w - t) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9
+            );
         }
     }
 }

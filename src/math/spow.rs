@@ -121,10 +121,17 @@ mod tests {
                 let c = cpow(a.cos, a.sin, eps);
                 let fd = (spow(ap.cos, eps) - spow(am.cos, eps)) / (2.0 * h);
                 let tol = 1e-6 * (1.0 + c.d_theta.abs());
-                assert!((c.d_theta - fd).abs() < tol, "C θ={t} ε={eps}: {} vs {fd}", c.d_theta);
+                assert!(
+                    (c.d_theta - fd).abs() < tol,
+                    "C θ={t} ε={eps}: {} vs {fd}",
+                    c.d_theta
+                );
                 let s = spow_sin(a.cos, a.sin, eps);
                 let fd = (spow(ap.sin, eps) - spow(am.sin, eps)) / (2.0 * h);
-                assert!((s.d_theta - fd).abs() < 1e-6 * (1.0 + s.d_theta.abs()), "S θ={t}");
+                assert!(
+                    (s.d_theta - fd).abs() < 1e-6 * (1.0 + s.d_theta.abs()),
+                    "S θ={t}"
+                );
                 let fde = (spow(a.cos, eps + h) - spow(a.cos, eps - h)) / (2.0 * h);
                 assert!((c.d_eps - fde).abs() < 1e-7, "C ε");
                 let fde = (spow(a.sin, eps + h) - spow(a.sin, eps - h)) / (2.0 * h);

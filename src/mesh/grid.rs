@@ -191,7 +191,11 @@ pub fn vertex_normals(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
     }
     for v in &mut n {
         let l = v.norm();
-        *v = if l > 0.0 && l.is_finite() { *v / l } else { Vec3::zeros() };
+        *v = if l > 0.0 && l.is_finite() {
+            *v / l
+        } else {
+            Vec3::zeros()
+        };
     }
     n
 }

@@ -84,7 +84,11 @@ impl Superellipsoid {
         dparams[0] = Vec3::new(cu.val * cv.val, 0.0, 0.0);
         dparams[1] = Vec3::new(0.0, cu.val * sv.val, 0.0);
         dparams[2] = Vec3::new(0.0, 0.0, su.val);
-        dparams[3] = Vec3::new(a1 * cu.d_eps * cv.val, a2 * cu.d_eps * sv.val, a3 * su.d_eps);
+        dparams[3] = Vec3::new(
+            a1 * cu.d_eps * cv.val,
+            a2 * cu.d_eps * sv.val,
+            a3 * su.d_eps,
+        );
         dparams[4] = Vec3::new(a1 * cu.val * cv.d_eps, a2 * cu.val * sv.d_eps, 0.0);
         PrimEval {
             pos,
@@ -112,8 +116,8 @@ impl Superellipsoid {
     /// Inside-outside function `F = (|x/a1|^(2/ε2) + |y/a2|^(2/ε2))^(ε2/ε1) + |z/a3|^(2/ε1)`;
     /// F = 1 on the surface, < 1 inside.
     pub fn inside_outside(&self, p: &Vec3) -> f64 {
-        let xy = (p.x / self.a1).abs().powf(2.0 / self.eps2) + (p.y / self.a2).abs().powf(2.0 / self.eps2);
+        let xy = (p.x / self.a1).abs().powf(2.0 / self.eps2)
+            + (p.y / self.a2).abs().powf(2.0 / self.eps2);
         xy.powf(self.eps2 / self.eps1) + (p.z / self.a3).abs().powf(2.0 / self.eps1)
     }
 }
-

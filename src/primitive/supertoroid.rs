@@ -54,7 +54,9 @@ impl Supertoroid {
 
     /// Parameters as an array in column order.
     pub fn to_array(&self) -> [f64; 7] {
-        [self.a1, self.a2, self.a3, self.a4, self.a5, self.eps1, self.eps2]
+        [
+            self.a1, self.a2, self.a3, self.a4, self.a5, self.eps1, self.eps2,
+        ]
     }
 
     /// From a slice in column order (length ≥ 7).
@@ -87,7 +89,11 @@ impl Supertoroid {
         let sv = spow(uv.v.sin, self.eps2);
         let k1 = self.a1 / (self.a4 + 1.0);
         let k2 = self.a2 / (self.a5 + 1.0);
-        Vec3::new(k1 * (self.a4 + cw) * cv, k2 * (self.a5 + cw) * sv, self.a3 * sw)
+        Vec3::new(
+            k1 * (self.a4 + cw) * cv,
+            k2 * (self.a5 + cw) * sv,
+            self.a3 * sw,
+        )
     }
 
     /// Position, material derivatives (with the chain factor 2 of w = 2u) and the 3×7 Jacobian.
@@ -110,7 +116,11 @@ impl Supertoroid {
         dparams[2] = Vec3::new(0.0, 0.0, sw.val);
         dparams[3] = Vec3::new(a1 * (1.0 - cw.val) * cv.val / (a4 + 1.0).powi(2), 0.0, 0.0);
         dparams[4] = Vec3::new(0.0, a2 * (1.0 - cw.val) * sv.val / (a5 + 1.0).powi(2), 0.0);
-        dparams[5] = Vec3::new(k1 * cw.d_eps * cv.val, k2 * cw.d_eps * sv.val, a3 * sw.d_eps);
+        dparams[5] = Vec3::new(
+            k1 * cw.d_eps * cv.val,
+            k2 * cw.d_eps * sv.val,
+            a3 * sw.d_eps,
+        );
         dparams[6] = Vec3::new(k1 * rx * cv.d_eps, k2 * ry * sv.d_eps, 0.0);
         PrimEval {
             pos,

@@ -57,9 +57,20 @@ pub fn random_alpha(r: &mut ChaCha8Rng, l: usize) -> BlendFunction {
 }
 
 pub fn random_pose(r: &mut ChaCha8Rng) -> Pose {
-    let axis = Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), r.random_range(-1.0..1.0));
+    let axis = Vector3::new(
+        r.random_range(-1.0..1.0),
+        r.random_range(-1.0..1.0),
+        r.random_range(-1.0..1.0),
+    );
     let q = UnitQuaternion::from_scaled_axis(axis * 2.0);
-    Pose::new(Vec3::new(r.random_range(-2.0..2.0), r.random_range(-2.0..2.0), r.random_range(-2.0..2.0)), q)
+    Pose::new(
+        Vec3::new(
+            r.random_range(-2.0..2.0),
+            r.random_range(-2.0..2.0),
+            r.random_range(-2.0..2.0),
+        ),
+        q,
+    )
 }
 
 pub fn random_deform(r: &mut ChaCha8Rng) -> Deformation {
@@ -76,8 +87,12 @@ pub fn random_deform(r: &mut ChaCha8Rng) -> Deformation {
 pub fn random_model(r: &mut ChaCha8Rng, kind: usize, deform: bool) -> Model {
     let l = [3, 4, 5, 9][r.random_range(0..4)];
     let shape = match kind % 4 {
-        0 => Shape::Single { s1: Primitive::Superellipsoid(random_se(r)) },
-        1 => Shape::Single { s1: Primitive::Supertoroid(random_st(r)) },
+        0 => Shape::Single {
+            s1: Primitive::Superellipsoid(random_se(r)),
+        },
+        1 => Shape::Single {
+            s1: Primitive::Supertoroid(random_st(r)),
+        },
         2 => Shape::Blend {
             s1: Primitive::Superellipsoid(random_se(r)),
             s2: Primitive::Superellipsoid(random_se(r)),
@@ -91,7 +106,11 @@ pub fn random_model(r: &mut ChaCha8Rng, kind: usize, deform: bool) -> Model {
     };
     Model {
         pose: random_pose(r),
-        genus: if kind % 4 == 1 { Genus::One } else { Genus::Zero },
+        genus: if kind % 4 == 1 {
+            Genus::One
+        } else {
+            Genus::Zero
+        },
         shape,
         deformation: deform.then(|| random_deform(r)),
     }
@@ -102,7 +121,10 @@ pub fn check_model_at(m: &Model, u: f64, v: f64, h: f64, tol: f64) {
     let mut jac = Vec::new();
     let uv = Uv::new(u, v);
     let e = m.eval(&uv, &mut jac);
-    assert!(close(&e.x, &m.position(&uv), 1e-12), "eval and position agree");
+    assert!(
+        close(&e.x, &m.position(&uv), 1e-12),
+        "eval and position agree"
+    );
     let q = m.params();
     let names = m.param_names();
     assert_eq!(jac.len(), q.len());
@@ -125,8 +147,18 @@ pub fn check_model_at(m: &Model, u: f64, v: f64, h: f64, tol: f64) {
     }
     let fu = (m.position(&Uv::new(u + h, v)) - m.position(&Uv::new(u - h, v))) / (2.0 * h);
     let fv = (m.position(&Uv::new(u, v + h)) - m.position(&Uv::new(u, v - h))) / (2.0 * h);
-    assert!(close(&e.xu, &fu, tol), "x_u at u={u} v={v}: {:?} vs {:?} {m:?}", e.xu, fu);
-    assert!(close(&e.xv, &fv, tol), "x_v at u={u} v={v}: {:?} vs {:?}", e.xv, fv);
+    assert!(
+        close(&e.xu, &fu, tol),
+        "x_u at u={u} v={v}: {:?} vs {:?} {m:?}",
+        e.xu,
+        fu
+    );
+    assert!(
+        close(&e.xv, &fv, tol),
+        "x_v at u={u} v={v}: {:?} vs {:?}",
+        e.xv,
+        fv
+    );
 }
 
 #[test]
@@ -143,8 +175,21 @@ fn model_jacobian_matches_fd_at_random_parameters() {
 #[test]
 fn model_jacobian_matches_fd_near_poles_seams_and_singular_rows() {
     let mut r = rng(11);
-    let us = [-FRAC_PI_2 + 1e-3, FRAC_PI_2 - 1e-3, 1e-3, -1e-3, PI / 4.0 + 1e-3, -PI / 4.0 - 1e-3];
-    let vs = [PI - 1e-3, -PI + 1e-3, 1e-3, FRAC_PI_2 - 1e-3, -FRAC_PI_2 + 1e-3];
+    let us = [
+        -FRAC_PI_2 + 1e-3,
+        FRAC_PI_2 - 1e-3,
+        1e-3,
+        -1e-3,
+        PI / 4.0 + 1e-3,
+        -PI / 4.0 - 1e-3,
+    ];
+    let vs = [
+        PI - 1e-3,
+        -PI + 1e-3,
+        1e-3,
+        FRAC_PI_2 - 1e-3,
+        -FRAC_PI_2 + 1e-3,
+    ];
     for trial in 0..80 {
         let m = random_model(&mut r, trial, trial % 2 == 0);
         for &u in &us {
@@ -185,7 +230,11 @@ fn knot_derivatives_match_fd_with_coincident_knots() {
                         b.value(u)
                     };
                     let fd = (at(h) - at(-h)) / (2.0 * h);
-                    assert!((ev.dknots[j] - fd).abs() < 1e-5 * (1.0 + fd.abs()), "L={l} knot {j} u={u}: {} vs {fd}", ev.dknots[j]);
+                    assert!(
+                        (ev.dknots[j] - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                        "L={l} knot {j} u={u}: {} vs {fd}",
+                        ev.dknots[j]
+                    );
                 }
                 for i in 0..=l {
                     let mut b = a.clone();

@@ -13,7 +13,10 @@ use std::f64::consts::{FRAC_PI_2, PI};
 fn grid_uv(n: usize) -> impl Iterator<Item = Uv> {
     (0..n).flat_map(move |i| {
         (0..n).map(move |j| {
-            Uv::new(-FRAC_PI_2 + PI * i as f64 / (n - 1) as f64, -PI + 2.0 * PI * j as f64 / n as f64)
+            Uv::new(
+                -FRAC_PI_2 + PI * i as f64 / (n - 1) as f64,
+                -PI + 2.0 * PI * j as f64 / n as f64,
+            )
         })
     })
 }
@@ -26,7 +29,13 @@ fn round_superellipsoid_is_a_sphere_and_ellipsoid() {
         assert!((p.norm() - 1.7).abs() < 1e-12);
         assert!((s.normal(&uv) - p / 1.7).norm() < 1e-12, "normal = radial");
     }
-    let e = Superellipsoid { a1: 0.5, a2: 2.0, a3: 1.3, eps1: 1.0, eps2: 1.0 };
+    let e = Superellipsoid {
+        a1: 0.5,
+        a2: 2.0,
+        a3: 1.3,
+        eps1: 1.0,
+        eps2: 1.0,
+    };
     for uv in grid_uv(17) {
         let p = e.position(&uv);
         let f = (p.x / 0.5).powi(2) + (p.y / 2.0).powi(2) + (p.z / 1.3).powi(2);
@@ -48,20 +57,39 @@ fn superellipsoid_implicit_form_poles_and_normals() {
             let cross = e.dv.cross(&e.du);
             let n = s.normal(&uv);
             if cross.norm() > 1e-9 {
-                assert!(cross.normalize().dot(&n) > 1.0 - 1e-6, "Barr normal ∥ e_v × e_u");
+                assert!(
+                    cross.normalize().dot(&n) > 1.0 - 1e-6,
+                    "Barr normal ∥ e_v × e_u"
+                );
             }
             assert!(n.dot(&p) >= -1e-12, "star-shaped: n·e ≥ 0");
         }
         for v in [-3.0, -1.0, 0.0, 0.7, PI] {
-            assert_eq!(s.position(&Uv::new(FRAC_PI_2, v)), Vec3::new(0.0, 0.0, s.a3), "north pole is one point");
-            assert_eq!(s.position(&Uv::new(-FRAC_PI_2, v)), Vec3::new(0.0, 0.0, -s.a3));
+            assert_eq!(
+                s.position(&Uv::new(FRAC_PI_2, v)),
+                Vec3::new(0.0, 0.0, s.a3),
+                "north pole is one point"
+            );
+            assert_eq!(
+                s.position(&Uv::new(-FRAC_PI_2, v)),
+                Vec3::new(0.0, 0.0, -s.a3)
+            );
         }
         assert!((s.position(&Uv::new(0.0, 0.0)) - Vec3::new(s.a1, 0.0, 0.0)).norm() < 1e-15);
         assert!((s.position(&Uv::new(0.0, FRAC_PI_2)) - Vec3::new(0.0, s.a2, 0.0)).norm() < 1e-15);
     }
     // ε = 0.1: the pole is still exactly one point (spec §1.4.4).
-    let sq = Superellipsoid { a1: 1.0, a2: 1.0, a3: 1.0, eps1: 0.1, eps2: 0.1 };
-    assert_eq!(sq.position(&Uv::new(FRAC_PI_2, 0.3)), Vec3::new(0.0, 0.0, 1.0));
+    let sq = Superellipsoid {
+        a1: 1.0,
+        a2: 1.0,
+        a3: 1.0,
+        eps1: 0.1,
+        eps2: 0.1,
+    };
+    assert_eq!(
+        sq.position(&Uv::new(FRAC_PI_2, 0.3)),
+        Vec3::new(0.0, 0.0, 1.0)
+    );
 }
 
 #[test]
@@ -75,22 +103,48 @@ fn supertoroid_equators_pinch_and_circular_case() {
             let cv = crate::math::spow::spow(va.cos, t.eps2);
             let sv = crate::math::spow::spow(va.sin, t.eps2);
             let outer = t.position(&Uv::new(0.0, v));
-            assert!((outer - Vec3::new(t.a1 * cv, t.a2 * sv, 0.0)).norm() < 1e-12, "outer equator");
+            assert!(
+                (outer - Vec3::new(t.a1 * cv, t.a2 * sv, 0.0)).norm() < 1e-12,
+                "outer equator"
+            );
             let top = t.position(&Uv::new(PI / 4.0, v));
             assert!((top.z - t.a3).abs() < 1e-12, "z(π/4) = a3");
             let inner = t.position(&Uv::new(FRAC_PI_2, v));
             let (hx, hy) = t.hole_half_widths();
-            assert!((inner - Vec3::new(hx * cv, hy * sv, 0.0)).norm() < 1e-12, "inner equator");
-            assert_eq!(t.position(&Uv::new(-FRAC_PI_2, v)), inner, "seam rows coincide");
+            assert!(
+                (inner - Vec3::new(hx * cv, hy * sv, 0.0)).norm() < 1e-12,
+                "inner equator"
+            );
+            assert_eq!(
+                t.position(&Uv::new(-FRAC_PI_2, v)),
+                inner,
+                "seam rows coincide"
+            );
         }
-        let closed = Supertoroid { a4: 1.0, a5: 1.0, ..t };
+        let closed = Supertoroid {
+            a4: 1.0,
+            a5: 1.0,
+            ..t
+        };
         for v in [-3.0, 0.1, 2.0, PI] {
-            assert_eq!(closed.position(&Uv::new(FRAC_PI_2, v)), Vec3::zeros(), "pinch point is the origin");
+            assert_eq!(
+                closed.position(&Uv::new(FRAC_PI_2, v)),
+                Vec3::zeros(),
+                "pinch point is the origin"
+            );
         }
     }
     // Circular torus: centre radius A h/(h+1), tube radius A/(h+1) (radial) and a3 (vertical).
     let (a, h) = (2.0, 3.0);
-    let t = Supertoroid { a1: a, a2: a, a3: a / (h + 1.0), a4: h, a5: h, eps1: 1.0, eps2: 1.0 };
+    let t = Supertoroid {
+        a1: a,
+        a2: a,
+        a3: a / (h + 1.0),
+        a4: h,
+        a5: h,
+        eps1: 1.0,
+        eps2: 1.0,
+    };
     for uv in grid_uv(19) {
         let p = t.position(&uv);
         let rho = (p.x * p.x + p.y * p.y).sqrt();
@@ -98,7 +152,10 @@ fn supertoroid_equators_pinch_and_circular_case() {
         assert!((d - a / (h + 1.0)).abs() < 1e-12);
         if let Some(n) = t.normal(&uv) {
             let centre = Vec3::new(p.x, p.y, 0.0) * (a * h / (h + 1.0) / rho);
-            assert!(n.dot(&(p - centre).normalize()) > 1.0 - 1e-9, "outward normal");
+            assert!(
+                n.dot(&(p - centre).normalize()) > 1.0 - 1e-9,
+                "outward normal"
+            );
         }
     }
 }
@@ -108,10 +165,19 @@ fn deformation_oracles() {
     let t = Deformation::IDENTITY;
     let e = Vec3::new(0.3, -0.2, 0.5);
     assert_eq!(t.apply(&e, 1.0), e);
-    let taper = Deformation { taper_x: 0.5, taper_y: -0.25, ..Deformation::IDENTITY };
+    let taper = Deformation {
+        taper_x: 0.5,
+        taper_y: -0.25,
+        ..Deformation::IDENTITY
+    };
     let p = taper.apply(&e, 1.0);
     assert!((p - Vec3::new(0.3 * 1.25, -0.2 * (1.0 - 0.125), 0.5)).norm() < 1e-15);
-    let bend = Deformation { bend_amount: 0.2, bend_offset: 0.3, bend_extent: 0.7, ..Deformation::IDENTITY };
+    let bend = Deformation {
+        bend_amount: 0.2,
+        bend_offset: 0.3,
+        bend_extent: 0.7,
+        ..Deformation::IDENTITY
+    };
     let p = bend.apply(&e, 2.0);
     let beta = PI * 0.7 * (0.25 + 0.3);
     assert!((p - Vec3::new(0.3 + 0.2 * beta.cos(), -0.2, 0.5)).norm() < 1e-15);
@@ -146,19 +212,31 @@ fn bspline_oracles() {
             let c = a.controls();
             assert_eq!(a.value(-FRAC_PI_2), c[0], "end interpolation");
             assert!((a.value(FRAC_PI_2) - c[l]).abs() < 1e-15);
-            let (lo, hi) = c.iter().fold((1.0f64, 0.0f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+            let (lo, hi) = c
+                .iter()
+                .fold((1.0f64, 0.0f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
             for k in 0..100 {
                 let u = -FRAC_PI_2 + PI * (k as f64 + 0.5) / 100.0;
                 let e = a.eval(u);
                 let sum: f64 = e.dcontrols.iter().sum();
                 assert!((sum - 1.0).abs() < 1e-14, "partition of unity");
                 assert!(e.dcontrols.iter().all(|w| *w >= -1e-15));
-                assert!(e.value >= lo - 1e-14 && e.value <= hi + 1e-14, "convex hull");
-                assert!((e.value - cox_de_boor(&a, u)).abs() < 1e-12, "de Boor = Cox–de Boor");
+                assert!(
+                    e.value >= lo - 1e-14 && e.value <= hi + 1e-14,
+                    "convex hull"
+                );
+                assert!(
+                    (e.value - cox_de_boor(&a, u)).abs() < 1e-12,
+                    "de Boor = Cox–de Boor"
+                );
             }
             // Greville linear precision.
             let g = a.greville();
-            let lin = BlendFunction::new(g.iter().map(|x| (x + FRAC_PI_2) / PI).collect(), a.knots().to_vec()).unwrap();
+            let lin = BlendFunction::new(
+                g.iter().map(|x| (x + FRAC_PI_2) / PI).collect(),
+                a.knots().to_vec(),
+            )
+            .unwrap();
             for k in 0..30 {
                 let u = -FRAC_PI_2 + PI * k as f64 / 29.0;
                 assert!((lin.value(u) - (u + FRAC_PI_2) / PI).abs() < 1e-12);
@@ -176,9 +254,17 @@ fn cox_de_boor(a: &BlendFunction, u: f64) -> f64 {
     t.extend([k[l - 1], k[l - 1]]);
     let n0 = |i: usize| if t[i] <= u && u < t[i + 1] { 1.0 } else { 0.0 };
     let div = |a: f64, b: f64| if b == 0.0 { 0.0 } else { a / b };
-    let n1 = |i: usize| div(u - t[i], t[i + 1] - t[i]) * n0(i) + div(t[i + 2] - u, t[i + 2] - t[i + 1]) * n0(i + 1);
-    let n2 = |i: usize| div(u - t[i], t[i + 2] - t[i]) * n1(i) + div(t[i + 3] - u, t[i + 3] - t[i + 1]) * n1(i + 1);
-    a.controls().iter().enumerate().map(|(i, c)| c * n2(i)).sum()
+    let n1 = |i: usize| {
+        div(u - t[i], t[i + 1] - t[i]) * n0(i) + div(t[i + 2] - u, t[i + 2] - t[i + 1]) * n0(i + 1)
+    };
+    let n2 = |i: usize| {
+        div(u - t[i], t[i + 2] - t[i]) * n1(i) + div(t[i + 3] - u, t[i + 3] - t[i + 1]) * n1(i + 1)
+    };
+    a.controls()
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c * n2(i))
+        .sum()
 }
 
 #[test]
@@ -186,8 +272,14 @@ fn double_knot_is_a_corner_and_sorting_is_harmless() {
     let knots = vec![-FRAC_PI_2, -0.5, 0.2, 0.2, 0.9, FRAC_PI_2];
     let a = BlendFunction::new(vec![0.0, 0.1, 0.9, 0.2, 0.8, 0.3, 1.0], knots).unwrap();
     let h = 1e-9;
-    assert!((a.value(0.2 - h) - a.value(0.2 + h)).abs() < 1e-7, "continuous at a double knot");
-    assert!((a.eval(0.2 - 1e-6).du - a.eval(0.2 + 1e-6).du).abs() > 0.1, "α' jumps at a double knot");
+    assert!(
+        (a.value(0.2 - h) - a.value(0.2 + h)).abs() < 1e-7,
+        "continuous at a double knot"
+    );
+    assert!(
+        (a.eval(0.2 - 1e-6).du - a.eval(0.2 + 1e-6).du).abs() > 0.1,
+        "α' jumps at a double knot"
+    );
     let e = a.eval(-0.5 + 1e-9).du - a.eval(-0.5 - 1e-9).du;
     assert!(e.abs() < 1e-6, "C1 at a simple knot");
     let mut b = a.clone();
@@ -201,18 +293,29 @@ fn double_knot_is_a_corner_and_sorting_is_harmless() {
         assert!((a.value(u) - b.value(u)).abs() < 1e-15);
     }
     let tri = vec![-FRAC_PI_2, 0.1, 0.1, 0.1, FRAC_PI_2];
-    assert!(BlendFunction::new(vec![0.5; 6], tri).is_err(), "triple knot rejected");
+    assert!(
+        BlendFunction::new(vec![0.5; 6], tri).is_err(),
+        "triple knot rejected"
+    );
 }
 
 #[test]
 fn alpha_one_gives_s1_alpha_zero_gives_s2() {
     let mut r = rng(12);
     for trial in 0..60 {
-        let s1 = if trial % 2 == 0 { Primitive::Superellipsoid(random_se(&mut r)) } else { Primitive::Supertoroid(random_st(&mut r)) };
+        let s1 = if trial % 2 == 0 {
+            Primitive::Superellipsoid(random_se(&mut r))
+        } else {
+            Primitive::Supertoroid(random_st(&mut r))
+        };
         let s2 = Primitive::Superellipsoid(random_se(&mut r));
         let d = (trial % 3 == 0).then(|| random_deform(&mut r));
         for (c, want) in [(1.0, s1), (0.0, s2)] {
-            let shape = Shape::Blend { s1, s2, alpha: BlendFunction::constant(9, c).unwrap() };
+            let shape = Shape::Blend {
+                s1,
+                s2,
+                alpha: BlendFunction::constant(9, c).unwrap(),
+            };
             let single = Shape::Single { s1: want };
             for uv in grid_uv(9) {
                 let a = shape.position(&uv, d.as_ref());
@@ -221,7 +324,11 @@ fn alpha_one_gives_s1_alpha_zero_gives_s2() {
             }
         }
         // Identical components: J_b = 0.
-        let same = Shape::Blend { s1: s2, s2, alpha: random_alpha(&mut r, 5) };
+        let same = Shape::Blend {
+            s1: s2,
+            s2,
+            alpha: random_alpha(&mut r, 5),
+        };
         let mut cols = Vec::new();
         same.eval(&Uv::new(0.3, 0.4), d.as_ref(), &mut cols);
         let nb = 9;
@@ -240,9 +347,15 @@ fn pinched_blend_has_both_poles_at_the_origin() {
     };
     for v in [-3.0, 0.0, 1.0, PI] {
         assert_eq!(m(1.0).position(&Uv::new(FRAC_PI_2, v), None), Vec3::zeros());
-        assert_eq!(m(1.0).position(&Uv::new(-FRAC_PI_2, v), None), Vec3::zeros());
+        assert_eq!(
+            m(1.0).position(&Uv::new(-FRAC_PI_2, v), None),
+            Vec3::zeros()
+        );
         let p = m(0.9).position(&Uv::new(FRAC_PI_2, v), None);
-        assert!((p - Vec3::new(0.0, 0.0, 0.1)).norm() < 1e-15, "poles at ±0.1·a3");
+        assert!(
+            (p - Vec3::new(0.0, 0.0, 0.1)).norm() < 1e-15,
+            "poles at ±0.1·a3"
+        );
     }
 }
 
@@ -252,7 +365,11 @@ fn pole_and_merged_row_jacobians() {
     let mut r = rng(21);
     for trial in 0..30 {
         let mut m = random_model(&mut r, 2 + (trial % 2), false);
-        if let Shape::Blend { s1: Primitive::Supertoroid(t), .. } = &mut m.shape {
+        if let Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        } = &mut m.shape
+        {
             (t.a4, t.a5) = (1.0, 1.0); // the genus-0 constraint
         }
         let names = m.param_names();
@@ -265,7 +382,10 @@ fn pole_and_merged_row_jacobians() {
                 if n == "s1.a4" || n == "s1.a5" {
                     continue;
                 }
-                assert!((j0[k] - j1[k]).norm() < 1e-12, "{n} varies along the pole row");
+                assert!(
+                    (j0[k] - j1[k]).norm() < 1e-12,
+                    "{n} varies along the pole row"
+                );
             }
         }
     }
@@ -279,9 +399,16 @@ fn rotation_matrix_and_b_matrix_identities() {
         let rm = pose.rotation_matrix();
         assert!((rm.transpose() * rm - crate::math::Mat3::identity()).norm() < 1e-12);
         assert!((rm.determinant() - 1.0).abs() < 1e-12);
-        let neg = Pose { rotation: pose.rotation.map(|x| -x), ..pose };
+        let neg = Pose {
+            rotation: pose.rotation.map(|x| -x),
+            ..pose
+        };
         assert!((neg.rotation_matrix() - rm).norm() < 1e-12, "R(θ) = R(−θ)");
-        let p = Vec3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), r.random_range(-1.0..1.0));
+        let p = Vec3::new(
+            r.random_range(-1.0..1.0),
+            r.random_range(-1.0..1.0),
+            r.random_range(-1.0..1.0),
+        );
         let b = pose.b_matrix(&rm, &pose.g_matrix(), &p);
         let th = nalgebra::Vector4::from(pose.rotation);
         assert!((b * th).norm() < 1e-12, "B θ = 0");
@@ -298,13 +425,26 @@ fn random_pose_unit(r: &mut rand_chacha::ChaCha8Rng) -> Pose {
 
 #[test]
 fn model_validation_names_fields() {
-    let mut m = Model::single(Primitive::Superellipsoid(Superellipsoid { eps1: 0.0, ..Superellipsoid::sphere(1.0) }));
+    let mut m = Model::single(Primitive::Superellipsoid(Superellipsoid {
+        eps1: 0.0,
+        ..Superellipsoid::sphere(1.0)
+    }));
     assert!(m.check().unwrap_err().to_string().contains("shape.s1.eps1"));
-    m.shape = Shape::Single { s1: Primitive::Superellipsoid(Superellipsoid { a2: -1.0, ..Superellipsoid::sphere(1.0) }) };
+    m.shape = Shape::Single {
+        s1: Primitive::Superellipsoid(Superellipsoid {
+            a2: -1.0,
+            ..Superellipsoid::sphere(1.0)
+        }),
+    };
     assert!(m.check().unwrap_err().to_string().contains("shape.s1.a2"));
-    let mut t = Model::single(Primitive::Supertoroid(Supertoroid { a4: 0.5, ..Supertoroid::closed(1.0, 0.3) }));
+    let mut t = Model::single(Primitive::Supertoroid(Supertoroid {
+        a4: 0.5,
+        ..Supertoroid::closed(1.0, 0.3)
+    }));
     assert!(t.check().unwrap_err().to_string().contains("hole_x"));
     t.genus = Genus::Zero;
-    t.shape = Shape::Single { s1: Primitive::Supertoroid(Supertoroid::closed(1.0, 0.3)) };
+    t.shape = Shape::Single {
+        s1: Primitive::Supertoroid(Supertoroid::closed(1.0, 0.3)),
+    };
     assert!(t.check().is_err(), "a single supertoroid has genus 1");
 }

@@ -17,7 +17,11 @@ fn assert_closed_manifold(m: &TriMesh, chi: i64) {
     }
     for (&(a, b), &n) in &directed {
         assert_eq!(n, 1, "directed edge used once (consistent orientation)");
-        assert_eq!(directed.get(&(b, a)), Some(&1), "every edge shared by exactly two faces");
+        assert_eq!(
+            directed.get(&(b, a)),
+            Some(&1),
+            "every edge shared by exactly two faces"
+        );
     }
     assert!(m.signed_volume() > 0.0, "outward orientation");
 }
@@ -25,16 +29,34 @@ fn assert_closed_manifold(m: &TriMesh, chi: i64) {
 fn shapes() -> Vec<Model> {
     let mut out = Vec::new();
     for &e in &[0.1, 0.5, 1.0, 1.9] {
-        let se = Superellipsoid { a1: 1.0, a2: 0.7, a3: 1.4, eps1: e, eps2: e };
+        let se = Superellipsoid {
+            a1: 1.0,
+            a2: 0.7,
+            a3: 1.4,
+            eps1: e,
+            eps2: e,
+        };
         out.push(Model::single(Primitive::Superellipsoid(se)));
-        let st = Supertoroid { a1: 1.0, a2: 1.2, a3: 0.4, a4: 2.5, a5: 3.0, eps1: e, eps2: e };
+        let st = Supertoroid {
+            a1: 1.0,
+            a2: 1.2,
+            a3: 0.4,
+            a4: 2.5,
+            a5: 3.0,
+            eps1: e,
+            eps2: e,
+        };
         out.push(Model::single(Primitive::Supertoroid(st)));
         let mut alpha = BlendFunction::constant(9, 0.0).unwrap();
         let mut q = alpha.params();
         q[5] = 1.0;
         alpha.set_params(&q);
         out.push(Model {
-            shape: Shape::Blend { s1: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)), s2: Primitive::Superellipsoid(se), alpha },
+            shape: Shape::Blend {
+                s1: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)),
+                s2: Primitive::Superellipsoid(se),
+                alpha,
+            },
             ..Model::single(Primitive::Superellipsoid(se))
         });
     }
@@ -59,11 +81,24 @@ fn node_counts_and_exact_poles() {
     let g = NodeGrid::new(17, 17, Genus::Zero).unwrap();
     assert_eq!(g.n_nodes(), 15 * 16 + 2);
     assert_eq!(g.refold(Genus::One).n_nodes(), 16 * 16);
-    assert_eq!(g.refold(Genus::One).refold(Genus::Zero), g, "refold is reversible");
-    let m = Model::single(Primitive::Superellipsoid(Superellipsoid { a1: 1.0, a2: 1.0, a3: 2.0, eps1: 0.1, eps2: 0.1 }));
+    assert_eq!(
+        g.refold(Genus::One).refold(Genus::Zero),
+        g,
+        "refold is reversible"
+    );
+    let m = Model::single(Primitive::Superellipsoid(Superellipsoid {
+        a1: 1.0,
+        a2: 1.0,
+        a3: 2.0,
+        eps1: 0.1,
+        eps2: 0.1,
+    }));
     let mesh = g.to_trimesh(&m);
     assert_eq!(mesh.vertices[0], crate::math::Vec3::new(0.0, 0.0, -2.0));
-    assert_eq!(mesh.vertices[g.n_nodes() - 1], crate::math::Vec3::new(0.0, 0.0, 2.0));
+    assert_eq!(
+        mesh.vertices[g.n_nodes() - 1],
+        crate::math::Vec3::new(0.0, 0.0, 2.0)
+    );
 }
 
 #[test]
@@ -79,8 +114,14 @@ fn pinched_sphere_mesh_is_still_a_sphere_and_refolds_seamlessly() {
     let g0 = NodeGrid::new(17, 17, Genus::Zero).unwrap();
     assert_closed_manifold(&g0.to_trimesh(&m), 2);
     let g1 = g0.refold(Genus::One);
-    let p0: Vec<_> = (0..17).flat_map(|i| (0..17).map(move |j| (i, j))).map(|(i, j)| m.position(&g0.uv(i, j))).collect();
-    let p1: Vec<_> = (0..17).flat_map(|i| (0..17).map(move |j| (i, j))).map(|(i, j)| m.position(&g1.uv(i, j))).collect();
+    let p0: Vec<_> = (0..17)
+        .flat_map(|i| (0..17).map(move |j| (i, j)))
+        .map(|(i, j)| m.position(&g0.uv(i, j)))
+        .collect();
+    let p1: Vec<_> = (0..17)
+        .flat_map(|i| (0..17).map(move |j| (i, j)))
+        .map(|(i, j)| m.position(&g1.uv(i, j)))
+        .collect();
     assert_eq!(p0, p1, "refolding moves no grid point");
     // Every node of the torus folding is where the sphere folding had it.
     for id in 0..g1.n_nodes() {

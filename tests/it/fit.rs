@@ -10,7 +10,13 @@ use blendfit::model::Model;
 use blendfit::synth;
 
 /// A scan of `model`: full surface, or one view; Gaussian noise σ = `noise_frac` × model size.
-pub(crate) fn scan(model: &Model, n: usize, view: Option<[f64; 3]>, noise_frac: f64, seed: u64) -> PointCloud {
+pub(crate) fn scan(
+    model: &Model,
+    n: usize,
+    view: Option<[f64; 3]>,
+    noise_frac: f64,
+    seed: u64,
+) -> PointCloud {
     let sigma = noise_frac * model.size();
     let s = match view {
         Some(v) => synth::sample_view(model, n, v, sigma, seed).unwrap(),
@@ -23,7 +29,10 @@ pub(crate) fn scan(model: &Model, n: usize, view: Option<[f64; 3]>, noise_frac: 
 pub(crate) fn chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
     let one = |x: &[nalgebra::Vector3<f64>], y: &[nalgebra::Vector3<f64>]| {
         let idx = blendfit::spatial::PointIndex::new(y);
-        x.iter().map(|p| idx.nearest(p).unwrap().1.sqrt()).sum::<f64>() / x.len() as f64
+        x.iter()
+            .map(|p| idx.nearest(p).unwrap().1.sqrt())
+            .sum::<f64>()
+            / x.len() as f64
     };
     0.5 * (one(a, b) + one(b, a))
 }

@@ -11,22 +11,43 @@ use nalgebra::{UnitQuaternion, Vector3};
 fn posed(mut m: Model, seed: u64) -> Model {
     let s = seed as f64;
     let axis = Vector3::new((s * 1.7).sin(), (s * 2.3).cos(), (s * 0.9).sin());
-    m.pose = Pose::new(Vector3::new(s.sin() * 3.0, -2.0, 5.0), UnitQuaternion::from_scaled_axis(axis * 1.3));
+    m.pose = Pose::new(
+        Vector3::new(s.sin() * 3.0, -2.0, 5.0),
+        UnitQuaternion::from_scaled_axis(axis * 1.3),
+    );
     m
 }
 
 /// Noise σ per coordinate gives a point-to-surface RMS of about σ (the normal component), so a
 /// correct fit has RMS ≈ σ; the acceptance bound is 1.2 σ.
 fn assert_rms_near_noise(rms: f64, sigma: f64, what: &str) {
-    assert!(rms < 1.2 * sigma, "{what}: rms {rms:.5} vs noise σ {sigma:.5} (bound 1.2 σ)");
+    assert!(
+        rms < 1.2 * sigma,
+        "{what}: rms {rms:.5} vs noise σ {sigma:.5} (bound 1.2 σ)"
+    );
 }
 
 #[test]
 fn superellipsoid_recovered_from_random_poses() {
     for seed in 0..3 {
-        let truth = posed(Model::single(Primitive::Superellipsoid(Superellipsoid { a1: 1.0, a2: 0.6, a3: 1.6, eps1: 0.5, eps2: 0.8 })), seed);
+        let truth = posed(
+            Model::single(Primitive::Superellipsoid(Superellipsoid {
+                a1: 1.0,
+                a2: 0.6,
+                a3: 1.6,
+                eps1: 0.5,
+                eps2: 0.8,
+            })),
+            seed,
+        );
         let cloud = scan(&truth, 2000, None, 0.005, seed);
-        let r = fit(&cloud, &FitOptions::DEFAULT.with_model(ModelKind::Se).with_seed(seed)).unwrap();
+        let r = fit(
+            &cloud,
+            &FitOptions::DEFAULT
+                .with_model(ModelKind::Se)
+                .with_seed(seed),
+        )
+        .unwrap();
         assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "se");
         // Sizes: the sorted semi-axes match within 3 % (axis order may be permuted by symmetry).
         let q = r.model.params();
@@ -51,7 +72,13 @@ fn bullet_blend_recovered_full_surface() {
 fn tapered_shape_recovered_with_deformation() {
     let truth = posed(by_name("tapered").unwrap(), 2);
     let cloud = scan(&truth, 2000, None, 0.005, 2);
-    let r = fit(&cloud, &FitOptions::DEFAULT.with_model(ModelKind::Se).with_deform(true, false)).unwrap();
+    let r = fit(
+        &cloud,
+        &FitOptions::DEFAULT
+            .with_model(ModelKind::Se)
+            .with_deform(true, false),
+    )
+    .unwrap();
     assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "tapered");
 }
 
@@ -60,12 +87,21 @@ fn tapered_shape_recovered_with_deformation() {
 fn dynamics_solver_also_converges() {
     let truth = posed(by_name("cylinder").unwrap(), 1);
     let cloud = scan(&truth, 1500, None, 0.005, 1);
-    let mut o = FitOptions::DEFAULT.with_model(ModelKind::Se).with_solver(Solver::Dynamics);
+    let mut o = FitOptions::DEFAULT
+        .with_model(ModelKind::Se)
+        .with_solver(Solver::Dynamics);
     o.max_stage_iterations = 600; // the explicit integrator needs more, smaller steps
     let r = fit(&cloud, &o).unwrap();
-    eprintln!("dynamics: {} iterations, rms {:.5}", r.report.iterations, r.report.rms);
+    eprintln!(
+        "dynamics: {} iterations, rms {:.5}",
+        r.report.iterations, r.report.rms
+    );
     // The explicit integrator is slower to converge: allow 1.5 σ.
-    assert!(r.report.rms < 1.5 * 0.005 * truth.size(), "dynamics rms {}", r.report.rms);
+    assert!(
+        r.report.rms < 1.5 * 0.005 * truth.size(),
+        "dynamics rms {}",
+        r.report.rms
+    );
 }
 
 #[test]
@@ -79,6 +115,12 @@ fn single_view_box_is_not_a_flat_shell() {
     let pts: Vec<_> = full_fit.iter().map(|s| s.point).collect();
     let c = chamfer(full_truth.points(), &pts) / truth.size();
     // A flattened shell misses the hidden half: its Chamfer distance is ~ the box depth (≥ 0.3).
-    eprintln!("single-view box: chamfer {c:.4} of size, rms {:.5}", r.report.rms);
-    assert!(c < 0.1, "chamfer to the full true surface {c:.4} of the model size");
+    eprintln!(
+        "single-view box: chamfer {c:.4} of size, rms {:.5}",
+        r.report.rms
+    );
+    assert!(
+        c < 0.1,
+        "chamfer to the full true surface {c:.4} of the model size"
+    );
 }

@@ -16,25 +16,47 @@ fn cloud(points: Vec<Vector3<f64>>) -> PointCloud {
 fn too_few_and_identical_points_are_typed_errors() {
     for n in 1..=5 {
         let c = cloud((0..n).map(|i| Vector3::new(i as f64, 0.0, 1.0)).collect());
-        assert!(matches!(fit(&c, &FitOptions::DEFAULT), Err(FitError::TooFewPoints { got }) if got == n));
+        assert!(
+            matches!(fit(&c, &FitOptions::DEFAULT), Err(FitError::TooFewPoints { got }) if got == n)
+        );
     }
     let same = cloud(vec![Vector3::new(1.0, 2.0, 3.0); 100]);
-    assert!(matches!(fit(&same, &FitOptions::DEFAULT), Err(FitError::Degenerate)));
+    assert!(matches!(
+        fit(&same, &FitOptions::DEFAULT),
+        Err(FitError::Degenerate)
+    ));
 }
 
 #[test]
 fn planar_collinear_huge_and_tiny_clouds_give_finite_constrained_fits() {
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let planar: Vec<_> = (0..300).map(|_| Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), 0.0)).collect();
-    let line: Vec<_> = (0..300).map(|i| Vector3::new(i as f64, 2.0 * i as f64, 0.0)).collect();
+    let planar: Vec<_> = (0..300)
+        .map(|_| Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), 0.0))
+        .collect();
+    let line: Vec<_> = (0..300)
+        .map(|i| Vector3::new(i as f64, 2.0 * i as f64, 0.0))
+        .collect();
     let sphere = scan(&by_name("sphere").unwrap(), 500, None, 0.0, 1);
-    let huge: Vec<_> = sphere.points().iter().map(|p| p * 1e9 + Vector3::repeat(3e9)).collect();
+    let huge: Vec<_> = sphere
+        .points()
+        .iter()
+        .map(|p| p * 1e9 + Vector3::repeat(3e9))
+        .collect();
     let tiny: Vec<_> = sphere.points().iter().map(|p| p * 1e-9).collect();
-    for (name, pts) in [("planar", planar), ("collinear", line), ("huge", huge), ("tiny", tiny)] {
+    for (name, pts) in [
+        ("planar", planar),
+        ("collinear", line),
+        ("huge", huge),
+        ("tiny", tiny),
+    ] {
         let res = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
         let q = res.model.params();
         assert!(q.iter().all(|x| x.is_finite()), "{name}: finite parameters");
-        assert!(res.model.check().is_ok(), "{name}: constraints hold: {:?}", res.model.check());
+        assert!(
+            res.model.check().is_ok(),
+            "{name}: constraints hold: {:?}",
+            res.model.check()
+        );
         assert!(res.report.rms.is_finite());
     }
 }
@@ -45,7 +67,11 @@ fn fit_is_deterministic_for_a_seed() {
     let o = FitOptions::DEFAULT.with_seed(3);
     let a = fit(&c, &o).unwrap();
     let b = fit(&c, &o).unwrap();
-    assert_eq!(a.model.params(), b.model.params(), "bit-identical parameters");
+    assert_eq!(
+        a.model.params(),
+        b.model.params(),
+        "bit-identical parameters"
+    );
     assert_eq!(a.report.rms.to_bits(), b.report.rms.to_bits());
 }
 
@@ -66,13 +92,25 @@ fn outliers_do_not_ruin_the_fit() {
     let mut pts = clean.points().to_vec();
     let n_out = pts.len() / 4; // 20 % of the final cloud
     for _ in 0..n_out {
-        pts.push(Vector3::new(r.random_range(-2.0..2.0), r.random_range(-2.0..2.0), r.random_range(-2.5..2.5)));
+        pts.push(Vector3::new(
+            r.random_range(-2.0..2.0),
+            r.random_range(-2.0..2.0),
+            r.random_range(-2.5..2.5),
+        ));
     }
     let res = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
     // RMS on the inliers only: distance of the clean points to the fitted surface.
     let inl = blendfit::fit::surface_rms(&res.model, clean.points());
-    assert!(inl < 1.5 * base.report.rms, "inlier rms {inl} vs clean fit {}", base.report.rms);
-    assert!(res.report.outliers > n_out / 2, "outliers reported: {}", res.report.outliers);
+    assert!(
+        inl < 1.5 * base.report.rms,
+        "inlier rms {inl} vs clean fit {}",
+        base.report.rms
+    );
+    assert!(
+        res.report.outliers > n_out / 2,
+        "outliers reported: {}",
+        res.report.outliers
+    );
 }
 
 proptest! {

@@ -1,0 +1,221 @@
+//! The command line as a user runs it: subcommands, the `--json` contract, errors and safety.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_blendfit"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    bin().args(args).output().expect("binary runs")
+}
+
+#[test]
+fn gallery_mesh_sample_fit_json_round_trip() {
+    let d = scratch("round_trip");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let model = format!("{ds}/bullet.json");
+    for ext in ["obj", "ply", "stl", "glb"] {
+        let out = run(&[
+            "mesh",
+            &model,
+            "-o",
+            &format!("{ds}/m.{ext}"),
+            "--resolution",
+            "9x12",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let pts = format!("{ds}/pts.ply");
+    assert!(run(&[
+        "sample", &model, "-o", &pts, "--points", "1500", "--noise", "0.01", "--seed", "3"
+    ])
+    .status
+    .success());
+    let save = format!("{ds}/fit.json");
+    let out = run(&[
+        "fit",
+        &pts,
+        "--json",
+        "--save",
+        &save,
+        "--mesh",
+        &format!("{ds}/fit.obj"),
+        "--trace",
+        &format!("{ds}/t.jsonl"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.trim().lines().count(),
+        1,
+        "exactly one JSON object on stdout"
+    );
+    let v: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+    for key in [
+        "model",
+        "genus",
+        "points",
+        "dropped",
+        "rms",
+        "rms_pct",
+        "mse_pct",
+        "iterations",
+        "seconds",
+        "parameters",
+    ] {
+        assert!(v.get(key).is_some(), "--json has `{key}`");
+    }
+    assert!(v["rms"].as_f64().unwrap() < 0.015, "rms {}", v["rms"]);
+    assert!(v["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p["name"] == "s2.a1" && p["std_error"].is_number()));
+    // The saved model is what `mesh` reads.
+    assert!(run(&["mesh", &save, "-o", &format!("{ds}/again.ply")])
+        .status
+        .success());
+}
+
+#[test]
+fn outputs_are_not_overwritten_without_force() {
+    let d = scratch("force");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let target = format!("{ds}/sphere.obj");
+    let before = std::fs::read(&target).unwrap();
+    let out = run(&["mesh", &format!("{ds}/box.json"), "-o", &target]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read(&target).unwrap(),
+        before,
+        "the user's file is untouched"
+    );
+    assert!(
+        run(&["mesh", &format!("{ds}/box.json"), "-o", &target, "--force"])
+            .status
+            .success()
+    );
+}
+
+#[test]
+fn bad_inputs_name_the_file_and_exit_non_zero() {
+    let d = scratch("bad");
+    let ds = d.to_str().unwrap();
+    let bad = format!("{ds}/bad.json");
+    std::fs::write(
+        &bad,
+        "{ \"format\": \"blendfit-model\", \"version\": 1, \"nope\": 1 }",
+    )
+    .unwrap();
+    let missing = format!("{ds}/missing.ply");
+    let trunc = format!("{ds}/t.ply");
+    std::fs::write(&trunc, "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n\x01\x02").unwrap();
+    for (args, needle) in [
+        (vec!["mesh", bad.as_str(), "-o", "x.obj"], "bad.json"),
+        (vec!["fit", missing.as_str()], "missing.ply"),
+        (vec!["fit", trunc.as_str()], "t.ply"),
+        (vec!["fit", trunc.as_str(), "--model", "blob"], "--model"),
+    ] {
+        let out = run(&args);
+        assert!(!out.status.success(), "{args:?} must fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr `{err}` names {needle}"
+        );
+        assert!(!err.contains("panicked"), "no panic");
+    }
+}
+
+#[test]
+fn demo_runs_without_input_and_writes_a_report() {
+    let d = scratch("demo");
+    let out = run(&["demo", "-o", d.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "scan.ply",
+        "fit.obj",
+        "fit.json",
+        "trace.jsonl",
+        "report.json",
+        "report/index.html",
+    ] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+    let html = std::fs::read_to_string(d.join("report/index.html")).unwrap();
+    assert!(html.contains("data:image/png;base64") && !html.contains("http://"));
+}
+
+#[test]
+fn plot_and_render_commands() {
+    let d = scratch("pictures");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let out = run(&[
+        "plot",
+        &format!("{ds}/bullet.json"),
+        "-o",
+        &format!("{ds}/a.svg"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(d.join("a.svg")).unwrap();
+    assert!(svg.contains("alpha-curve"));
+    assert!(
+        !run(&[
+            "plot",
+            &format!("{ds}/sphere.json"),
+            "-o",
+            &format!("{ds}/b.svg")
+        ])
+        .status
+        .success(),
+        "no α for one primitive"
+    );
+    let out = run(&[
+        "render",
+        &format!("{ds}/torus.json"),
+        "-o",
+        &format!("{ds}/t.png"),
+        "--views",
+        "3",
+        "--size",
+        "200x150",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = blendfit::render::Image::from_png(&std::fs::read(d.join("t.png")).unwrap()).unwrap();
+    assert!(img.width() >= 600 && img.height() >= 150);
+}
