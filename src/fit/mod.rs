@@ -171,6 +171,9 @@ fn initial_model(
     }
 }
 
+/// One iteration as recorded during the fit (normalised units): stage, RMS, genus, q, event.
+pub(crate) type RawTrace = (String, f64, Genus, Vec<f64>, Option<String>);
+
 /// Which parameters a stage moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum StageSet {
@@ -189,7 +192,7 @@ pub(crate) struct Fitter<'o> {
     opts: &'o FitOptions,
     pub(crate) matches: Vec<Option<Match>>,
     pub(crate) iterations: usize,
-    pub(crate) trace: Vec<(String, f64, Genus, Vec<f64>, Option<String>)>,
+    pub(crate) trace: Vec<RawTrace>,
     pub(crate) stages: Vec<(String, usize, usize, f64)>,
     pub(crate) events: Vec<GenusEvent>,
     pub(crate) stop: Option<StopReason>,
@@ -620,8 +623,7 @@ pub mod select {
             .min_by(|&a, &b| candidates[a].bic.total_cmp(&candidates[b].bic))
             .expect("three candidates");
         let mut chosen = results.swap_remove(best);
-        chosen.report.iterations =
-            results.iter().map(|r| r.report.iterations).sum::<usize>() + chosen.report.iterations;
+        chosen.report.iterations += results.iter().map(|r| r.report.iterations).sum::<usize>();
         chosen.report.candidates = candidates;
         chosen.report.seconds = start.elapsed().as_secs_f64();
         chosen

@@ -1,0 +1,28 @@
+//! Fit benchmarks on synthetic clouds: a 2k-point `se+se` fit (issue target ≤ 20 ms) and a
+//! 100k-point fit (time should grow linearly with the number of points).
+
+use blendfit::cloud::PointCloud;
+use blendfit::fit::{fit, FitOptions, ModelKind};
+use blendfit::gallery::by_name;
+use blendfit::synth::sample_surface;
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn cloud(n: usize) -> PointCloud {
+    let m = by_name("bullet").expect("gallery");
+    let s = sample_surface(&m, n, 0.005 * m.size(), 1).expect("sample");
+    PointCloud::from_points_dropping_nonfinite(s.into_iter().map(|s| s.point).collect()).0
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("fit");
+    g.sample_size(10);
+    for n in [2_000usize, 100_000] {
+        let data = cloud(n);
+        let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
+        g.bench_function(format!("se+se {n} points"), |b| b.iter(|| fit(&data, &opts).expect("fit")));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
