@@ -514,17 +514,17 @@ fn ascii_element(
     let toks: Vec<&[u8]> = text::words(line).collect();
     let mut col = 0usize;
     let mut v = [0.0f64; 3];
-    let short = |needed: usize| IoError::CountMismatch {
+    let short = |needed: u64| IoError::CountMismatch {
         name: name.to_string(),
         at: Location::Line(line_no),
         what: format!("values in a '{}' element", elem.name),
-        expected: needed as u64,
+        expected: needed,
         found: toks.len() as u64,
     };
     for (pi, prop) in elem.props.iter().enumerate() {
         match prop.kind {
             Kind::Scalar(_) => {
-                let tok = toks.get(col).ok_or_else(|| short(col + 1))?;
+                let tok = toks.get(col).ok_or_else(|| short(col as u64 + 1))?;
                 let x = text::parse_f64(tok)
                     .ok_or_else(|| text::not_a_number(name, line_no, col + 1, tok))?;
                 if let Some(slot) = xyz.and_then(|a| a.iter().position(|&q| q == pi)) {
@@ -533,11 +533,11 @@ fn ascii_element(
                 col += 1;
             }
             Kind::List { .. } => {
-                let tok = toks.get(col).ok_or_else(|| short(col + 1))?;
+                let tok = toks.get(col).ok_or_else(|| short(col as u64 + 1))?;
                 let n = list_len(name, line_no, col + 1, tok)?;
                 let items = &toks[col + 1..];
                 if (items.len() as u64) < n {
-                    return Err(short(col + 1 + n as usize));
+                    return Err(short((col as u64 + 1).saturating_add(n)));
                 }
                 for (j, t) in items[..n as usize].iter().enumerate() {
                     text::parse_f64(t)
@@ -548,7 +548,7 @@ fn ascii_element(
         }
     }
     if col != toks.len() {
-        return Err(short(col));
+        return Err(short(col as u64));
     }
     Ok(xyz.map(|_| Vector3::new(v[0], v[1], v[2])))
 }

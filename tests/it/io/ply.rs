@@ -387,3 +387,11 @@ fn a_file_without_vertex_element_is_an_empty_cloud() {
     );
     assert!(ok(&b, PLY).cloud.is_empty());
 }
+
+/// Found by review before fuzzing: `col + 1 + n` overflowed for a list length near 2^64.
+#[test]
+fn ascii_list_length_near_u64_max_is_count_mismatch_not_overflow() {
+    let mut b = header("ascii", "element face 1\nproperty list uint int idx\n");
+    b.extend_from_slice(b"18446744073709551615 1 2\n");
+    assert!(matches!(err(&b, PLY), IoError::CountMismatch { expected: u64::MAX, .. }));
+}
