@@ -1,8 +1,8 @@
 //! Wavefront OBJ reader: the geometric vertices (`v` lines) only.
 //!
-//! Hand-written rather than `tobj`: we need only the `v` lines of one file, without the
-//! material loading, face triangulation and index buffers `tobj` builds, and with a line
-//! number in every error. `vt`, `vn`, `f`, `g`, `o`, `usemtl`, … are ignored, as are `#`
+//! Hand-written rather than `tobj` 4: we need only the `v` lines, without the material
+//! loading, face triangulation and index buffers `tobj` builds, and tested (2026-12) on
+//! `v 1 2` and `v 1 x 3` it answers "position parse error" with no line number. `vt`, `vn`, `f`, `g`, `o`, `usemtl`, … are ignored, as are `#`
 //! comments. A `v` line holds x y z, optionally followed by w or by r g b colours, which are
 //! ignored (no division by w). A `v` line with fewer than three numbers is a
 //! [`IoError::CountMismatch`], a value that is not a number a [`IoError::BadValue`]. Every

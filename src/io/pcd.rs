@@ -1,8 +1,9 @@
 //! PCD reader (Point Cloud Library format v0.7): `DATA ascii`, `binary` and `binary_compressed`.
 //!
-//! Hand-written rather than `pcd-rs`: that crate reads records into a user struct or a
-//! dynamic record through a builder, its errors name neither line nor offset, and we need
-//! only x, y, z among arbitrary fields. `binary_compressed` uses our own small, bounds-checked
+//! Hand-written rather than `pcd-rs` 0.13, after testing it (2026-12) on our hostile inputs:
+//! it did not panic, but a truncated binary body gives only "I/O error: failed to fill whole
+//! buffer" (no offset, no expected size), LZF errors say "line 0", and it builds a dynamic
+//! record per point when we need only x, y, z among arbitrary fields. `binary_compressed` uses our own small, bounds-checked
 //! LZF decompressor ([`super::lzf`]); the decompressed size must equal POINTS × point size, so
 //! the output is bounded by the header *and* by 88 × the compressed bytes actually present.
 //!

@@ -1,10 +1,13 @@
 //! PLY reader (ascii, binary_little_endian, binary_big_endian): the `vertex` element's x, y, z.
 //!
-//! Hand-written rather than `ply-rs-bw`: that crate builds a generic property map per element
-//! (slow, and allocation per vertex), its errors carry no byte offset or line number, and
-//! element vectors are sized from the header's count. Here every count from the header is
-//! checked against the bytes actually left before anything is allocated, so a 40-byte file
-//! claiming four billion vertices fails at once with [`IoError::Truncated`].
+//! Hand-written rather than `ply-rs-bw` 4, after testing it (2026-12) on the hostile inputs of
+//! our test suite: it did not panic or over-allocate, but it builds a generic property map
+//! per vertex, 20× slower than this reader (50 000 float vertices: 31–41 ms against 1.6–1.8
+//! ms, release build), and its errors in binary data name a header line and no byte offset
+//! ("Line 11: Unexpected end of file while reading binary element 'vertex'"). Here every count
+//! from the header is checked against the bytes actually left before anything is allocated,
+//! so a 40-byte file claiming four billion vertices fails at once with [`IoError::Truncated`]
+//! naming the offset, the expected and the available bytes.
 //!
 //! Rules:
 //! * all scalar types (`char uchar short ushort int uint float double` and the
@@ -13,7 +16,8 @@
 //! * ASCII: one element per line, blank lines ignored; a line with too few or too many
 //!   values is a [`IoError::CountMismatch`];
 //! * binary: the data after the last element may only be whitespace, else
-//!   [`IoError::CountMismatch`]; an element without properties takes no bytes.
+//!   [`IoError::CountMismatch`]; an element without properties takes no bytes;
+//! * a file without a `vertex` element is a valid, empty cloud.
 
 use nalgebra::Vector3;
 

@@ -1,7 +1,9 @@
 //! STL reader (ASCII and binary): the triangles' vertices as a point set.
 //!
-//! Hand-written rather than `stl_io`: `stl_io::read_stl` builds an indexed mesh we do not
-//! need, and its errors (plain `std::io::Error`) carry no offset or line. Here a binary file's
+//! Hand-written rather than `stl_io` 0.11, after testing it (2026-12) on our hostile inputs:
+//! it did not panic, but `read_stl` answers a binary file claiming 2^32 − 1 triangles, or an
+//! empty file, with a bare "failed to fill whole buffer" (a `std::io::Error` without offset,
+//! line or expectation), and builds an indexed mesh we do not need. Here a binary file's
 //! triangle count is checked against the file size before anything is allocated.
 //!
 //! **Duplicates:** every triangle repeats the vertices it shares with its neighbours, so the

@@ -393,5 +393,11 @@ fn a_file_without_vertex_element_is_an_empty_cloud() {
 fn ascii_list_length_near_u64_max_is_count_mismatch_not_overflow() {
     let mut b = header("ascii", "element face 1\nproperty list uint int idx\n");
     b.extend_from_slice(b"18446744073709551615 1 2\n");
-    assert!(matches!(err(&b, PLY), IoError::CountMismatch { expected: u64::MAX, .. }));
+    assert!(matches!(
+        err(&b, PLY),
+        IoError::CountMismatch {
+            expected: u64::MAX,
+            ..
+        }
+    ));
 }
