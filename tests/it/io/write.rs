@@ -211,3 +211,22 @@ fn unwritable_destinations() {
     assert!(matches!(e, IoError::IsDirectory { .. }), "{e:?}");
     assert_eq!(files_in(&dir), ["sub.obj"]);
 }
+
+#[test]
+fn glb_loads_and_validates_with_the_gltf_crate() {
+    let dir = scratch("glb_gltf_crate");
+    let mesh = tetra(true);
+    let path = dir.join("m.glb");
+    write_mesh(&path, &mesh, false).unwrap();
+    let g = gltf::Gltf::from_slice(&std::fs::read(&path).unwrap()).expect("valid glTF");
+    let blob = g.blob.clone().expect("BIN chunk");
+    let prim = g.meshes().next().unwrap().primitives().next().unwrap();
+    assert_eq!(prim.mode(), gltf::mesh::Mode::Triangles);
+    let reader = prim.reader(|_| Some(&blob[..]));
+    let pos: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
+    let expect: Vec<[f32; 3]> = mesh.vertices.iter().map(|v| [v.x as f32, v.y as f32, v.z as f32]).collect();
+    assert_eq!(pos, expect);
+    let idx: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
+    assert_eq!(idx, mesh.faces.concat());
+    assert_eq!(reader.read_normals().unwrap().count(), 4);
+}
