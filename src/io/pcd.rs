@@ -109,49 +109,9 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         let Some((key, vals)) = words.split_first() else {
             continue;
         };
-        let key = key.to_ascii_uppercase();
-        let one = |what: &str| match vals {
-            [v] => parse_u64(name, line, what, v),
-            _ => Err(bad_header(
-                name,
-                line,
-                format!("{what} needs exactly one value"),
-            )),
-        };
-        match key.as_str() {
-            "VERSION" | "VIEWPOINT" => {}
-            "FIELDS" => raw.fields = Some(vals.to_vec()),
-            "SIZE" => raw.sizes = Some(vals.to_vec()),
-            "TYPE" => raw.types = Some(vals.to_vec()),
-            "COUNT" => raw.counts = Some(vals.to_vec()),
-            "WIDTH" => raw.width = Some(one("WIDTH")?),
-            "HEIGHT" => raw.height = Some(one("HEIGHT")?),
-            "POINTS" => raw.points = Some(one("POINTS")?),
-            "DATA" => {
-                let data = match vals {
-                    ["ascii"] => Data::Ascii,
-                    ["binary"] => Data::Binary,
-                    ["binary_compressed"] => Data::Compressed,
-                    _ => {
-                        let v = token_text(vals.join(" ").as_bytes());
-                        return Err(bad_header(name, line, format!("unknown DATA kind '{v}'")));
-                    }
-                };
-                let offset = offset.min(bytes.len());
-                return finish_header(raw, data, offset, line, name);
-            }
-            other => {
-                let o = token_text(other.as_bytes());
-                return Err(bad_header(
-                    name,
-                    line,
-                    format!("unknown header keyword '{o}'"),
-                ));
-            }
+        if let Some(data) = keyword(&mut raw, key, vals, name, line)? {
+            return finish_header(raw, data, offset.min(bytes.len()), line, name);
         }
-    }
-    if last == 0 {
-        return Err(bad_header(name, 1, "not a PCD file"));
     }
     Err(IoError::Truncated {
         name: name.to_string(),
@@ -159,6 +119,54 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         expected: "a 'DATA' line ending the header".to_string(),
         found: "end of file".to_string(),
     })
+}
+
+/// Records one header line in `raw`; returns the data kind at the closing `DATA` line.
+fn keyword<'a>(
+    raw: &mut Raw<'a>,
+    key: &str,
+    vals: &[&'a str],
+    name: &str,
+    line: usize,
+) -> Result<Option<Data>, IoError> {
+    let one = |what: &str| match vals {
+        [v] => parse_u64(name, line, what, v),
+        _ => Err(bad_header(
+            name,
+            line,
+            format!("{what} needs exactly one value"),
+        )),
+    };
+    match key.to_ascii_uppercase().as_str() {
+        "VERSION" | "VIEWPOINT" => {}
+        "FIELDS" => raw.fields = Some(vals.to_vec()),
+        "SIZE" => raw.sizes = Some(vals.to_vec()),
+        "TYPE" => raw.types = Some(vals.to_vec()),
+        "COUNT" => raw.counts = Some(vals.to_vec()),
+        "WIDTH" => raw.width = Some(one("WIDTH")?),
+        "HEIGHT" => raw.height = Some(one("HEIGHT")?),
+        "POINTS" => raw.points = Some(one("POINTS")?),
+        "DATA" => {
+            return match vals {
+                ["ascii"] => Ok(Some(Data::Ascii)),
+                ["binary"] => Ok(Some(Data::Binary)),
+                ["binary_compressed"] => Ok(Some(Data::Compressed)),
+                _ => {
+                    let v = token_text(vals.join(" ").as_bytes());
+                    Err(bad_header(name, line, format!("unknown DATA kind '{v}'")))
+                }
+            }
+        }
+        _ => {
+            let k = token_text(key.as_bytes());
+            return Err(bad_header(
+                name,
+                line,
+                format!("unknown header keyword '{k}'"),
+            ));
+        }
+    }
+    Ok(None)
 }
 
 fn finish_header(
@@ -173,27 +181,7 @@ fn finish_header(
     let sizes = raw.sizes.ok_or_else(|| missing("SIZE"))?;
     let types = raw.types.ok_or_else(|| missing("TYPE"))?;
     let counts = raw.counts.unwrap_or_else(|| vec!["1"; names.len()]);
-    for (key, len) in [
-        ("SIZE", sizes.len()),
-        ("TYPE", types.len()),
-        ("COUNT", counts.len()),
-    ] {
-        if len != names.len() {
-            return Err(IoError::CountMismatch {
-                name: name.to_string(),
-                at: Location::Line(line),
-                what: format!("{key} values (one per field)"),
-                expected: names.len() as u64,
-                found: len as u64,
-            });
-        }
-    }
-    let mut fields = Vec::with_capacity(names.len());
-    for i in 0..names.len() {
-        fields.push(parse_field(
-            name, line, names[i], sizes[i], types[i], counts[i],
-        )?);
-    }
+    let fields = parse_fields(name, line, [&names, &sizes, &types, &counts])?;
     let (Some(w), Some(h)) = (raw.width, raw.height) else {
         return Err(bad_header(name, line, "WIDTH and HEIGHT are required"));
     };
@@ -217,6 +205,29 @@ fn finish_header(
         data_start,
         body_line: line + 1,
     })
+}
+
+/// The fields from the FIELDS, SIZE, TYPE and COUNT lines, which must agree in length.
+fn parse_fields(name: &str, line: usize, cols: [&[&str]; 4]) -> Result<Vec<Field>, IoError> {
+    let [names, sizes, types, counts] = cols;
+    for (key, len) in [
+        ("SIZE", sizes.len()),
+        ("TYPE", types.len()),
+        ("COUNT", counts.len()),
+    ] {
+        if len != names.len() {
+            return Err(IoError::CountMismatch {
+                name: name.to_string(),
+                at: Location::Line(line),
+                what: format!("{key} values (one per field)"),
+                expected: names.len() as u64,
+                found: len as u64,
+            });
+        }
+    }
+    (0..names.len())
+        .map(|i| parse_field(name, line, names[i], sizes[i], types[i], counts[i]))
+        .collect()
 }
 
 fn parse_field(

@@ -139,8 +139,7 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
             ))
         }
     }
-    let mut encoding = None;
-    let mut elements: Vec<Element> = Vec::new();
+    let mut builder = HeaderBuilder::default();
     let mut last_line = 1;
     for (line, raw, next) in lines {
         last_line = line;
@@ -153,43 +152,42 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
             .unwrap_or("")
             .split_ascii_whitespace()
             .collect();
-        match words.as_slice() {
+        if builder.line(name, line, &words)? {
+            return builder.finish(name, line, next.unwrap_or(bytes.len()));
+        }
+    }
+    Err(IoError::Truncated {
+        name: name.to_string(),
+        at: Location::Line(last_line + 1),
+        expected: "'end_header'".to_string(),
+        found: "end of file".to_string(),
+    })
+}
+
+/// The header as read so far.
+#[derive(Default)]
+struct HeaderBuilder {
+    encoding: Option<Encoding>,
+    elements: Vec<Element>,
+}
+
+impl HeaderBuilder {
+    /// Takes one header line (comments excluded); true at `end_header`.
+    fn line(&mut self, name: &str, line: usize, words: &[&str]) -> Result<bool, IoError> {
+        match words {
             [] => {}
             ["format", enc, version] => {
-                if encoding.is_some() {
+                if self.encoding.is_some() {
                     return Err(bad_header(name, line, "a second 'format' line"));
                 }
-                encoding = Some(parse_format(name, line, enc, version)?);
+                self.encoding = Some(parse_format(name, line, enc, version)?);
             }
             ["format", ..] => {
                 return Err(bad_header(name, line, "expected 'format <encoding> 1.0'"))
             }
-            ["element", ..] => elements.push(parse_element(name, line, &words)?),
-            ["property", ..] => {
-                let prop = parse_property(name, line, &words)?;
-                let Some(elem) = elements.last_mut() else {
-                    return Err(bad_header(name, line, "property before any element"));
-                };
-                if elem.props.iter().any(|p| p.name == prop.name) {
-                    let why = format!("element '{}' has two properties '{}'", elem.name, prop.name);
-                    return Err(bad_header(name, line, why));
-                }
-                elem.props.push(prop);
-            }
-            ["end_header"] => {
-                let Some(encoding) = encoding else {
-                    return Err(bad_header(name, line, "no 'format' line before end_header"));
-                };
-                let vertex = find_vertex(name, line, &elements)?;
-                let data_start = next.unwrap_or(bytes.len());
-                return Ok(Header {
-                    encoding,
-                    elements,
-                    vertex,
-                    data_start,
-                    body_line: line + 1,
-                });
-            }
+            ["element", ..] => self.elements.push(parse_element(name, line, words)?),
+            ["property", ..] => self.add_property(name, line, words)?,
+            ["end_header"] => return Ok(true),
             [word, ..] => {
                 let w = token_text(word.as_bytes());
                 return Err(bad_header(
@@ -199,13 +197,35 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
                 ));
             }
         }
+        Ok(false)
     }
-    Err(IoError::Truncated {
-        name: name.to_string(),
-        at: Location::Line(last_line + 1),
-        expected: "'end_header'".to_string(),
-        found: "end of file".to_string(),
-    })
+
+    fn add_property(&mut self, name: &str, line: usize, words: &[&str]) -> Result<(), IoError> {
+        let prop = parse_property(name, line, words)?;
+        let Some(elem) = self.elements.last_mut() else {
+            return Err(bad_header(name, line, "property before any element"));
+        };
+        if elem.props.iter().any(|p| p.name == prop.name) {
+            let why = format!("element '{}' has two properties '{}'", elem.name, prop.name);
+            return Err(bad_header(name, line, why));
+        }
+        elem.props.push(prop);
+        Ok(())
+    }
+
+    fn finish(self, name: &str, line: usize, data_start: usize) -> Result<Header, IoError> {
+        let Some(encoding) = self.encoding else {
+            return Err(bad_header(name, line, "no 'format' line before end_header"));
+        };
+        let vertex = find_vertex(name, line, &self.elements)?;
+        Ok(Header {
+            encoding,
+            elements: self.elements,
+            vertex,
+            data_start,
+            body_line: line + 1,
+        })
+    }
 }
 
 fn parse_format(name: &str, line: usize, enc: &str, version: &str) -> Result<Encoding, IoError> {

@@ -224,7 +224,11 @@ fn glb_loads_and_validates_with_the_gltf_crate() {
     assert_eq!(prim.mode(), gltf::mesh::Mode::Triangles);
     let reader = prim.reader(|_| Some(&blob[..]));
     let pos: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
-    let expect: Vec<[f32; 3]> = mesh.vertices.iter().map(|v| [v.x as f32, v.y as f32, v.z as f32]).collect();
+    let expect: Vec<[f32; 3]> = mesh
+        .vertices
+        .iter()
+        .map(|v| [v.x as f32, v.y as f32, v.z as f32])
+        .collect();
     assert_eq!(pos, expect);
     let idx: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
     assert_eq!(idx, mesh.faces.concat());
