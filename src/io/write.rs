@@ -125,3 +125,50 @@ pub(crate) fn atomic_write(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("blendfit-io-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn entries(dir: &Path) -> usize {
+        std::fs::read_dir(dir).unwrap().count()
+    }
+
+    #[test]
+    fn a_failing_writer_leaves_neither_temp_nor_target() {
+        let dir = scratch("failing");
+        let path = dir.join("out.ply");
+        let e = atomic_write(&path, false, |w| {
+            w.write_all(b"half of a file")?;
+            Err(std::io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert!(matches!(e, IoError::Unwritable { .. }));
+        assert_eq!(entries(&dir), 0);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_panicking_writer_leaves_no_temp_and_keeps_the_old_file() {
+        let dir = scratch("panicking");
+        let path = dir.join("out.txt");
+        std::fs::write(&path, b"old").unwrap();
+        let r = std::panic::catch_unwind(|| {
+            let _ = atomic_write(&path, true, |w| {
+                w.write_all(b"new")?;
+                panic!("interrupted")
+            });
+        });
+        assert!(r.is_err());
+        assert_eq!(entries(&dir), 1);
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}

@@ -401,3 +401,13 @@ fn ascii_list_length_near_u64_max_is_count_mismatch_not_overflow() {
         }
     ));
 }
+
+#[test]
+fn latin1_comments_are_accepted() {
+    let mut b = b"ply\nformat ascii 1.0\ncomment scanned in M\xfcnchen\n".to_vec();
+    b.extend_from_slice(
+        b"element vertex 1\nproperty float x\nproperty float y\nproperty float z\n",
+    );
+    b.extend_from_slice(b"end_header\n1 2 3\n");
+    assert_eq!(ok(&b, PLY).cloud.len(), 1);
+}

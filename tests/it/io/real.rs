@@ -6,7 +6,19 @@ use blendfit::io::{read_cloud, CloudFormat};
 use std::collections::HashMap;
 use std::path::Path;
 
-fn manifest_counts(dir: &Path) -> HashMap<String, u64> {
+/// Per file: the point count and, when listed, the bounding box (rounded to 1e-5 there).
+type Entry = (u64, Option<([f64; 3], [f64; 3])>);
+
+fn corner(v: &serde_json::Value) -> Option<[f64; 3]> {
+    let a = v.as_array()?;
+    Some([
+        a.first()?.as_f64()?,
+        a.get(1)?.as_f64()?,
+        a.get(2)?.as_f64()?,
+    ])
+}
+
+fn manifest_counts(dir: &Path) -> HashMap<String, Entry> {
     let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) else {
         return HashMap::new();
     };
@@ -14,7 +26,13 @@ fn manifest_counts(dir: &Path) -> HashMap<String, u64> {
     doc.as_array()
         .into_iter()
         .flatten()
-        .filter_map(|e| Some((e["file"].as_str()?.to_string(), e["points"].as_u64()?)))
+        .filter_map(|e| {
+            let bbox = corner(&e["bbox_min"]).zip(corner(&e["bbox_max"]));
+            Some((
+                e["file"].as_str()?.to_string(),
+                (e["points"].as_u64()?, bbox),
+            ))
+        })
         .collect()
 }
 
@@ -48,12 +66,19 @@ fn every_real_ply_reads_with_the_manifest_count() {
         assert_eq!(l.format, CloudFormat::Ply);
         assert!(!l.cloud.is_empty(), "{}", path.display());
         let file = path.file_name().unwrap().to_string_lossy().into_owned();
-        if let Some(&n) = counts.get(&file) {
+        if let Some(&(n, bbox)) = counts.get(&file) {
             assert_eq!(
                 (l.cloud.len() + l.dropped_nonfinite) as u64,
                 n,
                 "{file}: point count differs from manifest.json"
             );
+            if let Some((lo, hi)) = bbox {
+                let (min, max) = l.cloud.bounds().unwrap();
+                for k in 0..3 {
+                    assert!((min[k] - lo[k]).abs() <= 1e-5, "{file}: bbox_min[{k}]");
+                    assert!((max[k] - hi[k]).abs() <= 1e-5, "{file}: bbox_max[{k}]");
+                }
+            }
         }
         read += 1;
     }
