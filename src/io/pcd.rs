@@ -334,22 +334,7 @@ fn read_ascii(
                 found: points.len() as u64 + 1,
             });
         }
-        let toks: Vec<&[u8]> = text::words(line).collect();
-        if toks.len() != per_line {
-            return Err(IoError::CountMismatch {
-                name: name.to_string(),
-                at: Location::Line(line_no),
-                what: "values on a data line".to_string(),
-                expected: per_line as u64,
-                found: toks.len() as u64,
-            });
-        }
-        let mut v = [0.0; 3];
-        for (k, (_, _, col, _)) in xyz.iter().enumerate() {
-            v[k] = text::parse_f64(toks[*col])
-                .ok_or_else(|| text::not_a_number(name, line_no, col + 1, toks[*col]))?;
-        }
-        points.push(Vector3::new(v[0], v[1], v[2]));
+        points.push(ascii_point(name, line_no, line, per_line, &xyz)?);
     }
     if (points.len() as u64) < h.points {
         return Err(IoError::Truncated {
@@ -360,6 +345,32 @@ fn read_ascii(
         });
     }
     Ok(points)
+}
+
+/// One data line of an ASCII PCD: exactly `per_line` values, numbers in the x, y, z columns.
+fn ascii_point(
+    name: &str,
+    line_no: usize,
+    line: &[u8],
+    per_line: usize,
+    xyz: &[Axis; 3],
+) -> Result<Vector3<f64>, IoError> {
+    let toks: Vec<&[u8]> = text::words(line).collect();
+    if toks.len() != per_line {
+        return Err(IoError::CountMismatch {
+            name: name.to_string(),
+            at: Location::Line(line_no),
+            what: "values on a data line".to_string(),
+            expected: per_line as u64,
+            found: toks.len() as u64,
+        });
+    }
+    let mut v = [0.0; 3];
+    for (k, (_, _, col, _)) in xyz.iter().enumerate() {
+        v[k] = text::parse_f64(toks[*col])
+            .ok_or_else(|| text::not_a_number(name, line_no, col + 1, toks[*col]))?;
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
 /// Bytes for all points, or a Truncated error when the file cannot hold them.

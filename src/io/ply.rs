@@ -556,25 +556,33 @@ fn ascii_element(
                 }
                 col += 1;
             }
-            Kind::List { .. } => {
-                let tok = toks.get(col).ok_or_else(|| short(col as u64 + 1))?;
-                let n = list_len(name, line_no, col + 1, tok)?;
-                let items = &toks[col + 1..];
-                if (items.len() as u64) < n {
-                    return Err(short((col as u64 + 1).saturating_add(n)));
-                }
-                for (j, t) in items[..n as usize].iter().enumerate() {
-                    text::parse_f64(t)
-                        .ok_or_else(|| text::not_a_number(name, line_no, col + 2 + j, t))?;
-                }
-                col += 1 + n as usize;
-            }
+            Kind::List { .. } => col = ascii_list(name, line_no, &toks, col, &short)?,
         }
     }
     if col != toks.len() {
         return Err(short(col as u64));
     }
     Ok(xyz.map(|_| Vector3::new(v[0], v[1], v[2])))
+}
+
+/// Checks the list starting at value `col` of an ASCII line; returns the column after it.
+fn ascii_list(
+    name: &str,
+    line_no: usize,
+    toks: &[&[u8]],
+    col: usize,
+    short: &dyn Fn(u64) -> IoError,
+) -> Result<usize, IoError> {
+    let tok = toks.get(col).ok_or_else(|| short(col as u64 + 1))?;
+    let n = list_len(name, line_no, col + 1, tok)?;
+    let items = &toks[col + 1..];
+    if (items.len() as u64) < n {
+        return Err(short((col as u64 + 1).saturating_add(n)));
+    }
+    for (j, t) in items[..n as usize].iter().enumerate() {
+        text::parse_f64(t).ok_or_else(|| text::not_a_number(name, line_no, col + 2 + j, t))?;
+    }
+    Ok(col + 1 + n as usize)
 }
 
 fn list_len(name: &str, line: usize, column: usize, tok: &[u8]) -> Result<u64, IoError> {

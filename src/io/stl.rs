@@ -84,18 +84,18 @@ fn read_binary(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoError> {
             found: (have - 84) / 50,
         });
     }
-    let mut points = Vec::with_capacity(3 * n as usize);
-    for tri in bytes[84..].chunks_exact(50) {
-        for k in 0..3 {
-            let base = 12 + 12 * k;
-            let c = |j: usize| {
-                let o = base + 4 * j;
-                f32::from_le_bytes([tri[o], tri[o + 1], tri[o + 2], tri[o + 3]]) as f64
-            };
-            points.push(Vector3::new(c(0), c(1), c(2)));
-        }
-    }
-    Ok(points)
+    Ok(bytes[84..].chunks_exact(50).flat_map(corners).collect())
+}
+
+/// The three corners of a 50-byte binary triangle record (normal first, then corners).
+fn corners(tri: &[u8]) -> [Vector3<f64>; 3] {
+    [0, 1, 2].map(|k| {
+        let c = |j: usize| {
+            let o = 12 + 12 * k + 4 * j;
+            f32::from_le_bytes([tri[o], tri[o + 1], tri[o + 2], tri[o + 3]]) as f64
+        };
+        Vector3::new(c(0), c(1), c(2))
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,40 +115,9 @@ fn read_ascii(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoError> {
         last = line_no;
         text::require_utf8(name, line_no, line)?;
         let toks: Vec<&[u8]> = text::words(line).collect();
-        let Some(first) = toks.first() else { continue };
-        let key = first.to_ascii_lowercase();
-        state = match (state, key.as_slice()) {
-            (State::Outside, b"solid") => State::Solid,
-            (State::Solid, b"facet") => State::Facet,
-            (State::Solid, b"endsolid") => State::Outside,
-            (State::Facet, b"outer") => State::Loop(0),
-            (State::Loop(k), b"vertex") => {
-                points.push(vertex(name, line_no, &toks)?);
-                State::Loop(k.saturating_add(1))
-            }
-            (State::Loop(3), b"endloop") => State::LoopDone,
-            (State::Loop(k), b"endloop") => {
-                return Err(IoError::CountMismatch {
-                    name: name.to_string(),
-                    at: Location::Line(line_no),
-                    what: "vertices in a facet".to_string(),
-                    expected: 3,
-                    found: k as u64,
-                })
-            }
-            (State::LoopDone, b"endfacet") => State::Solid,
-            (s, _) => {
-                return Err(IoError::BadValue {
-                    name: name.to_string(),
-                    at: Location::LineColumn {
-                        line: line_no,
-                        column: 1,
-                    },
-                    token: token_text(first),
-                    why: format!("unexpected keyword here (expected {})", expected(s)),
-                })
-            }
-        };
+        if !toks.is_empty() {
+            state = step(state, &toks, name, line_no, &mut points)?;
+        }
     }
     if state != State::Outside {
         return Err(IoError::Truncated {
@@ -159,6 +128,49 @@ fn read_ascii(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoError> {
         });
     }
     Ok(points)
+}
+
+/// One keyword line of an ASCII STL: the next state, or why the line is out of place.
+fn step(
+    state: State,
+    toks: &[&[u8]],
+    name: &str,
+    line_no: usize,
+    points: &mut Vec<Vector3<f64>>,
+) -> Result<State, IoError> {
+    let key = toks[0].to_ascii_lowercase();
+    Ok(match (state, key.as_slice()) {
+        (State::Outside, b"solid") => State::Solid,
+        (State::Solid, b"facet") => State::Facet,
+        (State::Solid, b"endsolid") => State::Outside,
+        (State::Facet, b"outer") => State::Loop(0),
+        (State::Loop(k), b"vertex") => {
+            points.push(vertex(name, line_no, toks)?);
+            State::Loop(k.saturating_add(1))
+        }
+        (State::Loop(3), b"endloop") => State::LoopDone,
+        (State::Loop(k), b"endloop") => {
+            return Err(IoError::CountMismatch {
+                name: name.to_string(),
+                at: Location::Line(line_no),
+                what: "vertices in a facet".to_string(),
+                expected: 3,
+                found: k as u64,
+            })
+        }
+        (State::LoopDone, b"endfacet") => State::Solid,
+        (s, _) => {
+            return Err(IoError::BadValue {
+                name: name.to_string(),
+                at: Location::LineColumn {
+                    line: line_no,
+                    column: 1,
+                },
+                token: token_text(toks[0]),
+                why: format!("unexpected keyword here (expected {})", expected(s)),
+            })
+        }
+    })
 }
 
 fn expected(s: State) -> &'static str {
