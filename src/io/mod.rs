@@ -51,7 +51,7 @@ use std::path::Path;
 use crate::cloud::PointCloud;
 
 pub use error::{IoError, Location};
-pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat};
+pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat, MESH_EXTENSIONS};
 pub use write::{write_bytes, write_text};
 
 /// A point-cloud file format the readers understand.

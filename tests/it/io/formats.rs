@@ -392,6 +392,10 @@ fn read_cloud_path_errors_and_extension_choice() {
     assert!(matches!(read_cloud(&empty), Err(IoError::Empty { .. })));
     let e = read_cloud(&dir.join("none")).unwrap_err();
     assert!(e.to_string().contains("no such file"));
+    // A path through a regular file fails with ENOTDIR: the OS error is kept.
+    let e = read_cloud(&upper.join("inner.xyz")).unwrap_err();
+    assert!(matches!(e, IoError::Unreadable { .. }), "{e:?}");
+    assert!(std::error::Error::source(&e).is_some());
 }
 
 #[cfg(unix)]
