@@ -3,6 +3,7 @@
 
 mod formats;
 mod ply;
+mod props;
 mod real;
 mod write;
 
