@@ -38,6 +38,19 @@ impl fmt::Display for Location {
 /// Every variant names the file (`name` is the path as given, or the name passed to
 /// [`crate::io::parse_cloud`]); parse errors also say where ([`Location`]) and what is wrong.
 /// Readers never panic on bad input: every malformed input ends in one of these.
+///
+/// ```
+/// use blendfit::io::{parse_cloud, CloudFormat, IoError, Location};
+/// let ply = b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n";
+/// let e = parse_cloud(ply, CloudFormat::Ply, "points.ply").unwrap_err();
+/// assert!(matches!(e, IoError::BadHeader { at: Location::Line(4), .. }));
+/// assert_eq!(e.to_string(), "points.ply: line 4: property type 'float128' is not a PLY type");
+///
+/// let huge = b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n\
+///              property float x\nproperty float y\nproperty float z\nend_header\n";
+/// let e = parse_cloud(huge, CloudFormat::Ply, "huge.ply").unwrap_err();
+/// assert!(matches!(e, IoError::Truncated { .. }));
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum IoError {
