@@ -10,6 +10,7 @@
 //!   (so `id,x,y,z,label` works);
 //! * after that, every line must hold numbers in those three columns, else
 //!   [`IoError::BadValue`] (line and column) or [`IoError::CountMismatch`] (too few values);
+//! * a value may be wrapped in double quotes (`"1.5"`), as spreadsheets export it;
 //! * every line must be UTF-8 text.
 
 use nalgebra::Vector3;
@@ -24,7 +25,7 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
     for (line_no, raw) in Lines::new(bytes, 1) {
         text::require_utf8(name, line_no, raw)?;
         let line = raw.split(|&b| b == b'#').next().unwrap_or(&[]);
-        let toks: Vec<&[u8]> = text::fields(line).collect();
+        let toks: Vec<&[u8]> = text::fields(line).map(unquote).collect();
         if toks.is_empty() {
             continue;
         }
@@ -38,6 +39,14 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
         points.push(point(name, line_no, &toks, cols)?);
     }
     Ok(points)
+}
+
+/// A field without its surrounding double quotes, if it has both.
+fn unquote(tok: &[u8]) -> &[u8] {
+    match tok {
+        [b'"', inner @ .., b'"'] => inner,
+        _ => tok,
+    }
 }
 
 /// The first three columns holding numbers, when there are three.

@@ -214,6 +214,8 @@ fn csv_with_header_id_column_and_semicolons() {
         xyz(&ok(b, CloudFormat::Xyz)),
         vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]
     );
+    let quoted = b"\"x\",\"y\",\"z\"\n\"1.5\",\"2\",\"3\"\n";
+    assert_eq!(xyz(&ok(quoted, CloudFormat::Xyz)), vec![[1.5, 2., 3.]]);
     let only_header = b"x,y,z\n";
     assert!(ok(only_header, CloudFormat::Xyz).cloud.is_empty());
 }
