@@ -6,7 +6,11 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     match parse_cloud(data, CloudFormat::Pcd, "fuzz.pcd") {
-        Ok(loaded) => assert!(loaded.cloud.points().iter().all(|p| p.iter().all(|c| c.is_finite()))),
+        Ok(loaded) => assert!(loaded
+            .cloud
+            .points()
+            .iter()
+            .all(|p| p.iter().all(|c| c.is_finite()))),
         Err(e) => drop(e.to_string()),
     }
 });
