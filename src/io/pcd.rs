@@ -1,8 +1,9 @@
 //! PCD reader (Point Cloud Library format v0.7): `DATA ascii`, `binary` and `binary_compressed`.
 //!
-//! Hand-written rather than `pcd-rs`: that crate reads records into a user struct or a
-//! dynamic record through a builder, its errors name neither line nor offset, and we need
-//! only x, y, z among arbitrary fields. `binary_compressed` uses our own small, bounds-checked
+//! Hand-written rather than `pcd-rs` 0.13, after testing it (2026-12) on our hostile inputs:
+//! it did not panic, but a truncated binary body gives only "I/O error: failed to fill whole
+//! buffer" (no offset, no expected size), LZF errors say "line 0", and it builds a dynamic
+//! record per point when we need only x, y, z among arbitrary fields. `binary_compressed` uses our own small, bounds-checked
 //! LZF decompressor ([`super::lzf`]); the decompressed size must equal POINTS × point size, so
 //! the output is bounded by the header *and* by 88 × the compressed bytes actually present.
 //!
@@ -108,49 +109,9 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         let Some((key, vals)) = words.split_first() else {
             continue;
         };
-        let key = key.to_ascii_uppercase();
-        let one = |what: &str| match vals {
-            [v] => parse_u64(name, line, what, v),
-            _ => Err(bad_header(
-                name,
-                line,
-                format!("{what} needs exactly one value"),
-            )),
-        };
-        match key.as_str() {
-            "VERSION" | "VIEWPOINT" => {}
-            "FIELDS" => raw.fields = Some(vals.to_vec()),
-            "SIZE" => raw.sizes = Some(vals.to_vec()),
-            "TYPE" => raw.types = Some(vals.to_vec()),
-            "COUNT" => raw.counts = Some(vals.to_vec()),
-            "WIDTH" => raw.width = Some(one("WIDTH")?),
-            "HEIGHT" => raw.height = Some(one("HEIGHT")?),
-            "POINTS" => raw.points = Some(one("POINTS")?),
-            "DATA" => {
-                let data = match vals {
-                    ["ascii"] => Data::Ascii,
-                    ["binary"] => Data::Binary,
-                    ["binary_compressed"] => Data::Compressed,
-                    _ => {
-                        let v = token_text(vals.join(" ").as_bytes());
-                        return Err(bad_header(name, line, format!("unknown DATA kind '{v}'")));
-                    }
-                };
-                let offset = offset.min(bytes.len());
-                return finish_header(raw, data, offset, line, name);
-            }
-            other => {
-                let o = token_text(other.as_bytes());
-                return Err(bad_header(
-                    name,
-                    line,
-                    format!("unknown header keyword '{o}'"),
-                ));
-            }
+        if let Some(data) = keyword(&mut raw, key, vals, name, line)? {
+            return finish_header(raw, data, offset.min(bytes.len()), line, name);
         }
-    }
-    if last == 0 {
-        return Err(bad_header(name, 1, "not a PCD file"));
     }
     Err(IoError::Truncated {
         name: name.to_string(),
@@ -158,6 +119,54 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         expected: "a 'DATA' line ending the header".to_string(),
         found: "end of file".to_string(),
     })
+}
+
+/// Records one header line in `raw`; returns the data kind at the closing `DATA` line.
+fn keyword<'a>(
+    raw: &mut Raw<'a>,
+    key: &str,
+    vals: &[&'a str],
+    name: &str,
+    line: usize,
+) -> Result<Option<Data>, IoError> {
+    let one = |what: &str| match vals {
+        [v] => parse_u64(name, line, what, v),
+        _ => Err(bad_header(
+            name,
+            line,
+            format!("{what} needs exactly one value"),
+        )),
+    };
+    match key.to_ascii_uppercase().as_str() {
+        "VERSION" | "VIEWPOINT" => {}
+        "FIELDS" => raw.fields = Some(vals.to_vec()),
+        "SIZE" => raw.sizes = Some(vals.to_vec()),
+        "TYPE" => raw.types = Some(vals.to_vec()),
+        "COUNT" => raw.counts = Some(vals.to_vec()),
+        "WIDTH" => raw.width = Some(one("WIDTH")?),
+        "HEIGHT" => raw.height = Some(one("HEIGHT")?),
+        "POINTS" => raw.points = Some(one("POINTS")?),
+        "DATA" => {
+            return match vals {
+                ["ascii"] => Ok(Some(Data::Ascii)),
+                ["binary"] => Ok(Some(Data::Binary)),
+                ["binary_compressed"] => Ok(Some(Data::Compressed)),
+                _ => {
+                    let v = token_text(vals.join(" ").as_bytes());
+                    Err(bad_header(name, line, format!("unknown DATA kind '{v}'")))
+                }
+            }
+        }
+        _ => {
+            let k = token_text(key.as_bytes());
+            return Err(bad_header(
+                name,
+                line,
+                format!("unknown header keyword '{k}'"),
+            ));
+        }
+    }
+    Ok(None)
 }
 
 fn finish_header(
@@ -172,27 +181,7 @@ fn finish_header(
     let sizes = raw.sizes.ok_or_else(|| missing("SIZE"))?;
     let types = raw.types.ok_or_else(|| missing("TYPE"))?;
     let counts = raw.counts.unwrap_or_else(|| vec!["1"; names.len()]);
-    for (key, len) in [
-        ("SIZE", sizes.len()),
-        ("TYPE", types.len()),
-        ("COUNT", counts.len()),
-    ] {
-        if len != names.len() {
-            return Err(IoError::CountMismatch {
-                name: name.to_string(),
-                at: Location::Line(line),
-                what: format!("{key} values (one per field)"),
-                expected: names.len() as u64,
-                found: len as u64,
-            });
-        }
-    }
-    let mut fields = Vec::with_capacity(names.len());
-    for i in 0..names.len() {
-        fields.push(parse_field(
-            name, line, names[i], sizes[i], types[i], counts[i],
-        )?);
-    }
+    let fields = parse_fields(name, line, [&names, &sizes, &types, &counts])?;
     let (Some(w), Some(h)) = (raw.width, raw.height) else {
         return Err(bad_header(name, line, "WIDTH and HEIGHT are required"));
     };
@@ -216,6 +205,29 @@ fn finish_header(
         data_start,
         body_line: line + 1,
     })
+}
+
+/// The fields from the FIELDS, SIZE, TYPE and COUNT lines, which must agree in length.
+fn parse_fields(name: &str, line: usize, cols: [&[&str]; 4]) -> Result<Vec<Field>, IoError> {
+    let [names, sizes, types, counts] = cols;
+    for (key, len) in [
+        ("SIZE", sizes.len()),
+        ("TYPE", types.len()),
+        ("COUNT", counts.len()),
+    ] {
+        if len != names.len() {
+            return Err(IoError::CountMismatch {
+                name: name.to_string(),
+                at: Location::Line(line),
+                what: format!("{key} values (one per field)"),
+                expected: names.len() as u64,
+                found: len as u64,
+            });
+        }
+    }
+    (0..names.len())
+        .map(|i| parse_field(name, line, names[i], sizes[i], types[i], counts[i]))
+        .collect()
 }
 
 fn parse_field(
@@ -322,22 +334,7 @@ fn read_ascii(
                 found: points.len() as u64 + 1,
             });
         }
-        let toks: Vec<&[u8]> = text::words(line).collect();
-        if toks.len() != per_line {
-            return Err(IoError::CountMismatch {
-                name: name.to_string(),
-                at: Location::Line(line_no),
-                what: "values on a data line".to_string(),
-                expected: per_line as u64,
-                found: toks.len() as u64,
-            });
-        }
-        let mut v = [0.0; 3];
-        for (k, (_, _, col, _)) in xyz.iter().enumerate() {
-            v[k] = text::parse_f64(toks[*col])
-                .ok_or_else(|| text::not_a_number(name, line_no, col + 1, toks[*col]))?;
-        }
-        points.push(Vector3::new(v[0], v[1], v[2]));
+        points.push(ascii_point(name, line_no, line, per_line, &xyz)?);
     }
     if (points.len() as u64) < h.points {
         return Err(IoError::Truncated {
@@ -348,6 +345,32 @@ fn read_ascii(
         });
     }
     Ok(points)
+}
+
+/// One data line of an ASCII PCD: exactly `per_line` values, numbers in the x, y, z columns.
+fn ascii_point(
+    name: &str,
+    line_no: usize,
+    line: &[u8],
+    per_line: usize,
+    xyz: &[Axis; 3],
+) -> Result<Vector3<f64>, IoError> {
+    let toks: Vec<&[u8]> = text::words(line).collect();
+    if toks.len() != per_line {
+        return Err(IoError::CountMismatch {
+            name: name.to_string(),
+            at: Location::Line(line_no),
+            what: "values on a data line".to_string(),
+            expected: per_line as u64,
+            found: toks.len() as u64,
+        });
+    }
+    let mut v = [0.0; 3];
+    for (k, (_, _, col, _)) in xyz.iter().enumerate() {
+        v[k] = text::parse_f64(toks[*col])
+            .ok_or_else(|| text::not_a_number(name, line_no, col + 1, toks[*col]))?;
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
 /// Bytes for all points, or a Truncated error when the file cannot hold them.

@@ -214,6 +214,8 @@ fn csv_with_header_id_column_and_semicolons() {
         xyz(&ok(b, CloudFormat::Xyz)),
         vec![[1., 2., 3.], [4., 5., 6.], [7., 8., 9.]]
     );
+    let quoted = b"\"x\",\"y\",\"z\"\n\"1.5\",\"2\",\"3\"\n";
+    assert_eq!(xyz(&ok(quoted, CloudFormat::Xyz)), vec![[1.5, 2., 3.]]);
     let only_header = b"x,y,z\n";
     assert!(ok(only_header, CloudFormat::Xyz).cloud.is_empty());
 }
@@ -392,6 +394,10 @@ fn read_cloud_path_errors_and_extension_choice() {
     assert!(matches!(read_cloud(&empty), Err(IoError::Empty { .. })));
     let e = read_cloud(&dir.join("none")).unwrap_err();
     assert!(e.to_string().contains("no such file"));
+    // A path through a regular file fails with ENOTDIR: the OS error is kept.
+    let e = read_cloud(&upper.join("inner.xyz")).unwrap_err();
+    assert!(matches!(e, IoError::Unreadable { .. }), "{e:?}");
+    assert!(std::error::Error::source(&e).is_some());
 }
 
 #[cfg(unix)]
