@@ -19,7 +19,9 @@ fn bench(c: &mut Criterion) {
     for n in [2_000usize, 100_000] {
         let data = cloud(n);
         let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
-        g.bench_function(format!("se+se {n} points"), |b| b.iter(|| fit(&data, &opts).expect("fit")));
+        g.bench_function(format!("se+se {n} points"), |b| {
+            b.iter(|| fit(&data, &opts).expect("fit"))
+        });
     }
     g.finish();
 }
