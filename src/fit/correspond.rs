@@ -133,41 +133,45 @@ impl NodeSearch {
         }
     }
 
-    /// (u, v) of the node nearest to `z`.
-    pub fn nearest_uv(&self, z: &Vec3) -> (f64, f64) {
-        let (id, _) = self.index.nearest(z).unwrap_or((0, 0.0));
+    /// (u, v) of the node nearest to `z`, and its distance.
+    pub fn nearest_uv(&self, z: &Vec3) -> (f64, f64, f64) {
+        let (id, d2) = self.index.nearest(z).unwrap_or((0, 0.0));
         let uv = self.grid.node_uv(id);
-        (uv.u.theta, uv.v.theta)
+        (uv.u.theta, uv.v.theta, d2.sqrt())
     }
 }
 
 /// Updates every datum's match for `model`. `prev` holds the previous matches (warm start) and
-/// is overwritten.
+/// is overwritten. With `refresh`, every datum also restarts from its nearest node and keeps the
+/// closer result (a global re-anchoring); otherwise the nearest node is only the fallback when
+/// the warm result is farther than that node.
 pub fn correspond(
     model: &Model,
     grid: NodeGrid,
     data: &[Vec3],
     mode: Correspondence,
     prev: &mut Vec<Option<Match>>,
+    refresh: bool,
 ) {
     let search = NodeSearch::new(model, grid);
     prev.resize(data.len(), None);
     prev.par_iter_mut().zip(data.par_iter()).for_each(|(m, z)| {
-        let (nu, nv) = search.nearest_uv(z);
+        let (nu, nv, node_dist) = search.nearest_uv(z);
         *m = Some(match mode {
             Correspondence::Node => finish(&model.tangents(&Uv::new(nu, nv)), z, nu, nv),
             Correspondence::Surface => {
-                let from_node = closest_point(model, z, nu, nv);
-                match *m {
-                    Some(old) => {
-                        let warm = closest_point(model, z, old.u, old.v);
-                        if warm.dist <= from_node.dist {
-                            warm
-                        } else {
-                            from_node
+                // Warm start from the previous match; the nearest node is the fallback when the
+                // warm result is no better than that node (the model moved a lot).
+                let warm = m.map(|old| closest_point(model, z, old.u, old.v));
+                match warm {
+                    Some(w) if !refresh && w.dist <= node_dist => w,
+                    _ => {
+                        let from_node = closest_point(model, z, nu, nv);
+                        match warm {
+                            Some(w) if w.dist <= from_node.dist => w,
+                            _ => from_node,
                         }
                     }
-                    None => from_node,
                 }
             }
         });

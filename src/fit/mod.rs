@@ -36,6 +36,11 @@ use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
 use std::time::Instant;
 
+/// Every this many iterations of a stage, correspondences restart from the nearest node too.
+/// Measured: 2 or more (warm start only in between) ruins the 20 %-outlier fit (inlier RMS 11×
+/// worse) and the hammer scan, for a 10–25 % saving; so every iteration re-anchors.
+pub const REFRESH_EVERY: usize = 1;
+
 /// Fewest valid points accepted by [`fit`].
 pub const MIN_POINTS: usize = 10;
 /// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
@@ -268,13 +273,14 @@ impl<'o> Fitter<'o> {
     }
 
     /// Current matches with robust weights.
-    fn attach(&mut self, data: &[Vec3]) -> Vec<Attached> {
+    fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
         correspond::correspond(
             &self.model,
             self.grid,
             data,
             self.opts.correspondence,
             &mut self.matches,
+            refresh,
         );
         let dists: Vec<f64> = self
             .matches
@@ -320,11 +326,11 @@ impl<'o> Fitter<'o> {
         };
         let lm = self.opts.solver == Solver::Lm;
         let mut fails = 0;
-        for _ in 0..self.opts.max_stage_iterations {
+        for it in 0..self.opts.max_stage_iterations {
             if self.out_of_budget() {
                 break;
             }
-            let attached = self.attach(data);
+            let attached = self.attach(data, it % REFRESH_EVERY == 0);
             let active = self.active(set);
             let project = |m: &mut Model| {
                 m.project(A_MIN);
@@ -361,7 +367,7 @@ impl<'o> Fitter<'o> {
                 break;
             }
         }
-        self.attach(data);
+        self.attach(data, true);
         self.stages.push((
             name.to_string(),
             self.iterations - first,
@@ -392,7 +398,7 @@ impl<'o> Fitter<'o> {
         kind: ModelKind,
         start: Instant,
     ) -> FitResult {
-        self.attach(data);
+        self.attach(data, true);
         let s = norm.scale;
         let d: Vec<f64> = self
             .matches
@@ -459,7 +465,7 @@ impl<'o> Fitter<'o> {
 
     /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
     fn parameter_report(&mut self, data: &[Vec3], norm: Normalization) -> Vec<ParamReport> {
-        let attached = self.attach(data);
+        let attached = self.attach(data, true);
         let active = self.active(StageSet::All);
         let (h, _, e) =
             solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
@@ -570,7 +576,7 @@ fn median(d: &[f64]) -> f64 {
 pub fn surface_rms(model: &Model, points: &[Vec3]) -> f64 {
     let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
     let mut m = Vec::new();
-    correspond::correspond(model, grid, points, Correspondence::Surface, &mut m);
+    correspond::correspond(model, grid, points, Correspondence::Surface, &mut m, true);
     let s: f64 = m.iter().map(|m| m.map_or(0.0, |m| m.dist * m.dist)).sum();
     (s / points.len().max(1) as f64).sqrt()
 }

@@ -55,23 +55,44 @@ pub struct SignedPow {
     pub d_eps: f64,
 }
 
+/// Signed power of `x` with its derivatives, from one logarithm and one exponential:
+/// `val = spow(x, ε)`, `d_x = ε|x|^(ε−1)` (floored as in [`pow_m1`]), `d_eps = val·ln|x|`.
+#[inline]
+fn spow_all(x: f64, eps: f64) -> (f64, f64, f64) {
+    if x == 0.0 {
+        return (0.0, eps * pow_m1(0.0, eps), 0.0);
+    }
+    let ax = x.abs();
+    let l = ax.ln();
+    let mag = (eps * l).exp();
+    let dpow = if eps < 1.0 && ax < TANGENT_FLOOR {
+        pow_m1(ax, eps)
+    } else {
+        mag / ax // |x|^(ε−1) = |x|^ε / |x|: no second exponential
+    };
+    let val = mag.copysign(x);
+    (val, eps * dpow, val * l)
+}
+
 /// `C_θ^ε` and its derivatives from (cos θ, sin θ).
 #[inline]
 pub fn cpow(c: f64, s: f64, eps: f64) -> SignedPow {
+    let (val, dx, d_eps) = spow_all(c, eps);
     SignedPow {
-        val: spow(c, eps),
-        d_theta: -eps * pow_m1(c, eps) * s,
-        d_eps: dspow_deps(c, eps),
+        val,
+        d_theta: -dx * s,
+        d_eps,
     }
 }
 
 /// `S_θ^ε` and its derivatives from (cos θ, sin θ).
 #[inline]
 pub fn spow_sin(c: f64, s: f64, eps: f64) -> SignedPow {
+    let (val, dx, d_eps) = spow_all(s, eps);
     SignedPow {
-        val: spow(s, eps),
-        d_theta: eps * pow_m1(s, eps) * c,
-        d_eps: dspow_deps(s, eps),
+        val,
+        d_theta: dx * c,
+        d_eps,
     }
 }
 
