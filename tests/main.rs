@@ -3,6 +3,7 @@
 mod it {
     pub mod cli;
     pub mod fit;
+    pub mod genus;
     pub mod io;
     pub mod render;
     pub mod report;

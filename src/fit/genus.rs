@@ -25,6 +25,10 @@ use crate::primitive::Primitive;
 use crate::spatial::PointIndex;
 use std::f64::consts::{FRAC_PI_2, PI};
 
+/// Weight of a node→datum pull relative to a datum's spring (1): weak, so that data dominate
+/// wherever they are and the pulls only act where no datum claims the surface.
+pub const NODE_PULL_WEIGHT: f64 = 0.1;
+
 /// Pinch tolerance ε_c on the end control values.
 pub const PINCH_TOL: f64 = 1e-3;
 /// Consecutive steps a trigger must hold.
@@ -32,11 +36,20 @@ pub const N_HOLD: usize = 3;
 /// Iterations to stay in a genus before switching back.
 pub const DWELL: usize = 20;
 
+/// Both end control values at or above this start a trial opening of the hole.
+pub const TRIAL_C: f64 = 0.35;
+/// Iterations each side of a trial runs.
+pub const TRIAL_ITERS: usize = 25;
+/// The opened model must bring the two-sided error below this fraction of the closed one's.
+pub const TRIAL_GAIN: f64 = 0.8;
+
 /// Bookkeeping of the genus test.
 #[derive(Debug, Clone, Default)]
 pub struct GenusState {
     held: usize,
     since_switch: usize,
+    /// Smallest min(c_0, c_L) at which the next trial may run (raised after a rejected trial).
+    next_trial: f64,
     /// Whether unclaimed nodes pull toward the data (se+st coarse stages).
     pub node_pull: bool,
 }
@@ -134,7 +147,13 @@ pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<S
         u8::from(f.model.genus),
         u8::from(new)
     );
-    // Snap to the pinched state (both constraints hold), then refold.
+    switch(f, new, stage, &text);
+    Some(text)
+}
+
+/// Snaps to the pinched state (both genus constraints hold), refolds the node mesh for `new`,
+/// and records the event with the refold's own node displacement (zero by construction).
+pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
     f.model.genus = Genus::Zero;
     apply_fixed(&mut f.model);
     f.model.genus = Genus::One;
@@ -147,12 +166,59 @@ pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<S
         iteration: f.iterations,
         stage: stage.into(),
         genus: new.into(),
-        trigger: text.clone(),
+        trigger: trigger.into(),
         refold_jump: jump,
     });
     f.genus_state.held = 0;
     f.genus_state.since_switch = 0;
-    Some(text)
+}
+
+/// Two-sided error of a fitter on `data`: mean squared datum→surface distance plus mean squared
+/// node→nearest-datum distance. The second term is what tells an empty hole from a membrane
+/// spanning it: data→model distances alone cannot (no datum lies on the membrane).
+fn two_sided(f: &mut Fitter, data: &[Vec3]) -> f64 {
+    f.attach(data, true);
+    let d: f64 = f.matches.iter().map(|m| m.map_or(0.0, |m| m.dist * m.dist)).sum::<f64>() / data.len().max(1) as f64;
+    let index = PointIndex::new(data);
+    let nodes = f.grid.node_positions(&f.model);
+    let n: f64 = nodes.iter().map(|x| index.nearest(x).map_or(0.0, |(_, d2)| d2)).sum::<f64>() / nodes.len().max(1) as f64;
+    d + n
+}
+
+/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), try the
+/// switch — pinch, refold as a torus, let the data pull the hole open for [`TRIAL_ITERS`]
+/// iterations — against staying genus 0 for as long, and keep the torus only if it lowers the
+/// two-sided error by the factor [`TRIAL_GAIN`]. Returns the event text when the genus changed.
+pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Option<String> {
+    let Shape::Blend { s1: Primitive::Supertoroid(_), alpha, .. } = &f.model.shape else {
+        return None;
+    };
+    let c = alpha.controls();
+    let lo = c[0].min(c[c.len() - 1]);
+    if f.model.genus != Genus::Zero || lo < TRIAL_C.max(f.genus_state.next_trial) {
+        return None;
+    }
+    let text = format!("trial: genus 0 -> 1 at c0 = {:.4}, cL = {:.4}", c[0], c[c.len() - 1]);
+    let mut open = f.clone();
+    switch(&mut open, Genus::One, stage, &text);
+    open.genus_state.node_pull = true;
+    open.run_stage_n("hole", data, super::StageSet::Blend, TRIAL_ITERS);
+    let mut closed = f.clone();
+    closed.genus_state.next_trial = f64::INFINITY;
+    closed.run_stage_n(stage, data, super::StageSet::Blend, TRIAL_ITERS);
+    let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
+    if eo < TRIAL_GAIN * ec {
+        let node_pull = f.genus_state.node_pull;
+        *f = open;
+        f.genus_state.node_pull = node_pull;
+        if let Some(e) = f.events.last_mut() {
+            e.trigger = format!("{text}; kept: two-sided error {eo:.3e} vs {ec:.3e} staying genus 0");
+        }
+        return Some(text);
+    }
+    f.genus_state.next_trial = lo + 0.15;
+    f.iterations += 2 * TRIAL_ITERS.min(open.iterations.saturating_sub(f.iterations));
+    None
 }
 
 /// Grid index nearest to a material point.
@@ -187,6 +253,7 @@ pub fn unclaimed_node_pulls(
         }
         let z = data[k];
         out.push(Attached {
+            w: NODE_PULL_WEIGHT,
             z,
             m: Match {
                 u: uv.u.theta,
@@ -194,7 +261,6 @@ pub fn unclaimed_node_pulls(
                 dist: d,
                 dir: (z - x) / d,
             },
-            w: 1.0,
         });
     }
     out

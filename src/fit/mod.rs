@@ -41,6 +41,11 @@ use std::time::Instant;
 /// worse) and the hammer scan, for a 10–25 % saving; so every iteration re-anchors.
 pub const REFRESH_EVERY: usize = 1;
 
+/// Relative RMS improvement that counts as progress.
+pub const STALL_TOL: f64 = 1e-3;
+/// Iterations without progress that end a stage.
+pub const PATIENCE: usize = 6;
+
 /// Fewest valid points accepted by [`fit`].
 pub const MIN_POINTS: usize = 10;
 /// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
@@ -59,6 +64,9 @@ pub enum FitError {
     /// All points coincide (zero extent) or coordinates overflow.
     #[error("the points have no extent (all identical) or overflow f64")]
     Degenerate,
+    /// The starting model of [`refit`] is invalid.
+    #[error("starting model: {0}")]
+    BadModel(String),
 }
 
 /// A fitted model with its report and per-iteration trace.
@@ -85,6 +93,30 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
         return Ok(select::auto(cloud, opts, norm, start));
     }
     Ok(fit_kind(cloud, opts, opts.model, norm, start))
+}
+
+/// Continues fitting from a given model (user units) on new data: one `refit` stage with every
+/// parameter free and the genus tests on (e.g. a torus whose data now show no hole).
+pub fn refit(initial: &Model, cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
+    if cloud.len() < MIN_POINTS {
+        return Err(FitError::TooFewPoints { got: cloud.len() });
+    }
+    initial.check().map_err(|e| FitError::BadModel(e.to_string()))?;
+    let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
+    let start = Instant::now();
+    let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
+    let model = init::scale_model(initial, 1.0 / norm.scale, -norm.centroid / norm.scale);
+    let kind = match &model.shape {
+        Shape::Single { .. } => ModelKind::Se,
+        Shape::Blend { s1: Primitive::Supertoroid(_), .. } => ModelKind::SeSt,
+        Shape::Blend { .. } => ModelKind::SeSe,
+    };
+    let mut f = Fitter::new(model, opts, start);
+    f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
+    f.run_stage("refit", &data, StageSet::All);
+    f.genus_state.node_pull = false;
+    f.run_stage("final", &data, StageSet::All);
+    Ok(f.finish(cloud, &data, norm, kind, start))
 }
 
 /// Fits one model family.
@@ -191,6 +223,7 @@ pub(crate) enum StageSet {
 }
 
 /// The stateful fitter (one model, one schedule).
+#[derive(Clone)]
 pub(crate) struct Fitter<'o> {
     pub(crate) model: Model,
     pub(crate) grid: NodeGrid,
@@ -273,7 +306,7 @@ impl<'o> Fitter<'o> {
     }
 
     /// Current matches with robust weights.
-    fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
+    pub(crate) fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
         correspond::correspond(
             &self.model,
             self.grid,
@@ -313,12 +346,17 @@ impl<'o> Fitter<'o> {
 
     /// Runs one stage until converged, its budget, or a global limit.
     fn run_stage(&mut self, name: &str, data: &[Vec3], set: StageSet) {
+        self.run_stage_n(name, data, set, self.opts.max_stage_iterations);
+    }
+
+    /// Runs one stage for at most `max_it` iterations.
+    pub(crate) fn run_stage_n(&mut self, name: &str, data: &[Vec3], set: StageSet, max_it: usize) {
         if self.stop.is_some() {
             return;
         }
         self.matches.truncate(0);
         let mut st = StepState::INITIAL;
-        let mut history: Vec<f64> = Vec::new();
+        let (mut best, mut patience) = (f64::INFINITY, 0usize);
         let first = self.iterations;
         let kind = match self.opts.correspondence {
             Correspondence::Surface => Residual::Projected,
@@ -326,7 +364,7 @@ impl<'o> Fitter<'o> {
         };
         let lm = self.opts.solver == Solver::Lm;
         let mut fails = 0;
-        for it in 0..self.opts.max_stage_iterations {
+        for it in 0..max_it {
             if self.out_of_budget() {
                 break;
             }
@@ -346,11 +384,18 @@ impl<'o> Fitter<'o> {
                 &project,
             );
             self.iterations += 1;
-            let event = if self.opts.genus_change {
+            let mut event = if self.opts.genus_change {
                 genus::check(self, name, &out)
             } else {
                 None
             };
+            if self.opts.genus_change && name != "final" && name != "refit" && event.is_none() {
+                event = genus::maybe_open_hole(self, name, data);
+                if event.is_some() {
+                    best = f64::INFINITY; // errors of the other genus are not comparable
+                    st = StepState::INITIAL;
+                }
+            }
             self.trace.push((
                 name.to_string(),
                 self.last_rms,
@@ -358,12 +403,16 @@ impl<'o> Fitter<'o> {
                 self.model.params(),
                 event,
             ));
-            history.push(out.e_after);
             fails = if out.accepted { 0 } else { fails + 1 };
-            let n = history.len();
-            let stalled =
-                n > 5 && (history[n - 6] - history[n - 1]) <= 1e-6 * history[n - 6].abs() + 1e-30;
-            if fails >= 3 || (stalled && !self.genus_state.pending()) {
+            // Converged: the data RMS has not improved by STALL_TOL (relative) for PATIENCE
+            // iterations (robust to the oscillation that re-matching causes).
+            if self.last_rms < best * (1.0 - STALL_TOL) {
+                best = self.last_rms;
+                patience = 0;
+            } else {
+                patience += 1;
+            }
+            if fails >= 3 || (patience >= PATIENCE && !self.genus_state.pending()) {
                 break;
             }
         }

@@ -1,6 +1,6 @@
 //! Recovery tests: data from `synth` (sampler), noise 0.5 % of the model size, random poses.
 
-use super::{chamfer, scan};
+use super::{scan, surface_chamfer};
 use blendfit::fit::{fit, FitOptions, ModelKind, Solver};
 use blendfit::gallery::by_name;
 use blendfit::model::Model;
@@ -110,11 +110,8 @@ fn single_view_box_is_not_a_flat_shell() {
     let view = [0.3, -0.5, 1.0];
     let cloud = scan(&truth, 2000, Some(view), 0.005, 3);
     let r = fit(&cloud, &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
-    let full_truth = scan(&truth, 4000, None, 0.0, 9);
-    let full_fit = blendfit::synth::sample_surface(&r.model, 4000, 0.0, 9).unwrap();
-    let pts: Vec<_> = full_fit.iter().map(|s| s.point).collect();
-    let c = chamfer(full_truth.points(), &pts) / truth.size();
-    // A flattened shell misses the hidden half: its Chamfer distance is ~ the box depth (≥ 0.3).
+    let c = surface_chamfer(&truth, &r.model) / truth.size();
+    // A flattened shell misses the hidden half: its distance is ~ the box depth (≥ 0.3 of the size).
     eprintln!(
         "single-view box: chamfer {c:.4} of size, rms {:.5}",
         r.report.rms

@@ -1,0 +1,142 @@
+//! The automatic genus change (issue 4): rings become genus 1 with the right hole, genus-0
+//! objects stay genus 0, the refold moves no node, and the reverse transition closes a hole.
+
+use super::fit::{scan, surface_chamfer};
+use blendfit::blend::Shape;
+use blendfit::fit::{fit, FitOptions, ModelKind};
+use blendfit::gallery::by_name;
+use blendfit::mesh::NodeGrid;
+use blendfit::model::{Genus, Model};
+use blendfit::pose::Pose;
+use blendfit::primitive::{Primitive, Supertoroid};
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// A ring: a supertoroid with outer half-widths (1, a2), hole sizes (h4, h5), tube squareness ε1.
+fn ring(a2: f64, h4: f64, h5: f64, eps1: f64, seed: u64) -> Model {
+    let tube = 1.0 / (h4 + 1.0);
+    let mut m = Model::single(Primitive::Supertoroid(Supertoroid { a1: 1.0, a2, a3: tube, a4: h4, a5: h5, eps1, eps2: 1.0 }));
+    let s = seed as f64;
+    let axis = Vector3::new((s * 1.3).sin(), (s * 0.7).cos(), 0.4);
+    m.pose = Pose::new(Vector3::new(2.0, -1.0, 0.5 * s), UnitQuaternion::from_scaled_axis(axis));
+    m
+}
+
+fn se_st() -> FitOptions {
+    FitOptions::DEFAULT.with_model(ModelKind::SeSt).with_knots(3).unwrap().with_grid(16, 12).unwrap()
+}
+
+/// The fitted torus component's hole half-widths (sorted), in user units.
+fn holes(m: &Model) -> [f64; 2] {
+    let t = match &m.shape {
+        Shape::Blend { s1: Primitive::Supertoroid(t), .. } | Shape::Single { s1: Primitive::Supertoroid(t) } => t,
+        _ => panic!("no supertoroid"),
+    };
+    let (x, y) = t.hole_half_widths();
+    [x.min(y), x.max(y)]
+}
+
+struct Case {
+    name: String,
+    truth: Model,
+    view: Option<[f64; 3]>,
+}
+
+fn grid_cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    let mut seed = 0;
+    for &h in &[1.8, 3.0] {
+        for &eps1 in &[1.0, 0.3] {
+            for view_deg in [None, Some(30.0f64), Some(60.0)] {
+                seed += 1;
+                let truth = ring(1.0, h, h, eps1, seed);
+                // View direction within 60° of the ring axis (the body z axis).
+                let view = view_deg.map(|d: f64| {
+                    let v = truth.pose.quaternion() * Vector3::new(d.to_radians().sin(), 0.0, d.to_radians().cos());
+                    [v.x, v.y, v.z]
+                });
+                out.push(Case { name: format!("hole {h} eps1 {eps1} view {view_deg:?}"), truth, view });
+            }
+        }
+    }
+    seed += 1;
+    out.push(Case { name: "asymmetric hole 2.5/1.7".into(), truth: ring(0.8, 2.5, 1.7, 0.7, seed), view: None });
+    out
+}
+
+#[test]
+fn rings_become_genus_one_with_the_right_hole() {
+    let mut failures = Vec::new();
+    let cases = grid_cases();
+    for c in &cases {
+        let cloud = scan(&c.truth, 1500, c.view, 0.005, 11);
+        let r = fit(&cloud, &se_st()).unwrap();
+        let want = holes(&c.truth);
+        let mut why = Vec::new();
+        if r.report.genus != 1 {
+            why.push(format!("genus {}", r.report.genus));
+        } else {
+            let got = holes(&r.model);
+            for k in 0..2 {
+                if (got[k] - want[k]).abs() > 0.1 * want[k] {
+                    why.push(format!("hole {got:?} vs {want:?}"));
+                    break;
+                }
+            }
+            let mesh = r.grid.to_trimesh(&r.model);
+            if mesh.euler_characteristic() != 0 {
+                why.push(format!("χ = {}", mesh.euler_characteristic()));
+            }
+            for e in &r.report.genus_events {
+                assert!(e.refold_jump < 1e-9, "{}: the refold itself moved a node by {}", c.name, e.refold_jump);
+            }
+        }
+        let ch = surface_chamfer(&c.truth, &r.model) / c.truth.size();
+        // One-view scans leave the far side unseen; the bound covers the hidden half's error.
+        let bound = if c.view.is_some() { 0.05 } else { 0.02 };
+        if ch > bound {
+            why.push(format!("chamfer {ch:.4} > {bound}"));
+        }
+        eprintln!("{}: genus {} rms {:.4}% chamfer {ch:.4} {:?}", c.name, r.report.genus, r.report.rms_pct, why);
+        if !why.is_empty() {
+            failures.push(format!("{}: {}", c.name, why.join(", ")));
+        }
+    }
+    eprintln!("success {}/{}", cases.len() - failures.len(), cases.len());
+    assert!(failures.is_empty(), "failures:\n{}", failures.join("\n"));
+}
+
+#[test]
+fn genus_zero_objects_stay_genus_zero() {
+    for name in ["sphere", "bullet", "light_bulb", "box"] {
+        let cloud = scan(&by_name(name).unwrap(), 1500, None, 0.005, 3);
+        let r = fit(&cloud, &se_st()).unwrap();
+        assert_eq!(r.report.genus, 0, "{name} became a torus: {:?}", r.report.genus_events);
+    }
+}
+
+#[test]
+fn switching_off_genus_change_keeps_genus_zero() {
+    let cloud = scan(&ring(1.0, 2.5, 2.5, 1.0, 1), 1500, None, 0.005, 3);
+    let r = fit(&cloud, &se_st().with_genus_change(false)).unwrap();
+    assert_eq!(r.report.genus, 0);
+    assert!(r.report.genus_events.is_empty());
+}
+
+#[test]
+fn refold_moves_no_node() {
+    let m = by_name("pinched_sphere").unwrap();
+    let g0 = NodeGrid::new(16, 12, Genus::Zero).unwrap();
+    let g1 = g0.refold(Genus::One);
+    assert!(blendfit::fit::genus::refold_jump(&m, g0, g1) < 1e-12);
+}
+
+#[test]
+fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
+    // Fit a ring first (genus 1), then give the fitted model a sphere's data.
+    let ring_fit = fit(&scan(&ring(1.0, 2.5, 2.5, 1.0, 2), 1500, None, 0.005, 3), &se_st()).unwrap();
+    assert_eq!(ring_fit.report.genus, 1);
+    let sphere = scan(&by_name("sphere").unwrap(), 1500, None, 0.005, 4);
+    let r = blendfit::fit::refit(&ring_fit.model, &sphere, &se_st()).unwrap();
+    assert_eq!(r.report.genus, 0, "events {:?}", r.report.genus_events);
+    assert!(r.report.genus_events.iter().any(|e| e.genus == 0));
+}
