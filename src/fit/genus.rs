@@ -178,10 +178,19 @@ pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
 /// spanning it: data→model distances alone cannot (no datum lies on the membrane).
 fn two_sided(f: &mut Fitter, data: &[Vec3]) -> f64 {
     f.attach(data, true);
-    let d: f64 = f.matches.iter().map(|m| m.map_or(0.0, |m| m.dist * m.dist)).sum::<f64>() / data.len().max(1) as f64;
+    let d: f64 = f
+        .matches
+        .iter()
+        .map(|m| m.map_or(0.0, |m| m.dist * m.dist))
+        .sum::<f64>()
+        / data.len().max(1) as f64;
     let index = PointIndex::new(data);
     let nodes = f.grid.node_positions(&f.model);
-    let n: f64 = nodes.iter().map(|x| index.nearest(x).map_or(0.0, |(_, d2)| d2)).sum::<f64>() / nodes.len().max(1) as f64;
+    let n: f64 = nodes
+        .iter()
+        .map(|x| index.nearest(x).map_or(0.0, |(_, d2)| d2))
+        .sum::<f64>()
+        / nodes.len().max(1) as f64;
     d + n
 }
 
@@ -190,15 +199,24 @@ fn two_sided(f: &mut Fitter, data: &[Vec3]) -> f64 {
 /// iterations — against staying genus 0 for as long, and keep the torus only if it lowers the
 /// two-sided error by the factor [`TRIAL_GAIN`]. Returns the event text when the genus changed.
 pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Option<String> {
-    let Shape::Blend { s1: Primitive::Supertoroid(_), alpha, .. } = &f.model.shape else {
+    let Shape::Blend {
+        s1: Primitive::Supertoroid(_),
+        alpha,
+        ..
+    } = &f.model.shape
+    else {
         return None;
     };
     let c = alpha.controls();
-    let lo = c[0].min(c[c.len() - 1]);
+    let lo = c[0].max(c[c.len() - 1]); // one dimpled pole suffices: a single view may see only one
     if f.model.genus != Genus::Zero || lo < TRIAL_C.max(f.genus_state.next_trial) {
         return None;
     }
-    let text = format!("trial: genus 0 -> 1 at c0 = {:.4}, cL = {:.4}", c[0], c[c.len() - 1]);
+    let text = format!(
+        "trial: genus 0 -> 1 at c0 = {:.4}, cL = {:.4}",
+        c[0],
+        c[c.len() - 1]
+    );
     let mut open = f.clone();
     switch(&mut open, Genus::One, stage, &text);
     open.genus_state.node_pull = true;
@@ -212,7 +230,8 @@ pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Opt
         *f = open;
         f.genus_state.node_pull = node_pull;
         if let Some(e) = f.events.last_mut() {
-            e.trigger = format!("{text}; kept: two-sided error {eo:.3e} vs {ec:.3e} staying genus 0");
+            e.trigger =
+                format!("{text}; kept: two-sided error {eo:.3e} vs {ec:.3e} staying genus 0");
         }
         return Some(text);
     }

@@ -97,18 +97,27 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
 
 /// Continues fitting from a given model (user units) on new data: one `refit` stage with every
 /// parameter free and the genus tests on (e.g. a torus whose data now show no hole).
-pub fn refit(initial: &Model, cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
+pub fn refit(
+    initial: &Model,
+    cloud: &PointCloud,
+    opts: &FitOptions,
+) -> Result<FitResult, FitError> {
     if cloud.len() < MIN_POINTS {
         return Err(FitError::TooFewPoints { got: cloud.len() });
     }
-    initial.check().map_err(|e| FitError::BadModel(e.to_string()))?;
+    initial
+        .check()
+        .map_err(|e| FitError::BadModel(e.to_string()))?;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let start = Instant::now();
     let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
     let model = init::scale_model(initial, 1.0 / norm.scale, -norm.centroid / norm.scale);
     let kind = match &model.shape {
         Shape::Single { .. } => ModelKind::Se,
-        Shape::Blend { s1: Primitive::Supertoroid(_), .. } => ModelKind::SeSt,
+        Shape::Blend {
+            s1: Primitive::Supertoroid(_),
+            ..
+        } => ModelKind::SeSt,
         Shape::Blend { .. } => ModelKind::SeSe,
     };
     let mut f = Fitter::new(model, opts, start);

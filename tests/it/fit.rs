@@ -41,7 +41,15 @@ pub(crate) fn chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]
 /// Symmetric RMS point-to-surface distance between two models' surfaces (no sampling floor):
 /// 3000 area-uniform samples of each, measured to the other's exact surface by closest point.
 pub(crate) fn surface_chamfer(a: &Model, b: &Model) -> f64 {
-    let pa: Vec<_> = synth::sample_surface(a, 3000, 0.0, 21).unwrap().into_iter().map(|s| s.point).collect();
-    let pb: Vec<_> = synth::sample_surface(b, 3000, 0.0, 22).unwrap().into_iter().map(|s| s.point).collect();
+    let pa: Vec<_> = synth::sample_surface(a, 3000, 0.0, 21)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.point)
+        .collect();
+    let pb: Vec<_> = synth::sample_surface(b, 3000, 0.0, 22)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.point)
+        .collect();
     0.5 * (blendfit::fit::surface_rms(b, &pa) + blendfit::fit::surface_rms(a, &pb))
 }

@@ -14,21 +14,43 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// A ring: a supertoroid with outer half-widths (1, a2), hole sizes (h4, h5), tube squareness ε1.
 fn ring(a2: f64, h4: f64, h5: f64, eps1: f64, seed: u64) -> Model {
     let tube = 1.0 / (h4 + 1.0);
-    let mut m = Model::single(Primitive::Supertoroid(Supertoroid { a1: 1.0, a2, a3: tube, a4: h4, a5: h5, eps1, eps2: 1.0 }));
+    let mut m = Model::single(Primitive::Supertoroid(Supertoroid {
+        a1: 1.0,
+        a2,
+        a3: tube,
+        a4: h4,
+        a5: h5,
+        eps1,
+        eps2: 1.0,
+    }));
     let s = seed as f64;
     let axis = Vector3::new((s * 1.3).sin(), (s * 0.7).cos(), 0.4);
-    m.pose = Pose::new(Vector3::new(2.0, -1.0, 0.5 * s), UnitQuaternion::from_scaled_axis(axis));
+    m.pose = Pose::new(
+        Vector3::new(2.0, -1.0, 0.5 * s),
+        UnitQuaternion::from_scaled_axis(axis),
+    );
     m
 }
 
 fn se_st() -> FitOptions {
-    FitOptions::DEFAULT.with_model(ModelKind::SeSt).with_knots(3).unwrap().with_grid(16, 12).unwrap()
+    FitOptions::DEFAULT
+        .with_model(ModelKind::SeSt)
+        .with_knots(3)
+        .unwrap()
+        .with_grid(16, 12)
+        .unwrap()
 }
 
 /// The fitted torus component's hole half-widths (sorted), in user units.
 fn holes(m: &Model) -> [f64; 2] {
     let t = match &m.shape {
-        Shape::Blend { s1: Primitive::Supertoroid(t), .. } | Shape::Single { s1: Primitive::Supertoroid(t) } => t,
+        Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        }
+        | Shape::Single {
+            s1: Primitive::Supertoroid(t),
+        } => t,
         _ => panic!("no supertoroid"),
     };
     let (x, y) = t.hole_half_widths();
@@ -51,15 +73,24 @@ fn grid_cases() -> Vec<Case> {
                 let truth = ring(1.0, h, h, eps1, seed);
                 // View direction within 60° of the ring axis (the body z axis).
                 let view = view_deg.map(|d: f64| {
-                    let v = truth.pose.quaternion() * Vector3::new(d.to_radians().sin(), 0.0, d.to_radians().cos());
+                    let v = truth.pose.quaternion()
+                        * Vector3::new(d.to_radians().sin(), 0.0, d.to_radians().cos());
                     [v.x, v.y, v.z]
                 });
-                out.push(Case { name: format!("hole {h} eps1 {eps1} view {view_deg:?}"), truth, view });
+                out.push(Case {
+                    name: format!("hole {h} eps1 {eps1} view {view_deg:?}"),
+                    truth,
+                    view,
+                });
             }
         }
     }
     seed += 1;
-    out.push(Case { name: "asymmetric hole 2.5/1.7".into(), truth: ring(0.8, 2.5, 1.7, 0.7, seed), view: None });
+    out.push(Case {
+        name: "asymmetric hole 2.5/1.7".into(),
+        truth: ring(0.8, 2.5, 1.7, 0.7, seed),
+        view: None,
+    });
     out
 }
 
@@ -87,7 +118,12 @@ fn rings_become_genus_one_with_the_right_hole() {
                 why.push(format!("χ = {}", mesh.euler_characteristic()));
             }
             for e in &r.report.genus_events {
-                assert!(e.refold_jump < 1e-9, "{}: the refold itself moved a node by {}", c.name, e.refold_jump);
+                assert!(
+                    e.refold_jump < 1e-9,
+                    "{}: the refold itself moved a node by {}",
+                    c.name,
+                    e.refold_jump
+                );
             }
         }
         let ch = surface_chamfer(&c.truth, &r.model) / c.truth.size();
@@ -96,7 +132,10 @@ fn rings_become_genus_one_with_the_right_hole() {
         if ch > bound {
             why.push(format!("chamfer {ch:.4} > {bound}"));
         }
-        eprintln!("{}: genus {} rms {:.4}% chamfer {ch:.4} {:?}", c.name, r.report.genus, r.report.rms_pct, why);
+        eprintln!(
+            "{}: genus {} rms {:.4}% chamfer {ch:.4} {:?}",
+            c.name, r.report.genus, r.report.rms_pct, why
+        );
         if !why.is_empty() {
             failures.push(format!("{}: {}", c.name, why.join(", ")));
         }
@@ -110,7 +149,11 @@ fn genus_zero_objects_stay_genus_zero() {
     for name in ["sphere", "bullet", "light_bulb", "box"] {
         let cloud = scan(&by_name(name).unwrap(), 1500, None, 0.005, 3);
         let r = fit(&cloud, &se_st()).unwrap();
-        assert_eq!(r.report.genus, 0, "{name} became a torus: {:?}", r.report.genus_events);
+        assert_eq!(
+            r.report.genus, 0,
+            "{name} became a torus: {:?}",
+            r.report.genus_events
+        );
     }
 }
 
@@ -133,7 +176,11 @@ fn refold_moves_no_node() {
 #[test]
 fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
     // Fit a ring first (genus 1), then give the fitted model a sphere's data.
-    let ring_fit = fit(&scan(&ring(1.0, 2.5, 2.5, 1.0, 2), 1500, None, 0.005, 3), &se_st()).unwrap();
+    let ring_fit = fit(
+        &scan(&ring(1.0, 2.5, 2.5, 1.0, 2), 1500, None, 0.005, 3),
+        &se_st(),
+    )
+    .unwrap();
     assert_eq!(ring_fit.report.genus, 1);
     let sphere = scan(&by_name("sphere").unwrap(), 1500, None, 0.005, 4);
     let r = blendfit::fit::refit(&ring_fit.model, &sphere, &se_st()).unwrap();
