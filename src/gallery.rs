@@ -35,6 +35,7 @@ fn blend(s1: Primitive, s2: Primitive, alpha: BlendFunction, genus: Genus) -> Mo
         shape: Shape::Blend { s1, s2, alpha },
         deformation: None,
         genus,
+        displacements: None,
     }
 }
 

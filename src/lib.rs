@@ -24,6 +24,7 @@
 pub mod blend;
 pub mod cloud;
 pub mod deform;
+pub mod displacement;
 pub mod fit;
 pub mod gallery;
 pub mod io;

@@ -1,5 +1,7 @@
-//! The blended deformable model `x(u, v) = c + R(θ)·s(u, v)` (paper eq. 1–9) and its named
-//! parameter vector q with the full point Jacobian `Λ = ∂x/∂q = [I, B, R J_s]` (spec §5.4).
+//! The blended deformable model `x(u, v) = c + R(θ)·(s(u, v) + d(u, v))` (paper eq. 1–9) and its
+//! named parameter vector q with the full point Jacobian `Λ = ∂x/∂q = [I, B, R J_s, R S]`
+//! (spec §5.4), where d are the optional local displacements ([`Displacements`], spec §5.3) and
+//! `B = −R [p]× G` is taken at the body point `p = s + d`.
 //!
 //! # Parameter layout (normative; spec §0)
 //!
@@ -11,9 +13,11 @@
 //! | component 2 (blends) | `s2.…` | 5 or 7 |
 //! | blending (blends) | `blend.c0 … blend.cL`, `blend.knot2 … blend.knot{L−1}` | 2L − 1 |
 //! | deformation (if any) | `deform.taper_x taper_y bend_amount bend_offset bend_extent` | 5 |
+//! | displacements (if any) | `d.0.x d.0.y d.0.z d.1.x …` (node ids of the displacement grid) | 3·nodes |
 
 use crate::blend::{BlendError, Shape};
 use crate::deform::Deformation;
+use crate::displacement::Displacements;
 use crate::math::Vec3;
 use crate::pose::Pose;
 use crate::primitive::{Primitive, Uv};
@@ -90,6 +94,10 @@ pub struct Model {
     pub deformation: Option<Deformation>,
     /// Genus of the surface (decides how the node mesh is folded).
     pub genus: Genus,
+    /// Optional local displacements d at the nodes of a folded grid of this genus (body frame):
+    /// `p = s + d` (paper eq. 2). `None` means d ≡ 0 and no parameters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub displacements: Option<Displacements>,
 }
 
 /// Offsets of each block in the parameter vector q.
@@ -107,6 +115,8 @@ pub struct ParamLayout {
     pub blend: Option<Range<usize>>,
     /// Deformation (if enabled).
     pub deform: Option<Range<usize>>,
+    /// Local displacements (if any): 3 per node, `3·id + c` within the block, last in q.
+    pub displacements: Option<Range<usize>>,
     /// Total size.
     pub len: usize,
 }
@@ -114,13 +124,13 @@ pub struct ParamLayout {
 /// World position and tangents of one model point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointEval {
-    /// x = c + R s.
+    /// x = c + R (s + d).
     pub x: Vec3,
-    /// ∂x/∂u.
+    /// ∂x/∂u = R (s_u + d_u).
     pub xu: Vec3,
-    /// ∂x/∂v.
+    /// ∂x/∂v = R (s_v + d_v).
     pub xv: Vec3,
-    /// Body-frame point s.
+    /// Body-frame point p = s + d.
     pub body: Vec3,
 }
 
@@ -136,6 +146,7 @@ impl Model {
             shape: Shape::Single { s1: p },
             deformation: None,
             genus,
+            displacements: None,
         }
     }
 
@@ -169,6 +180,7 @@ impl Model {
                 why,
             })?;
         }
+        self.check_displacements()?;
         match &self.shape {
             Shape::Single { s1 } => {
                 check_prim("s1", s1)?;
@@ -189,6 +201,22 @@ impl Model {
             }
         }
         Ok(())
+    }
+
+    fn check_displacements(&self) -> Result<(), ModelError> {
+        let Some(d) = &self.displacements else {
+            return Ok(());
+        };
+        let g = d.grid().genus();
+        if g != self.genus {
+            return Err(ModelError::Structure(format!(
+                "displacements.d: {} vectors fit a grid of genus {}, but the model has genus {}",
+                d.values().len(),
+                u8::from(g),
+                u8::from(self.genus)
+            )));
+        }
+        d.check()
     }
 
     fn check_blend_genus(
@@ -237,6 +265,7 @@ impl Model {
             ),
         };
         let deform = self.deformation.map(|_| take(5));
+        let displacements = self.displacements.as_ref().map(|d| take(d.n_params()));
         ParamLayout {
             center: 0..3,
             rotation: 3..7,
@@ -244,6 +273,7 @@ impl Model {
             s2,
             blend,
             deform,
+            displacements,
             len: at,
         }
     }
@@ -278,6 +308,9 @@ impl Model {
                     .map(|n| format!("deform.{n}")),
             );
         }
+        if let Some(d) = &self.displacements {
+            names.extend(d.param_names());
+        }
         names
     }
 
@@ -295,6 +328,9 @@ impl Model {
         }
         if let Some(d) = &self.deformation {
             q.extend(d.to_array());
+        }
+        if let Some(d) = &self.displacements {
+            q.extend(d.params());
         }
         q
     }
@@ -316,10 +352,14 @@ impl Model {
         if let (Some(d), Some(r)) = (&mut self.deformation, lay.deform) {
             *d = Deformation::from_slice(&q[r]);
         }
+        if let (Some(d), Some(r)) = (&mut self.displacements, lay.displacements) {
+            d.set_params(&q[r]);
+        }
     }
 
     /// Projects onto the parameter constraints (spec §6.5): unit quaternion, sizes ≥ `a_min`,
-    /// hole sizes ≥ 1, ε ∈ [EPS_MIN, EPS_MAX], blending and deformation constraints.
+    /// hole sizes ≥ 1, ε ∈ [EPS_MIN, EPS_MAX], blending and deformation constraints; non-finite
+    /// displacement components become 0.
     pub fn project(&mut self, a_min: f64) {
         self.pose.normalize();
         for c in &mut self.pose.center {
@@ -355,23 +395,36 @@ impl Model {
         if let Some(d) = &mut self.deformation {
             d.project();
         }
+        if let Some(d) = &mut self.displacements {
+            d.project();
+        }
     }
 
-    /// World position x(u, v) only.
+    /// World position `x(u, v) = c + R (s + d)` only.
     pub fn position(&self, uv: &Uv) -> Vec3 {
-        let s = self.shape.position(uv, self.deformation.as_ref());
-        self.pose.apply(&s)
+        self.pose.apply(&self.body_position(uv))
     }
 
-    /// Body-frame position s(u, v).
+    /// Body-frame position `p(u, v) = s(u, v) + d(u, v)`.
     pub fn body_position(&self, uv: &Uv) -> Vec3 {
-        self.shape.position(uv, self.deformation.as_ref())
+        let s = self.shape.position(uv, self.deformation.as_ref());
+        match &self.displacements {
+            Some(d) => s + d.value(uv),
+            None => s,
+        }
     }
 
-    /// Position and tangents without the Jacobian.
+    /// Position and tangents `x_u = R (s_u + d_u)`, `x_v = R (s_v + d_v)` without the Jacobian.
     pub fn tangents(&self, uv: &Uv) -> PointEval {
-        let s = self.shape.tangents(uv, self.deformation.as_ref());
-        let r = self.pose.rotation_matrix();
+        let mut s = self.shape.tangents(uv, self.deformation.as_ref());
+        if let Some(d) = &self.displacements {
+            let e = d.eval(uv);
+            (s.pos, s.du, s.dv) = (s.pos + e.d, s.du + e.du, s.dv + e.dv);
+        }
+        self.world(&self.pose.rotation_matrix(), &s)
+    }
+
+    fn world(&self, r: &crate::math::Mat3, s: &crate::blend::ShapeEval) -> PointEval {
         PointEval {
             x: self.pose.c() + r * s.pos,
             xu: r * s.du,
@@ -380,27 +433,35 @@ impl Model {
         }
     }
 
-    /// Position, tangents and the full Jacobian Λ (columns in layout order, written to `jac`).
+    /// Position, tangents and the full Jacobian Λ (columns in layout order, written to `jac`):
+    /// `[I₃, B(p), R J_s, R S]` with `p = s + d` and the displacement block `R·N_k(u)` at the (up
+    /// to 4) nodes of the cell containing (u, v), zero elsewhere.
     pub fn eval(&self, uv: &Uv, jac: &mut Vec<Vec3>) -> PointEval {
         jac.clear();
         jac.extend([Vec3::x(), Vec3::y(), Vec3::z()]);
         jac.extend([Vec3::zeros(); 4]);
-        let s = self.shape.eval(uv, self.deformation.as_ref(), jac);
+        let mut s = self.shape.eval(uv, self.deformation.as_ref(), jac);
         let r = self.pose.rotation_matrix();
-        let g = self.pose.g_matrix();
-        let b = self.pose.b_matrix(&r, &g, &s.pos);
-        for k in 0..4 {
-            jac[3 + k] = b.column(k).into();
-        }
         for col in jac.iter_mut().skip(7) {
             *col = r * *col;
         }
-        PointEval {
-            x: self.pose.c() + r * s.pos,
-            xu: r * s.du,
-            xv: r * s.dv,
-            body: s.pos,
+        if let Some(d) = &self.displacements {
+            let e = d.eval(uv);
+            (s.pos, s.du, s.dv) = (s.pos + e.d, s.du + e.du, s.dv + e.dv);
+            let start = jac.len();
+            jac.resize(start + d.n_params(), Vec3::zeros());
+            let w = e.weights;
+            for c in 0..4 {
+                for k in 0..3 {
+                    jac[start + 3 * w.nodes[c] + k] += r.column(k) * w.n[c];
+                }
+            }
         }
+        let b = self.pose.b_matrix(&r, &self.pose.g_matrix(), &s.pos);
+        for k in 0..4 {
+            jac[3 + k] = b.column(k).into();
+        }
+        self.world(&r, &s)
     }
 
     /// A characteristic size: the largest semi-axis of the components (body units).

@@ -168,6 +168,7 @@ fn initial_model(
         shape,
         deformation: (opts.taper || opts.bend).then_some(Deformation::IDENTITY),
         genus: Genus::Zero,
+        displacements: None,
     }
 }
 

@@ -3,7 +3,9 @@
 
 use crate::blend::{BlendFunction, Shape};
 use crate::deform::Deformation;
+use crate::displacement::Displacements;
 use crate::math::Vec3;
+use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::pose::Pose;
 use crate::primitive::{Primitive, Superellipsoid, Supertoroid, Uv};
@@ -104,16 +106,32 @@ pub fn random_model(r: &mut ChaCha8Rng, kind: usize, deform: bool) -> Model {
             alpha: random_alpha(r, l),
         },
     };
+    let genus = if kind % 4 == 1 {
+        Genus::One
+    } else {
+        Genus::Zero
+    };
+    let pose = random_pose(r);
+    let deformation = deform.then(|| random_deform(r));
+    // One model in three carries random local displacements.
+    let displacements = (r.random_range(0..3) == 0).then(|| random_displacements(r, genus));
     Model {
-        pose: random_pose(r),
-        genus: if kind % 4 == 1 {
-            Genus::One
-        } else {
-            Genus::Zero
-        },
+        pose,
+        genus,
         shape,
-        deformation: deform.then(|| random_deform(r)),
+        deformation,
+        displacements,
     }
+}
+
+/// Random displacements (components in ±0.2) on a random grid (4..=12 × 4..=12) of `genus`.
+pub fn random_displacements(r: &mut ChaCha8Rng, genus: Genus) -> Displacements {
+    let grid = NodeGrid::new(r.random_range(4..=12), r.random_range(4..=12), genus)
+        .expect("valid random grid");
+    let d = (0..grid.n_nodes())
+        .map(|_| Vec3::from_fn(|_, _| r.random_range(-0.2..0.2)))
+        .collect();
+    Displacements::new(grid, d).expect("finite random displacements")
 }
 
 /// Checks every Jacobian column and both tangents of `m` at (u, v) against central differences.
