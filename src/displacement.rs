@@ -95,6 +95,14 @@ pub struct CellWeights {
     pub n_v: [f64; 4],
 }
 
+impl CellWeights {
+    /// Puts the summed weight of two corners that share a node into corner `a`.
+    fn merge(&mut self, a: usize, b: usize, n: f64, n_u: f64) {
+        (self.n[a], self.n_u[a], self.n_v[a]) = (n, n_u, 0.0);
+        (self.n[b], self.n_u[b], self.n_v[b]) = (0.0, 0.0, 0.0);
+    }
+}
+
 /// The interpolated displacement at one material point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisplacementEval {
@@ -237,12 +245,21 @@ impl Displacements {
         let (j, t) = cell_of(snap((wrap_pi(uv.v.theta) + PI) / hv), nv);
         let nodes =
             [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(a, b)| self.grid.node_id(a, b));
-        CellWeights {
+        let mut w = CellWeights {
             nodes,
             n: [(1.0 - s) * (1.0 - t), s * (1.0 - t), s * t, (1.0 - s) * t],
             n_u: [-(1.0 - t), 1.0 - t, t, -t].map(|w| w / hu),
             n_v: [-(1.0 - s), -s, s, 1.0 - s].map(|w| w / hv),
+        };
+        // A pole cell: its merged corners get their summed weight in closed form (1 − σ or σ,
+        // v-independent), so a pole is exactly d_pole for every v.
+        if nodes[0] == nodes[3] {
+            w.merge(0, 3, 1.0 - s, -1.0 / hu);
         }
+        if nodes[1] == nodes[2] {
+            w.merge(1, 2, s, 1.0 / hu);
+        }
+        w
     }
 
     /// d(u, v) = Σ N_k d_k only.
@@ -272,8 +289,10 @@ impl Displacements {
     /// the joined row. At another resolution the old field is interpolated bilinearly.
     pub fn refold(&self, new_grid: NodeGrid) -> Self {
         let same = (new_grid.nu(), new_grid.nv()) == (self.grid.nu(), self.grid.nv());
-        let mut sum = vec![Vec3::zeros(); new_grid.n_nodes()];
-        let mut count = vec![0usize; new_grid.n_nodes()];
+        let n = new_grid.n_nodes();
+        // Per new node: the sum, the count, and the common value if every member equals it (so
+        // that copies are exact, not a rounded mean of equal values).
+        let mut acc: Vec<(Vec3, usize, Option<Vec3>)> = vec![(Vec3::zeros(), 0, None); n];
         for i in 0..new_grid.nu() {
             for j in 0..new_grid.nv() - 1 {
                 let old = if same {
@@ -281,15 +300,19 @@ impl Displacements {
                 } else {
                     self.value(&new_grid.uv(i, j))
                 };
-                let id = new_grid.node_id(i, j);
-                sum[id] += old;
-                count[id] += 1;
+                let a = &mut acc[new_grid.node_id(i, j)];
+                a.2 = if a.1 == 0 || a.2 == Some(old) {
+                    Some(old)
+                } else {
+                    None
+                };
+                a.0 += old;
+                a.1 += 1;
             }
         }
-        let d = sum
+        let d = acc
             .into_iter()
-            .zip(count)
-            .map(|(s, n)| if n == 1 { s } else { s / n as f64 })
+            .map(|(s, k, same)| same.unwrap_or(s / k as f64))
             .collect();
         Self { grid: new_grid, d }
     }

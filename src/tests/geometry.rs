@@ -392,6 +392,53 @@ fn pole_and_merged_row_jacobians() {
 }
 
 #[test]
+fn genus_one_merged_row_positions_and_jacobians_agree() {
+    // st + se with c_0 = c_L = 1 (genus 1): s(−π/2, v) = s(π/2, v), and Λ is equal at both rows
+    // on every column except blend.c0 and blend.cL (spec §10.27) — also deformed and displaced.
+    let mut r = rng(27);
+    let (mut ja, mut jb) = (Vec::new(), Vec::new());
+    for trial in 0..60 {
+        let mut m = random_model(&mut r, 3, trial % 2 == 0);
+        m.genus = Genus::One;
+        if let Shape::Blend { alpha, .. } = &mut m.shape {
+            let last = alpha.controls().len() - 1;
+            alpha.set_control(0, 1.0);
+            alpha.set_control(last, 1.0);
+        }
+        m.displacements =
+            (trial % 3 == 0).then(|| super::fd::random_displacements(&mut r, Genus::One));
+        assert!(m.check().is_ok(), "a valid genus-1 model: {:?}", m.check());
+        let names = m.param_names();
+        for _ in 0..8 {
+            let v = r.random_range(-PI..PI);
+            let (lo, hi) = (Uv::new(-FRAC_PI_2, v), Uv::new(FRAC_PI_2, v));
+            assert_eq!(
+                m.body_position(&lo),
+                m.body_position(&hi),
+                "s(−π/2, v) = s(π/2, v)"
+            );
+            let (a, b) = (m.eval(&lo, &mut ja), m.eval(&hi, &mut jb));
+            assert_eq!(a.x, b.x);
+            let last_c = format!(
+                "blend.c{}",
+                names.iter().filter(|n| n.starts_with("blend.c")).count() - 1
+            );
+            for (k, n) in names.iter().enumerate() {
+                if n == "blend.c0" || *n == last_c {
+                    continue;
+                }
+                assert!(
+                    (ja[k] - jb[k]).norm() <= 1e-12 * (1.0 + ja[k].norm()),
+                    "{n}: {:?} vs {:?}",
+                    ja[k],
+                    jb[k]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn rotation_matrix_and_b_matrix_identities() {
     let mut r = rng(8);
     for _ in 0..100 {

@@ -1,6 +1,8 @@
 //! In-crate tests of the geometry: finite-difference checks of every analytic derivative
-//! (spec §10 items 2, 7, 12, 14, 19, 23, 28) and closed-form oracles.
+//! (spec §10 items 2, 7, 12, 14, 19, 23, 28), closed-form oracles, and local displacements
+//! (spec §5.3–5.4).
 
+mod displacement;
 mod fd;
 mod geometry;
 mod mesh;
