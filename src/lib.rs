@@ -16,7 +16,8 @@
 //! ```
 //!
 //! Modules follow the data's way: [`io`] reads clouds and writes meshes and model files;
-//! [`model`] = [`pose`] ∘ [`deform`] ∘ [`blend`] ∘ [`primitive`]; [`mesh`] folds the node grid;
+//! [`model`] = [`pose`] ∘ [`deform`] ∘ [`blend`] ∘ [`primitive`], plus optional local
+//! [`displacement`]s at the nodes; [`mesh`] folds the node grid;
 //! [`fit`] fits; [`synth`] simulates scanners; [`render`] and [`report`] make pictures.
 //!
 //! Feature flags: `cli` (default) builds the `blendfit` binary (clap, indicatif, anyhow).

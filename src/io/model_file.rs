@@ -14,6 +14,10 @@
 //! }
 //! ```
 //!
+//! An optional `"displacements": { "nu": 17, "nv": 17, "d": [[x, y, z], …] }` in `model` holds
+//! the local displacements (one body-frame vector per node id of the folded nu × nv grid of the
+//! model's genus, see [`crate::displacement`]).
+//!
 //! Unknown fields are rejected, and so is every invalid value (ε ≤ 0, a ≤ 0, hole sizes < 1,
 //! control values outside [0, 1], unordered knots, wrong counts); the message names the field.
 
@@ -183,6 +187,7 @@ impl ModelFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::displacement::Displacements;
     use crate::primitive::{Primitive, Superellipsoid};
 
     fn sphere_file() -> String {
@@ -227,5 +232,74 @@ mod tests {
                 "{e} should mention {want}"
             );
         }
+    }
+
+    fn displaced_text() -> String {
+        let mut m = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
+        let g = NodeGrid::new(5, 6, m.genus).unwrap();
+        let d = Displacements::from_fn(g, |uv| crate::math::Vec3::new(0.1 * uv.u.theta, 0.0, 0.25));
+        m.displacements = Some(d);
+        ModelFile::new(m, MeshResolution::default()).to_json()
+    }
+
+    fn displaced_file() -> serde_json::Value {
+        serde_json::from_str(&displaced_text()).unwrap()
+    }
+
+    #[test]
+    fn displacements_round_trip_and_are_validated() {
+        let t = displaced_text();
+        let f = ModelFile::parse(&t, "m.json").unwrap();
+        assert_eq!(f.to_json(), t, "round trip");
+        let v = displaced_file();
+        let d = f.model.displacements.as_ref().unwrap();
+        assert_eq!((d.grid().nu(), d.grid().nv(), d.values().len()), (5, 6, 17));
+        assert_eq!(
+            v["model"]["displacements"]["d"][0],
+            serde_json::json!([-0.15707963267948966, 0.0, 0.25])
+        );
+        let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+            let mut v = displaced_file();
+            f(&mut v["model"]);
+            ModelFile::parse(&v.to_string(), "m.json")
+                .unwrap_err()
+                .to_string()
+        };
+        let cases = [
+            (
+                edit(&|m| drop(m["displacements"]["d"].as_array_mut().unwrap().pop())),
+                "displacements.d: 16 vectors",
+            ),
+            (
+                edit(&|m| m["displacements"]["nu"] = 2.into()),
+                "displacements: resolution 2x6",
+            ),
+            (
+                edit(&|m| m["displacements"]["bogus"] = 1.into()),
+                "unknown field `bogus`",
+            ),
+            (
+                edit(&|m| m["displacements"]["d"][3] = serde_json::json!([1.0, 2.0])),
+                "invalid length 2",
+            ),
+            // 20 vectors fit the 5×6 grid of genus 1, but the sphere has genus 0.
+            (
+                edit(&|m| {
+                    let d = m["displacements"]["d"].as_array_mut().unwrap();
+                    d.extend(d.clone()[..3].iter().cloned());
+                }),
+                "displacements.d: 20 vectors fit a grid of genus 1, but the model has genus 0",
+            ),
+        ];
+        for (e, want) in cases {
+            assert!(
+                e.contains(want) && e.starts_with("m.json"),
+                "{e} should mention {want}"
+            );
+        }
+        let mut m = f.model.clone();
+        m.displacements.as_mut().unwrap().values_mut()[3].y = f64::NAN;
+        let e = m.check().unwrap_err().to_string();
+        assert!(e.contains("displacements.d[3][1]"), "{e}");
     }
 }

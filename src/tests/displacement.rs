@@ -15,7 +15,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 /// A random model (any of the four kinds, deformed or not) that always carries displacements.
 fn displaced_model(r: &mut ChaCha8Rng, trial: usize) -> Model {
-    let mut m = random_model(r, trial, trial % 3 == 0);
+    let mut m = random_model(r, trial, trial.is_multiple_of(3));
     m.displacements = Some(random_displacements(r, m.genus));
     m
 }
