@@ -26,6 +26,10 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Nodal displacements on a folded node grid (body frame, user length units).
+///
+/// Serialized as `{ "nu": …, "nv": …, "d": [[x, y, z], …] }` with `d` in node-id order; the genus
+/// is not written — it is the one whose node count equals the number of vectors (the counts of
+/// genus 0 and 1 always differ), and [`crate::model::Model::check`] requires the model's genus.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "RawDisplacements", into = "RawDisplacements")]
 pub struct Displacements {
@@ -150,7 +154,8 @@ impl Displacements {
         Ok(out)
     }
 
-    /// A field sampled from `f(u, v)` at each node's representative material point.
+    /// A field sampled from `f(u, v)` at each node's representative material point (not
+    /// validated: [`Self::check`] or [`crate::model::Model::check`] rejects non-finite values).
     pub fn from_fn(grid: NodeGrid, f: impl Fn(&Uv) -> Vec3) -> Self {
         let d = (0..grid.n_nodes()).map(|id| f(&grid.node_uv(id))).collect();
         Self { grid, d }

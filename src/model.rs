@@ -150,7 +150,9 @@ impl Model {
         }
     }
 
-    /// Validates every parameter and the structure; the error names the field.
+    /// Validates every parameter and the structure; the error names the field. Displacements, if
+    /// any, must live on a grid of the model's genus, have one finite vector per node
+    /// (`displacements.d…`).
     pub fn check(&self) -> Result<(), ModelError> {
         let bad = |field: String, value, why| Err(ModelError::Param { field, value, why });
         for (i, c) in self.pose.center.iter().enumerate() {

@@ -142,7 +142,16 @@ fn interpolation_is_exact_at_every_grid_point() {
                         assert_eq!(s, d.values()[0]);
                         assert_eq!(n, d.values()[g.n_nodes() - 1]);
                     }
-                    Genus::One => assert!((s - n).norm() < 1e-15),
+                    Genus::One => {
+                        assert!((s - n).norm() < 1e-15);
+                        // u wraps with period π on the torus folding.
+                        let du = r.random_range(0.0..0.5);
+                        let (a, b) = (
+                            d.value(&Uv::new(FRAC_PI_2 + du, v)),
+                            d.value(&Uv::new(-FRAC_PI_2 + du, v)),
+                        );
+                        assert!((a - b).norm() < 1e-12, "genus 1 wraps in u");
+                    }
                 }
                 // The v seam: v = −π and v = π are the same point.
                 let u = r.random_range(-FRAC_PI_2..FRAC_PI_2);
