@@ -43,6 +43,24 @@ pub const TRIAL_ITERS: usize = 25;
 /// The opened model must bring the two-sided error below this fraction of the closed one's.
 pub const TRIAL_GAIN: f64 = 0.8;
 
+/// The data must have pulled the hole open to at least this half-width (relative to the model
+/// size) during the trial: a hole that stays shut is no hole.
+pub const HOLE_MIN: f64 = 0.05;
+
+/// The smaller hole half-width of the supertoroid component (body units; 0 without one).
+pub fn open_hole_width(m: &Model) -> f64 {
+    match &m.shape {
+        Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        } => {
+            let (x, y) = t.hole_half_widths();
+            x.min(y)
+        }
+        _ => 0.0,
+    }
+}
+
 /// Bookkeeping of the genus test.
 #[derive(Debug, Clone, Default)]
 pub struct GenusState {
@@ -161,6 +179,9 @@ pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
     let old_grid = f.grid;
     f.model.genus = new;
     f.grid = f.grid.refold(new);
+    if let Some(d) = &mut f.model.displacements {
+        *d = d.refold(d.grid().refold(new));
+    }
     let jump = refold_jump(&f.model, old_grid, f.grid);
     f.events.push(super::report::GenusEvent {
         iteration: f.iterations,
@@ -208,7 +229,7 @@ pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Opt
         return None;
     };
     let c = alpha.controls();
-    let lo = c[0].max(c[c.len() - 1]); // one dimpled pole suffices: a single view may see only one
+    let lo = c[0].min(c[c.len() - 1]);
     if f.model.genus != Genus::Zero || lo < TRIAL_C.max(f.genus_state.next_trial) {
         return None;
     }
@@ -225,7 +246,8 @@ pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Opt
     closed.genus_state.next_trial = f64::INFINITY;
     closed.run_stage_n(stage, data, super::StageSet::Blend, TRIAL_ITERS);
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
-    if eo < TRIAL_GAIN * ec {
+    let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
+    if eo < TRIAL_GAIN * ec && hole >= HOLE_MIN {
         let node_pull = f.genus_state.node_pull;
         *f = open;
         f.genus_state.node_pull = node_pull;

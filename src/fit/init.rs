@@ -72,6 +72,7 @@ pub fn is_length(name: &str) -> bool {
         || name.ends_with(".a2")
         || name.ends_with(".a3")
         || name == "deform.bend_amount"
+        || name.starts_with("d.")
 }
 
 /// Principal axes (unit columns, descending variance) and standard deviations of the data.

@@ -41,10 +41,10 @@ use std::time::Instant;
 /// worse) and the hammer scan, for a 10–25 % saving; so every iteration re-anchors.
 pub const REFRESH_EVERY: usize = 1;
 
-/// Relative RMS improvement that counts as progress.
-pub const STALL_TOL: f64 = 1e-3;
-/// Iterations without progress that end a stage.
-pub const PATIENCE: usize = 6;
+/// A stage has converged when its frozen-match energy after a step is not lower, by this
+/// relative amount, than five iterations before. (Measured: a best-RMS-with-patience rule ends
+/// the stages of a 20 %-outlier fit too early, because reweighting makes the RMS drift.)
+pub const STALL_TOL: f64 = 1e-6;
 
 /// Fewest valid points accepted by [`fit`].
 pub const MIN_POINTS: usize = 10;
@@ -152,7 +152,7 @@ fn fit_kind(
             f.run_stage("blend", &sub, StageSet::Blend);
         }
         f.run_stage("shape", &sub, StageSet::All);
-        let better = best.as_ref().is_none_or(|b| f.last_rms < b.last_rms);
+        let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
         if better {
             best = Some(f);
         }
@@ -245,6 +245,8 @@ pub(crate) struct Fitter<'o> {
     pub(crate) events: Vec<GenusEvent>,
     pub(crate) stop: Option<StopReason>,
     pub(crate) last_rms: f64,
+    /// Robust-weighted RMS (what candidate starts are compared by: outliers do not decide).
+    pub(crate) last_wrms: f64,
     pub(crate) genus_state: genus::GenusState,
     start: Instant,
 }
@@ -264,6 +266,7 @@ impl<'o> Fitter<'o> {
             events: Vec::new(),
             stop: None,
             last_rms: f64::INFINITY,
+            last_wrms: f64::INFINITY,
             genus_state: genus::GenusState::default(),
             start,
         }
@@ -333,6 +336,14 @@ impl<'o> Fitter<'o> {
         let weights = robust_weights(&dists, self.opts.robust);
         self.last_rms =
             (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
+        let wsum: f64 = weights.iter().sum();
+        self.last_wrms = (dists
+            .iter()
+            .zip(&weights)
+            .map(|(d, w)| w * d * d)
+            .sum::<f64>()
+            / wsum.max(1e-300))
+        .sqrt();
         let mut out: Vec<Attached> = data
             .iter()
             .zip(&self.matches)
@@ -366,7 +377,7 @@ impl<'o> Fitter<'o> {
         }
         self.matches.truncate(0);
         let mut st = StepState::INITIAL;
-        let (mut best, mut patience) = (f64::INFINITY, 0usize);
+        let mut history: Vec<f64> = Vec::new();
         let first = self.iterations;
         let kind = match self.opts.correspondence {
             Correspondence::Surface => Residual::Projected,
@@ -402,7 +413,7 @@ impl<'o> Fitter<'o> {
             if self.opts.genus_change && name != "final" && name != "refit" && event.is_none() {
                 event = genus::maybe_open_hole(self, name, data);
                 if event.is_some() {
-                    best = f64::INFINITY; // errors of the other genus are not comparable
+                    history.clear(); // energies of the other genus are not comparable
                     st = StepState::INITIAL;
                 }
             }
@@ -414,15 +425,11 @@ impl<'o> Fitter<'o> {
                 event,
             ));
             fails = if out.accepted { 0 } else { fails + 1 };
-            // Converged: the data RMS has not improved by STALL_TOL (relative) for PATIENCE
-            // iterations (robust to the oscillation that re-matching causes).
-            if self.last_rms < best * (1.0 - STALL_TOL) {
-                best = self.last_rms;
-                patience = 0;
-            } else {
-                patience += 1;
-            }
-            if fails >= 3 || (patience >= PATIENCE && !self.genus_state.pending()) {
+            history.push(out.e_after);
+            let n = history.len();
+            let stalled =
+                n > 5 && (history[n - 6] - history[n - 1]) <= STALL_TOL * history[n - 6].abs();
+            if fails >= 3 || (stalled && !self.genus_state.pending()) {
                 break;
             }
         }
