@@ -86,15 +86,31 @@ impl Camera {
         opts: &RenderOptions,
         view_dir: Vector3<f64>,
     ) -> Camera {
+        Self::fit_view_reserving(center, radius, opts, view_dir, 0)
+    }
+
+    /// As [`Camera::fit_view`] but keeping `right_px` pixels (less than the width) free on the
+    /// right: the sphere fills the remaining `W − right_px` × `H` area less the margin, centred
+    /// in it. `right_px = 0` is [`Camera::fit_view`].
+    pub fn fit_view_reserving(
+        center: Vector3<f64>,
+        radius: f64,
+        opts: &RenderOptions,
+        view_dir: Vector3<f64>,
+        right_px: u32,
+    ) -> Camera {
         let [right, up, back] = view_basis(view_dir, opts.up);
-        let half = opts.width.min(opts.height) as f64 / 2.0;
+        let strip = right_px.min(opts.width.saturating_sub(1));
+        let half = (opts.width - strip).min(opts.height) as f64 / 2.0;
+        let scale = (1.0 - opts.margin) * half / radius;
         Camera {
-            center,
+            // shift the looked-at point right so the sphere's centre lands strip/2 px left
+            center: center + right * (strip as f64 / 2.0 / scale),
             radius,
             right,
             up,
             back,
-            scale: (1.0 - opts.margin) * half / radius,
+            scale,
             size: (opts.width, opts.height),
         }
     }

@@ -146,6 +146,27 @@ impl Image {
         out
     }
 
+    /// Stacks `images` top to bottom, `gap` pixels apart, left-aligned on `background`; each
+    /// keeps its own height, the width is the largest. An empty slice gives a 1×1 image.
+    pub fn stack(images: &[Image], gap: u32, background: [u8; 3]) -> Image {
+        if images.is_empty() {
+            return Image::new(1, 1, background);
+        }
+        let w = images.iter().map(|i| i.width).max().unwrap_or(1);
+        let h = images.iter().map(|i| i.height).sum::<u32>() + gap * (images.len() as u32 - 1);
+        let mut out = Image::new(w, h, background);
+        let mut y0 = 0;
+        for img in images {
+            for y in 0..img.height {
+                for x in 0..img.width {
+                    out.set_pixel(x as i64, (y0 + y) as i64, img.pixel(x, y));
+                }
+            }
+            y0 += img.height + gap;
+        }
+        out
+    }
+
     /// This image shrunk by an integer factor `k` (≥ 1) with a box filter: each output pixel is
     /// the rounded mean of a `k × k` block (partial blocks at the right/bottom are dropped).
     pub fn downsample(self, k: u32) -> Image {

@@ -105,9 +105,16 @@ pub fn scale_bar(img: &mut Image, cam: &Camera, background: [u8; 3]) {
 }
 
 /// The colour legend on the right: a viridis bar from `range.0` (bottom) to `range.1` (top),
-/// the two ends labelled, and `label` (if any) written upwards beside the bar.
-pub fn legend(img: &mut Image, range: (f64, f64), label: Option<&str>, background: [u8; 3]) {
-    let h = (img.height() as i64 / 3).max(20);
+/// the two ends labelled (the top one `hi+` when `over`: some values exceed it), and `label`
+/// (if any) written upwards beside the bar.
+pub fn legend(
+    img: &mut Image,
+    range: (f64, f64),
+    over: bool,
+    label: Option<&str>,
+    background: [u8; 3],
+) {
+    let h = (img.height() as i64 * 11 / 20).max(20);
     let w = 12;
     let x = img.width() as i64 - 24 - w;
     let y0 = 36;
@@ -116,8 +123,11 @@ pub fn legend(img: &mut Image, range: (f64, f64), label: Option<&str>, backgroun
         img.fill_rect(x, y0 + k, w, 1, colormap::viridis(t));
     }
     let c = ink(background);
-    for (v, yy) in [(range.1, y0 - 20), (range.0, y0 + h + 6)] {
-        let label = format_number(v);
+    for (v, yy, plus) in [(range.1, y0 - 20, over), (range.0, y0 + h + 6, false)] {
+        let mut label = format_number(v);
+        if plus {
+            label.push('+');
+        }
         let tw = text_width(&label, TEXT_SCALE) as i64;
         let lx = (x + w / 2 - tw / 2).min(img.width() as i64 - tw - 4);
         draw_text(img, lx, yy, &label, TEXT_SCALE, c, false);

@@ -37,6 +37,10 @@ pub struct Scene<'a> {
     /// What the values are, with unit (e.g. `"distance (m)"`), written beside the legend.
     /// Printable ASCII reads best (the built-in font has no other glyphs but α and π).
     pub value_label: Option<String>,
+    /// Fixed colour range `(lo, hi)` for `point_values` instead of their min and max, e.g.
+    /// `(0, p95)` so a few far points do not wash out the rest; values outside are clamped and,
+    /// when some exceed `hi`, the legend's top label reads `hi+`. `None`: the values' range.
+    pub value_range: Option<(f64, f64)>,
 }
 
 impl<'a> Scene<'a> {
@@ -62,7 +66,33 @@ impl<'a> Scene<'a> {
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Image {
     let opts = &opts.sanitized();
     let (c, r) = scene.bounding_sphere();
-    render_camera(scene, opts, &Camera::fit(c, r, opts))
+    render_camera(scene, opts, &scene_camera(scene, opts, c, r, opts.view_dir))
+}
+
+/// Width in pixels kept free on the right for the colour legend (see [`legend_strip`]).
+pub const LEGEND_STRIP_PX: u32 = 84;
+
+/// The pixels [`render`] keeps free on the right of the image for the colour legend: with the
+/// overlay on and per-point values, [`LEGEND_STRIP_PX`] (at most a third of the width), so
+/// the legend never covers the model; otherwise 0.
+pub fn legend_strip(scene: &Scene, opts: &RenderOptions) -> u32 {
+    if opts.overlay && scene.point_values.is_some() {
+        LEGEND_STRIP_PX.min(opts.width / 3)
+    } else {
+        0
+    }
+}
+
+/// The camera [`render`] uses for `scene` from `view_dir` around the sphere `(c, r)`: fitted
+/// to the image less the legend strip, whose centre is the strip-less part's centre.
+pub fn scene_camera(
+    scene: &Scene,
+    opts: &RenderOptions,
+    c: Vector3<f64>,
+    r: f64,
+    view_dir: Vector3<f64>,
+) -> Camera {
+    Camera::fit_view_reserving(c, r, opts, view_dir, legend_strip(scene, opts))
 }
 
 /// Renders `n` views of `scene` at one common scale (the fit depends only on the bounding
@@ -78,7 +108,7 @@ pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image>
         .into_iter()
         .zip(names)
         .map(|(v, name)| {
-            let mut img = render_camera(scene, opts, &Camera::fit_view(c, r, opts, v));
+            let mut img = render_camera(scene, opts, &scene_camera(scene, opts, c, r, v));
             if opts.overlay && n > 1 {
                 overlay::caption(&mut img, &name, opts.background);
             }
@@ -157,7 +187,11 @@ pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image
     if let Some(mesh) = scene.mesh {
         draw_mesh(&mut fb, mesh, &big_cam, &big);
     }
-    let range = scene.point_values.as_deref().map(colormap::value_range);
+    let range = scene.point_values.as_deref().map(|v| {
+        scene
+            .value_range
+            .unwrap_or_else(|| colormap::value_range(v))
+    });
     draw_points(&mut fb, scene, &big_cam, &big, range, k as f64);
     let mut img = fb.color.downsample(k);
     if opts.overlay {
@@ -165,7 +199,11 @@ pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image
         overlay::scale_bar(&mut img, cam, opts.background);
         if let Some(range) = range {
             let label = scene.value_label.as_deref();
-            overlay::legend(&mut img, range, label, opts.background);
+            let over = scene
+                .point_values
+                .as_deref()
+                .is_some_and(|v| v.iter().any(|&x| x > range.1));
+            overlay::legend(&mut img, range, over, label, opts.background);
         }
     }
     img

@@ -13,9 +13,11 @@ table { border-collapse: collapse; margin: .5rem 0; }
 th, td { border: 1px solid #ccd; padding: .25rem .7rem; text-align: left; }
 th { background: #eef2f8; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; font-family: monospace; }
-figure { margin: 1.2rem 0; }
-figure img { max-width: 100%; height: auto; border: 1px solid #dde; }
-figcaption { color: #444; font-size: .95rem; margin-top: .3rem; }
+figure { display: inline-table; vertical-align: top; margin: .8rem 1.2rem .8rem 0; }
+figure img { display: block; max-width: 100%; height: auto; border: 1px solid #dde; }
+figcaption { display: table-caption; caption-side: bottom; color: #444; font-size: .92rem;
+             margin-top: .3rem; }
+td a { color: #2b4f7a; }
 ";
 
 const SCRIPT: &str = "
@@ -62,6 +64,9 @@ pub fn render_html(report: &Report) -> String {
     head(&mut h, &esc(&report.title));
     summary(&mut h, report);
     parameters(&mut h, report);
+    for t in &report.tables {
+        table(&mut h, t);
+    }
     figures(&mut h, report);
     if !report.notes.is_empty() {
         h.push_str("<h2>Notes</h2>\n<ul class=\"notes\">\n");
@@ -118,6 +123,30 @@ fn parameters(h: &mut String, report: &Report) {
             esc(&se),
             esc(&p.unit)
         );
+    }
+    h.push_str("</table>\n");
+}
+
+fn table(h: &mut String, t: &super::Table) {
+    let _ = writeln!(h, "<h2>{}</h2>\n<table class=\"table\">", esc(&t.title));
+    h.push_str("<tr>");
+    for c in &t.header {
+        let _ = write!(h, "<th>{}</th>", esc(c));
+    }
+    h.push_str("</tr>\n");
+    for r in &t.rows {
+        h.push_str("<tr>");
+        for (k, c) in r.cells.iter().enumerate() {
+            match (&r.link, k) {
+                (Some(href), 0) => {
+                    let _ = write!(h, "<td><a href=\"{}\">{}</a></td>", esc(href), esc(c));
+                }
+                _ => {
+                    let _ = write!(h, "<td>{}</td>", esc(c));
+                }
+            }
+        }
+        h.push_str("</tr>\n");
     }
     h.push_str("</table>\n");
 }

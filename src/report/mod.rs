@@ -36,7 +36,14 @@ use std::path::{Path, PathBuf};
 
 pub use html::render_html;
 
-/// Everything a report shows, in order: title, summary table, parameter table, figures, notes.
+mod fit;
+pub use fit::{
+    alpha_plot_of, fit_report, genus_frames, model_at, point_distances, point_radius_for,
+    stage_ends,
+};
+
+/// Everything a report shows, in order: title, summary table, parameter table, further tables,
+/// figures, notes.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Report {
     /// Page title and top heading.
@@ -45,6 +52,9 @@ pub struct Report {
     pub summary: Vec<(String, String)>,
     /// Fitted parameters.
     pub parameters: Vec<ParamRow>,
+    /// Further tables (e.g. the schedule's stages, or an index of reports), after the
+    /// parameters.
+    pub tables: Vec<Table>,
     /// Figures, shown in order with their captions.
     pub figures: Vec<Figure>,
     /// Free-text notes (plain text, escaped), shown as a list at the end.
@@ -62,6 +72,26 @@ pub struct ParamRow {
     pub std_error: Option<f64>,
     /// Unit text (e.g. `m`, `rad`, or empty for dimensionless).
     pub unit: String,
+}
+
+/// A table with a heading: header cells, then rows of plain-text cells (escaped).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Table {
+    /// Heading shown above the table.
+    pub title: String,
+    /// Column headings.
+    pub header: Vec<String>,
+    /// The rows, each as many cells as `header`.
+    pub rows: Vec<TableRow>,
+}
+
+/// One row of a [`Table`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TableRow {
+    /// Cell texts.
+    pub cells: Vec<String>,
+    /// A relative URL the first cell links to (e.g. `torus/index.html`), or none.
+    pub link: Option<String>,
 }
 
 /// A figure and its caption.

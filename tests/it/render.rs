@@ -200,6 +200,7 @@ fn point_behind_mesh_hidden_point_in_front_and_on_surface_shown() {
         points: vec![behind, front, on],
         point_values: None,
         value_label: None,
+        value_range: None,
     };
     let opts = top_view();
     let img = render(&scene, &opts);
@@ -325,6 +326,7 @@ fn same_input_same_png_bytes() {
         points,
         point_values: Some(vals),
         value_label: Some("distance (m)".into()),
+        value_range: None,
     };
     let a = render(&scene, &RenderOptions::DEFAULT).to_png();
     let b = render(&scene, &RenderOptions::DEFAULT).to_png();
@@ -416,6 +418,7 @@ fn example_pictures() {
         points,
         point_values: Some(vals),
         value_label: Some("distance (m)".into()),
+        value_range: None,
     };
     let img = render(&scene, &RenderOptions::DEFAULT);
     std::fs::write(dir.join("sphere_points.png"), img.to_png()).unwrap();
@@ -432,6 +435,7 @@ fn example_pictures() {
         points: pts,
         point_values: None,
         value_label: None,
+        value_range: None,
     };
     let views = render_views(&scene, &RenderOptions::DEFAULT, 3);
     std::fs::write(

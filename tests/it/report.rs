@@ -60,6 +60,7 @@ fn sample_report() -> Report {
                 unit: String::new(),
             },
         ],
+        tables: vec![],
         figures: vec![
             Figure {
                 caption: "Model render".into(),

@@ -159,9 +159,11 @@ impl Frame {
             );
         }
         let xl = (self.left + self.width / 2.0, self.bottom() + 40.0);
-        self.text(plot, "axis-label", xl, labels.0, Anchor::Middle, false);
+        let x_label = opts.x_label.as_deref().unwrap_or(labels.0);
+        self.text(plot, "axis-label", xl, x_label, Anchor::Middle, false);
         let yl = (17.0, self.top + self.height / 2.0);
-        self.text(plot, "axis-label", yl, labels.1, Anchor::Middle, true);
+        let y_label = opts.y_label.as_deref().unwrap_or(labels.1);
+        self.text(plot, "axis-label", yl, y_label, Anchor::Middle, true);
         if let Some(t) = &opts.title {
             self.text(
                 plot,

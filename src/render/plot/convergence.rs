@@ -71,7 +71,8 @@ pub fn convergence_plot(
 }
 
 /// Iteration range covering data and boundaries (at least 1 wide) and the whole-decade log10
-/// range of the shown errors (at least one decade; 1e-3..1e0 without data).
+/// range of the shown errors (at least one decade; 1e-3..1e0 without data), with 0.3 decade
+/// of headroom above the data when there are stage labels.
 fn ranges(
     shown: &[(usize, f64)],
     stage_boundaries: &[(usize, String)],
@@ -89,8 +90,14 @@ fn ranges(
     let logs = shown.iter().map(|p| p.1.log10());
     let lo = logs.clone().fold(f64::INFINITY, f64::min);
     let hi = logs.fold(f64::NEG_INFINITY, f64::max);
+    // with stage labels, keep a third of a decade above the data for them
+    let headroom = if stage_boundaries.is_empty() {
+        0.0
+    } else {
+        0.3
+    };
     let (y0, mut y1) = if lo <= hi {
-        (lo.floor(), hi.ceil())
+        (lo.floor(), (hi + headroom).ceil())
     } else {
         (-3.0, 0.0)
     };

@@ -43,6 +43,10 @@ pub struct PlotOptions {
     pub height: u32,
     /// Title above the plot area, or none. Default value: None.
     pub title: Option<String>,
+    /// Text under the x axis instead of the plot's own (e.g. "u (rad)"). Default value: None.
+    pub x_label: Option<String>,
+    /// Text beside the y axis instead of the plot's own (e.g. "error"). Default value: None.
+    pub y_label: Option<String>,
 }
 
 impl PlotOptions {
@@ -51,6 +55,8 @@ impl PlotOptions {
         width: 640,
         height: 400,
         title: None,
+        x_label: None,
+        y_label: None,
     };
 
     /// Sets the size in pixels (width 200 ..= 4096, height 150 ..= 4096).
@@ -75,6 +81,13 @@ impl PlotOptions {
     /// Sets the title.
     pub fn with_title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
+        self
+    }
+
+    /// Sets the axis labels, replacing the plot's own (`None` keeps it).
+    pub fn with_axis_labels(mut self, x: Option<&str>, y: Option<&str>) -> Self {
+        self.x_label = x.map(str::to_string);
+        self.y_label = y.map(str::to_string);
         self
     }
 }

@@ -148,9 +148,10 @@ fn convergence_plot_skips_non_positive_and_marks_stages() {
     assert_eq!(nums(attr(line, "data-error")).len(), 60);
     let area = tags(&svg, "rect", "plot-area")[0];
     assert_eq!(attr(area, "data-log-y"), "true");
+    // whole decades around 1e-3.93 ..= 1e0, plus the labels' 0.3-decade headroom at the top
     assert_eq!(
         (num(area, "data-y-min"), num(area, "data-y-max")),
-        (-4.0, 0.0)
+        (-4.0, 1.0)
     );
     assert_eq!(Image::from_png(&plot.to_png()).unwrap().width(), 640);
 }

@@ -1,0 +1,460 @@
+//! The report of one fit, built from a [`FitResult`] and its data: the sequence of the paper's
+//! Figs. 7–9 (the model after the first iteration, at each stage's end, at a genus change's
+//! pinch and once the hole has opened, the final fit from three views), α(u) beside each
+//! stage's model and on its own for the final fit, the convergence plot with the stages
+//! marked, the residual histogram, and the summary, parameter and stage tables with units.
+
+use nalgebra::Vector3;
+
+use super::{Figure, FigureKind, ParamRow, Report, Table, TableRow};
+use crate::blend::Shape;
+use crate::fit::correspond::correspond;
+use crate::fit::{Correspondence, FitResult, TraceRecord};
+use crate::mesh::NodeGrid;
+use crate::model::{Genus, Model};
+use crate::render::plot::{alpha_plot, convergence_plot, histogram_plot, Plot, PlotOptions};
+use crate::render::raster::{render_camera, scene_camera};
+use crate::render::{render_views, Image, RenderOptions, Scene};
+
+/// Width and height of one frame of the sequence (pixels).
+const FRAME: (u32, u32) = (400, 320);
+/// Height of the α(u) panel under a frame (pixels).
+const ALPHA_H: u32 = 230;
+/// Mesh resolution of the rendered models.
+const MESH: usize = 41;
+/// Quantile of the distances at which the colour scale saturates.
+const COLOR_QUANTILE: f64 = 0.95;
+
+/// The unit text shown for a layout unit (`length` is the input's own length unit).
+fn unit_text(unit: &str) -> String {
+    match unit {
+        "length" => "input length unit".into(),
+        "1" => "1 (dimensionless)".into(),
+        u => u.into(),
+    }
+}
+
+/// Indices into `trace` of the last record of each stage, in order.
+pub fn stage_ends(trace: &[TraceRecord]) -> Vec<usize> {
+    (0..trace.len())
+        .filter(|&i| trace.get(i + 1).is_none_or(|n| n.stage != trace[i].stage))
+        .collect()
+}
+
+/// Indices into `trace` of the frames that show a genus change: for each record whose genus
+/// differs from the one before, `(switch, opened)`: the switch itself (the pinched state, which
+/// the refold leaves unchanged) and the first later record of the same genus run whose hole
+/// has opened (a hole half-width above 5 % of the outer size, i.e. `max(a4, a5) > 1.105`;
+/// for a switch to genus 0, or when the hole never opens that far, the run's last record).
+pub fn genus_frames(trace: &[TraceRecord]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for k in 1..trace.len() {
+        if trace[k].genus == trace[k - 1].genus {
+            continue;
+        }
+        let g = trace[k].genus;
+        let run_end = (k..trace.len())
+            .take_while(|&j| trace[j].genus == g)
+            .last()
+            .unwrap_or(k);
+        let opened = (k + 1..=run_end)
+            .find(|&j| g == 1 && trace[j].holes.is_some_and(|h| h[0].max(h[1]) > 1.105))
+            .unwrap_or(run_end);
+        out.push((k, opened));
+    }
+    out
+}
+
+/// Closest-point distance of every point to the surface of `model` (input units).
+pub fn point_distances(model: &Model, points: &[Vector3<f64>]) -> Vec<f64> {
+    let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
+    let mut m = Vec::new();
+    correspond(model, grid, points, Correspondence::Surface, &mut m);
+    m.iter().map(|m| m.map_or(f64::NAN, |m| m.dist)).collect()
+}
+
+/// The α(u) plot of a blended model (201 samples, knots and control values marked), or `None`
+/// for a single primitive.
+pub fn alpha_plot_of(model: &Model, opts: &PlotOptions) -> Option<Plot> {
+    let Shape::Blend { alpha, .. } = &model.shape else {
+        return None;
+    };
+    let curve: Vec<(f64, f64)> = (0..=200)
+        .map(|k| {
+            let u = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 200.0;
+            (u, alpha.value(u))
+        })
+        .collect();
+    let controls: Vec<(f64, f64)> = alpha
+        .greville()
+        .into_iter()
+        .zip(alpha.controls().iter().copied())
+        .collect();
+    Some(alpha_plot(&curve, alpha.knots(), &controls, opts))
+}
+
+/// The `q`-quantile of the finite values (0 when there are none).
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return 0.0;
+    }
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+/// A splat radius that keeps `n` points on a `w × h` image from covering the model: about a
+/// fifth of the mean spacing of `n` points spread over the image, within 0.8 ..= 3 px.
+pub fn point_radius_for(n: usize, w: u32, h: u32) -> f64 {
+    (0.22 * w.min(h) as f64 / (n.max(1) as f64).sqrt()).clamp(0.8, 3.0)
+}
+
+/// The scene of `model` (mesh at [`MESH`]²) with `points` coloured by their distance, the
+/// colour scale from 0 to the distances' 95th percentile.
+fn with_scene<T>(model: &Model, points: &[Vector3<f64>], f: impl FnOnce(&Scene) -> T) -> T {
+    let mesh = NodeGrid::new(MESH, MESH, model.genus)
+        .expect("valid grid")
+        .to_trimesh(model);
+    let mut scene = Scene::with_mesh(&mesh);
+    if !points.is_empty() {
+        let d = point_distances(model, points);
+        let hi = quantile(&d, COLOR_QUANTILE);
+        scene.points = points.to_vec();
+        scene.value_range = Some((0.0, if hi > 0.0 { hi } else { 1.0 }));
+        scene.point_values = Some(d);
+        scene.value_label = Some("distance (input units)".into());
+    }
+    f(&scene)
+}
+
+/// Everything the pictures of one report share: the options and the data's bounding sphere,
+/// so that every frame of the sequence has the same scale and framing.
+struct Painter<'a> {
+    points: &'a [Vector3<f64>],
+    opts: RenderOptions,
+    sphere: (Vector3<f64>, f64),
+}
+
+impl Painter<'_> {
+    /// One frame: `model` with the points, from the default oblique view, with α(u) beneath
+    /// (blended models).
+    fn frame(&self, model: &Model) -> Image {
+        let img = with_scene(model, self.points, |scene| {
+            let (c, r) = self.sphere;
+            let cam = scene_camera(scene, &self.opts, c, r, self.opts.view_dir);
+            render_camera(scene, &self.opts, &cam)
+        });
+        let popts = PlotOptions::DEFAULT
+            .with_size(FRAME.0, ALPHA_H)
+            .expect("valid plot size");
+        match alpha_plot_of(model, &popts) {
+            Some(p) => Image::stack(&[img, p.to_image()], 2, [255; 3]),
+            None => img,
+        }
+    }
+}
+
+/// Rebuilds the model of a trace record: `result.model` with the record's parameters and genus
+/// (unchanged when the parameter count differs, which a well-formed trace never has).
+pub fn model_at(result: &FitResult, t: &TraceRecord) -> Model {
+    let mut m = result.model.clone();
+    if m.params().len() == t.params.len() {
+        m.set_params(&t.params);
+        m.genus = Genus::try_from(t.genus).unwrap_or(m.genus);
+    }
+    m
+}
+
+fn png(caption: String, img: &Image) -> Figure {
+    Figure {
+        caption,
+        kind: FigureKind::Png(img.to_png()),
+    }
+}
+
+/// The report of `result` fitted to `points` (the cloud, in input units), titled `title`.
+///
+/// Figures, in order: the frames of the sequence (after the first iteration; the end of each
+/// stage, captioned `end of stage '…'`; for each genus change the pinch and the opened hole),
+/// each the model with the data coloured by distance and, for a blend, its α(u) beneath; the
+/// final fit from three views; α(u) of the final model; RMS against iteration with the stage
+/// starts and genus changes marked; the histogram of point-to-surface distances.
+pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> Report {
+    let trace = &result.trace;
+    let rep = &result.report;
+    let radius = point_radius_for(points.len(), FRAME.0, FRAME.1);
+    let opts = RenderOptions::DEFAULT
+        .with_size(FRAME.0, FRAME.1)
+        .and_then(|o| o.with_point_radius_px(radius))
+        .expect("valid render options");
+    let (c, r) = crate::render::camera::bounding_sphere(points.iter());
+    let painter = Painter {
+        points,
+        opts: opts.clone(),
+        sphere: (c, r * 1.1),
+    };
+    let mut figures = Vec::new();
+    // the sequence: (trace index, caption), in trace order
+    let mut frames: Vec<(usize, String)> = Vec::new();
+    if !trace.is_empty() {
+        let t = &trace[0];
+        frames.push((
+            0,
+            format!(
+                "after the first iteration (stage '{}'; the fit keeps no earlier state), \
+                 RMS {:.4}",
+                t.stage, t.rms
+            ),
+        ));
+    }
+    let ends = stage_ends(trace);
+    for &i in &ends {
+        let t = &trace[i];
+        frames.push((
+            i,
+            format!(
+                "end of stage '{}' (iteration {}, genus {}, RMS {:.4} over {} data)",
+                t.stage,
+                t.iteration,
+                t.genus,
+                t.rms,
+                rep.stages
+                    .iter()
+                    .find(|s| s.name == t.stage)
+                    .map_or("the".to_string(), |s| s.points.to_string())
+            ),
+        ));
+    }
+    for (switch, opened) in genus_frames(trace) {
+        let (a, b) = (&trace[switch - 1], &trace[switch]);
+        frames.push((
+            switch,
+            format!(
+                "genus change {} → {} at iteration {} (stage '{}'): the pinch, where the \
+                 surface is the same in both genera",
+                a.genus, b.genus, b.iteration, b.stage
+            ),
+        ));
+        let o = &trace[opened];
+        let holes = o.holes.map_or(String::new(), |h| {
+            format!(", hole sizes a4 = {:.3}, a5 = {:.3}", h[0], h[1])
+        });
+        let what = if b.genus == 1 {
+            "the hole opens"
+        } else {
+            "after the hole closed"
+        };
+        frames.push((opened, format!("{what} (iteration {}{holes})", o.iteration)));
+    }
+    frames.sort_by_key(|f| f.0);
+    // merge captions of frames showing the same record
+    let mut merged: Vec<(usize, String)> = Vec::new();
+    for (i, cap) in frames {
+        match merged.last_mut() {
+            Some((j, c)) if *j == i => {
+                c.push_str("; ");
+                c.push_str(&cap);
+            }
+            _ => merged.push((i, cap)),
+        }
+    }
+    for (i, cap) in &merged {
+        figures.push(png(
+            cap.clone(),
+            &painter.frame(&model_at(result, &trace[*i])),
+        ));
+    }
+    let views = with_scene(&result.model, points, |scene| {
+        Image::tile(&render_views(scene, &opts, 3), 3, 4, [255; 3])
+    });
+    figures.push(png(
+        format!(
+            "final fit from three views; data coloured by distance to the surface (input units; \
+             the colour scale ends at the {:.0}th percentile)",
+            COLOR_QUANTILE * 100.0
+        ),
+        &views,
+    ));
+    if let Some(p) = alpha_plot_of(&result.model, &PlotOptions::DEFAULT) {
+        figures.push(Figure {
+            caption: "blending function α(u) of the final model: curve, knots (triangles) and \
+                      control values at their Greville abscissae (dots)"
+                .into(),
+            kind: FigureKind::Svg(p.to_svg()),
+        });
+    }
+    figures.push(Figure {
+        caption: "RMS distance (input units) of the data in use against iteration; dashed lines \
+                  mark where each stage (and any genus change) starts; the coarse stages use a \
+                  subset, 'final' all data"
+            .into(),
+        kind: FigureKind::Svg(convergence(trace).to_svg()),
+    });
+    let d = point_distances(&result.model, points);
+    figures.push(Figure {
+        caption: "histogram of point-to-surface distances of the final fit (input units)".into(),
+        kind: FigureKind::Svg(
+            histogram_plot(&d, 40, "distance (input units)", &PlotOptions::DEFAULT).to_svg(),
+        ),
+    });
+    Report {
+        title: title.into(),
+        summary: summary(result),
+        parameters: rep
+            .parameters
+            .iter()
+            .map(|p| ParamRow {
+                name: p.name.clone(),
+                value: p.value,
+                std_error: p.std_error,
+                unit: unit_text(&p.unit),
+            })
+            .collect(),
+        tables: tables(result),
+        figures,
+        notes: vec![
+            "Lengths are in the input's own unit (the point cloud's coordinates); angles in \
+             radians; shape exponents, blend values and rotation quaternion components are \
+             dimensionless."
+                .into(),
+            "MSE is spec §9's: 100 · mean(r²) / S², S² the mean squared distance of the data \
+             from their centroid."
+                .into(),
+        ],
+    }
+}
+
+fn convergence(trace: &[TraceRecord]) -> Plot {
+    let series: Vec<(usize, f64)> = trace
+        .iter()
+        .map(|t| (t.iteration, t.rms.max(1e-300)))
+        .collect();
+    let mut marks: Vec<(usize, String)> = Vec::new();
+    for (k, t) in trace.iter().enumerate() {
+        if k == 0 || trace[k - 1].stage != t.stage {
+            marks.push((t.iteration.saturating_sub(1), t.stage.clone()));
+        }
+        if k > 0 && trace[k - 1].genus != t.genus {
+            marks.push((t.iteration, format!("genus {}", t.genus)));
+        }
+    }
+    let opts = PlotOptions::DEFAULT.with_axis_labels(None, Some("RMS (input units)"));
+    convergence_plot(&series, &marks, &opts)
+}
+
+fn summary(result: &FitResult) -> Vec<(String, String)> {
+    let rep = &result.report;
+    let mut genus = rep.genus.to_string();
+    for e in &rep.genus_events {
+        genus += &format!(
+            "; changed to {} at iteration {} ({})",
+            e.genus, e.iteration, e.stage
+        );
+    }
+    vec![
+        ("model".into(), rep.model.clone()),
+        ("genus".into(), genus),
+        (
+            "points".into(),
+            format!(
+                "{} ({} dropped, {} outliers)",
+                rep.points, rep.dropped, rep.outliers
+            ),
+        ),
+        (
+            "RMS".into(),
+            format!(
+                "{:.6} input units ({:.3} % of the bounding-box diagonal)",
+                rep.rms, rep.rms_pct
+            ),
+        ),
+        ("MSE".into(), format!("{:.4} %", rep.mse_pct)),
+        (
+            "shape parameters".into(),
+            format!("{} (the paper's # Parm)", rep.shape_parameters),
+        ),
+        ("iterations".into(), rep.iterations.to_string()),
+        ("time".into(), format!("{:.3} s", rep.seconds)),
+        (
+            "solver, stop".into(),
+            format!("{}, {:?}", rep.solver, rep.stop_reason),
+        ),
+    ]
+}
+
+fn tables(result: &FitResult) -> Vec<Table> {
+    let rep = &result.report;
+    let row = |cells: Vec<String>| TableRow { cells, link: None };
+    let mut out = vec![Table {
+        title: "Stages".into(),
+        header: vec![
+            "stage".into(),
+            "iterations".into(),
+            "data used".into(),
+            "RMS at the end (input units)".into(),
+        ],
+        rows: rep
+            .stages
+            .iter()
+            .map(|s| {
+                row(vec![
+                    s.name.clone(),
+                    s.iterations.to_string(),
+                    s.points.to_string(),
+                    format!("{:.6}", s.rms),
+                ])
+            })
+            .collect(),
+    }];
+    if !rep.genus_events.is_empty() {
+        out.push(Table {
+            title: "Genus changes".into(),
+            header: vec![
+                "iteration".into(),
+                "stage".into(),
+                "new genus".into(),
+                "trigger".into(),
+                "refold jump (fraction of model size)".into(),
+            ],
+            rows: rep
+                .genus_events
+                .iter()
+                .map(|e| {
+                    row(vec![
+                        e.iteration.to_string(),
+                        e.stage.clone(),
+                        e.genus.to_string(),
+                        e.trigger.clone(),
+                        format!("{:.2e}", e.refold_jump),
+                    ])
+                })
+                .collect(),
+        });
+    }
+    if !rep.candidates.is_empty() {
+        out.push(Table {
+            title: "Candidates (--model auto, lowest BIC kept)".into(),
+            header: vec![
+                "model".into(),
+                "genus".into(),
+                "RMS (input units)".into(),
+                "shape parameters".into(),
+                "BIC".into(),
+            ],
+            rows: rep
+                .candidates
+                .iter()
+                .map(|c| {
+                    row(vec![
+                        c.model.clone(),
+                        c.genus.to_string(),
+                        format!("{:.6}", c.rms),
+                        c.parameters.to_string(),
+                        format!("{:.1}", c.bic),
+                    ])
+                })
+                .collect(),
+        });
+    }
+    out
+}
