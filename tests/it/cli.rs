@@ -219,3 +219,88 @@ fn plot_and_render_commands() {
     let img = blendfit::render::Image::from_png(&std::fs::read(d.join("t.png")).unwrap()).unwrap();
     assert!(img.width() >= 600 && img.height() >= 150);
 }
+
+#[test]
+fn experiments_quick_writes_an_index_and_one_report_per_fit() {
+    let d = scratch("experiments");
+    let out = run(&[
+        "experiments",
+        "-o",
+        d.to_str().unwrap(),
+        "--quick",
+        "--real",
+        d.join("no-such-folder").to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for label in ["light bulb", "sphere/cylinder", "torus", "paper:"] {
+        assert!(stdout.contains(label), "Figure 6 table lacks {label}");
+    }
+    let index = std::fs::read_to_string(d.join("index.html")).unwrap();
+    for stem in ["light_bulb", "bullet", "torus"] {
+        let link = format!("href=\"{stem}/index.html\"");
+        assert!(index.contains(&link), "index lacks {link}");
+        let html = std::fs::read_to_string(d.join(stem).join("index.html")).unwrap();
+        assert!(html.contains("end of stage &#39;final&#39;"), "{stem}");
+        assert!(html.contains("final fit from three views"), "{stem}");
+        assert!(!html.contains("http://") && !html.contains("https://"));
+        assert!(d.join(format!("{stem}.json")).exists());
+    }
+    // three thumbnails on the index page
+    assert_eq!(
+        index.matches("<img src=\"data:image/png;base64,").count(),
+        3
+    );
+}
+
+#[test]
+fn fit_report_flag_writes_the_sequence() {
+    let d = scratch("fit_report");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let pts = format!("{ds}/pts.ply");
+    assert!(run(&[
+        "sample",
+        &format!("{ds}/torus.json"),
+        "-o",
+        &pts,
+        "--points",
+        "400",
+        "--noise",
+        "0.005"
+    ])
+    .status
+    .success());
+    let out = run(&[
+        "fit",
+        &pts,
+        "--model",
+        "se+st",
+        "--knots",
+        "3",
+        "--grid",
+        "16x12",
+        "--quiet",
+        "--report",
+        &format!("{ds}/rep"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(d.join("rep/index.html")).unwrap();
+    for stage in ["rough", "blend", "shape", "final"] {
+        assert!(
+            html.contains(&format!("end of stage &#39;{stage}&#39;")),
+            "no frame for stage {stage}"
+        );
+    }
+    for text in ["Stages", "input length unit", "histogram", "α(u)"] {
+        assert!(html.contains(text), "missing {text}");
+    }
+}

@@ -6,9 +6,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use blendfit::fit::report::GenusEvent;
+use blendfit::fit::{FitOptions, FitResult, ModelKind};
+use blendfit::model::Genus;
 use blendfit::render::plot::{alpha_plot, histogram_plot, PlotOptions};
 use blendfit::render::{render, Image, RenderOptions, Scene};
-use blendfit::report::{write_report, Figure, FigureKind, ParamRow, Report, ReportError};
+use blendfit::report::{
+    fit_report, genus_frames, stage_ends, write_report, Figure, FigureKind, ParamRow, Report,
+    ReportError,
+};
+use nalgebra::Vector3;
 
 use super::render::uv_sphere;
 
@@ -189,21 +196,46 @@ fn chromium(profile: &Path, extra: &[String], url: &str) -> Command {
     c
 }
 
+/// Skips (loudly) without /usr/bin/chromium, or fails under `CI=true`; true if available.
+fn have_chromium(test: &str) -> bool {
+    if Path::new("/usr/bin/chromium").exists() {
+        return true;
+    }
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("/usr/bin/chromium missing under CI=true: run .ci/chromium.sh");
+    }
+    eprintln!("\n!!! SKIPPED {test}: /usr/bin/chromium not found");
+    eprintln!("!!! install it: apt-get update && apt-get install -y chromium\n");
+    false
+}
+
 /// Headless Chromium: the screenshot of the report is not blank and every image decoded
 /// (`data-images-ok="true"`). Without Chromium this fails under `CI=true` and is skipped (loudly)
 /// elsewhere; CI installs it with `.ci/chromium.sh`.
 #[test]
 fn report_renders_in_headless_chromium() {
-    if !Path::new("/usr/bin/chromium").exists() {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("/usr/bin/chromium missing under CI=true: run .ci/chromium.sh");
-        }
-        eprintln!("\n!!! SKIPPED report_renders_in_headless_chromium: /usr/bin/chromium not found");
-        eprintln!("!!! install it: apt-get update && apt-get install -y chromium\n");
+    if !have_chromium("report_renders_in_headless_chromium") {
         return;
     }
     let dir = fresh_dir("browser");
     let page = write_report(&dir.join("site"), &sample_report(), false).unwrap();
+    assert_renders_in_chromium(&dir, &page);
+}
+
+/// The same browser check on the report of a real (small) fit with a genus change.
+#[test]
+fn fit_report_renders_in_headless_chromium() {
+    if !have_chromium("fit_report_renders_in_headless_chromium") {
+        return;
+    }
+    let dir = fresh_dir("browser-fit");
+    let (r, pts) = torus_fit_with_fake_genus_change();
+    let report = fit_report(&r, &pts, "torus with a genus change");
+    let page = write_report(&dir.join("site"), &report, false).unwrap();
+    assert_renders_in_chromium(&dir, &page);
+}
+
+fn assert_renders_in_chromium(dir: &Path, page: &Path) {
     let url = format!("file://{}", page.canonicalize().unwrap().display());
     let shot = dir.join("shot.png");
     let limit = Duration::from_secs(90);
@@ -242,4 +274,155 @@ fn report_renders_in_headless_chromium() {
         "images not all decoded: {}",
         &dom[..dom.len().min(300)]
     );
+}
+
+/// Noise-free samples of a gallery model.
+fn gallery_points(name: &str, n: usize) -> Vec<Vector3<f64>> {
+    let truth = blendfit::gallery::by_name(name).unwrap();
+    blendfit::synth::sample_surface(&truth, n, 0.0, 5)
+        .unwrap()
+        .iter()
+        .map(|s| s.point)
+        .collect()
+}
+
+fn small_fit(name: &str, n: usize, opts: &FitOptions) -> (FitResult, Vec<Vector3<f64>>) {
+    let pts = gallery_points(name, n);
+    let cloud = blendfit::cloud::PointCloud::from_points_dropping_nonfinite(pts.clone()).0;
+    (blendfit::fit::fit(&cloud, opts).unwrap(), pts)
+}
+
+fn captions(r: &Report) -> Vec<&str> {
+    r.figures.iter().map(|f| f.caption.as_str()).collect()
+}
+
+#[test]
+fn fit_report_shows_one_frame_per_stage_then_the_final_views() {
+    let opts = FitOptions::DEFAULT
+        .with_model(ModelKind::SeSe)
+        .with_knots(5)
+        .unwrap()
+        .with_grid(11, 11)
+        .unwrap();
+    let (r, pts) = small_fit("bullet", 400, &opts);
+    let report = fit_report(&r, &pts, "bullet");
+    let caps = captions(&report);
+    let stages: Vec<&str> = r.report.stages.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(stages, ["rough", "blend", "shape", "final"]);
+    assert!(caps[0].starts_with("after the first iteration"));
+    let ends: Vec<usize> = (0..caps.len())
+        .filter(|&i| caps[i].contains("end of stage '"))
+        .collect();
+    assert_eq!(ends.len(), stages.len(), "one frame per stage: {caps:?}");
+    assert_eq!(stage_ends(&r.trace).len(), stages.len());
+    for (k, name) in stages.iter().enumerate() {
+        assert!(caps[ends[k]].contains(&format!("end of stage '{name}'")));
+    }
+    let views = caps
+        .iter()
+        .position(|c| c.starts_with("final fit from three views"))
+        .expect("final views");
+    assert!(views > *ends.last().unwrap());
+    // the stage frames are the model with α(u) beneath; the final views are three across
+    let FigureKind::Png(frame) = &report.figures[ends[0]].kind else {
+        panic!("frame is a PNG")
+    };
+    let frame = Image::from_png(frame).unwrap();
+    assert_eq!(frame.width(), 400);
+    assert!(frame.height() > 320 + 200, "α(u) under the model");
+    let FigureKind::Png(v) = &report.figures[views].kind else {
+        panic!("views are a PNG")
+    };
+    assert_eq!(Image::from_png(v).unwrap().width(), 3 * 400 + 8);
+    for text in ["α(u) of the final model", "RMS distance", "histogram"] {
+        assert!(caps.iter().any(|c| c.contains(text)), "missing {text}");
+    }
+    assert!(report
+        .parameters
+        .iter()
+        .any(|p| p.unit == "input length unit"));
+    assert_eq!(report.tables[0].title, "Stages");
+    assert_eq!(report.tables[0].rows.len(), 4);
+}
+
+/// A real se+st torus fit with the genus change off, whose trace is then edited to switch to
+/// genus 1 two-thirds into the final stage and open the hole two iterations later — the path
+/// the automatic genus change takes when it triggers.
+fn torus_fit_with_fake_genus_change() -> (FitResult, Vec<Vector3<f64>>) {
+    let opts = FitOptions::DEFAULT
+        .with_model(ModelKind::SeSt)
+        .with_knots(3)
+        .unwrap()
+        .with_grid(16, 12)
+        .unwrap()
+        .with_genus_change(false);
+    let (mut r, pts) = small_fit("torus", 400, &opts);
+    let names = r.model.param_names();
+    let a4 = names.iter().position(|n| n == "s1.a4").unwrap();
+    let a5 = names.iter().position(|n| n == "s1.a5").unwrap();
+    let n = r.trace.len();
+    let k = n - (n - stage_ends(&r.trace)[2]) / 3;
+    assert!(k + 2 < n, "final stage too short to fake a switch in it");
+    for (j, t) in r.trace.iter_mut().enumerate().skip(k) {
+        t.genus = 1;
+        if j >= k + 2 {
+            t.params[a4] = 1.3;
+            t.params[a5] = 1.3;
+            t.holes = Some([1.3, 1.3]);
+        }
+    }
+    r.trace[k].event = Some("genus 0 -> 1: c0 = 1, cL = 1 (faked)".into());
+    let last = r.trace.last().unwrap().params.clone();
+    r.model.set_params(&last);
+    r.model.genus = Genus::One;
+    r.report.genus = 1;
+    r.report.genus_events.push(GenusEvent {
+        iteration: r.trace[k].iteration,
+        stage: r.trace[k].stage.clone(),
+        genus: 1,
+        trigger: "faked for the test".into(),
+        refold_jump: 0.0,
+    });
+    (r, pts)
+}
+
+#[test]
+fn fit_report_shows_the_pinch_and_the_opened_hole_of_a_genus_change() {
+    let (r, pts) = torus_fit_with_fake_genus_change();
+    let frames = genus_frames(&r.trace);
+    assert_eq!(frames.len(), 1);
+    let (switch, opened) = frames[0];
+    assert_eq!(opened, switch + 2);
+    let report = fit_report(&r, &pts, "torus");
+    let caps = captions(&report);
+    let it = r.trace[switch].iteration;
+    let pinch = caps
+        .iter()
+        .position(|c| c.contains(&format!("genus change 0 → 1 at iteration {it}")))
+        .expect("pinch frame");
+    let hole = caps
+        .iter()
+        .position(|c| c.contains(&format!("the hole opens (iteration {}", it + 2)))
+        .expect("hole frame");
+    assert!(pinch < hole);
+    let views = caps
+        .iter()
+        .position(|c| c.starts_with("final fit"))
+        .unwrap();
+    assert!(hole < views);
+    assert!(report.tables.iter().any(|t| t.title == "Genus changes"));
+    let FigureKind::Svg(conv) = &report
+        .figures
+        .iter()
+        .find(|f| f.caption.starts_with("RMS distance"))
+        .unwrap()
+        .kind
+    else {
+        panic!("convergence is SVG")
+    };
+    assert!(conv.contains(">genus 1</text>"), "genus change marked");
+    assert!(report
+        .summary
+        .iter()
+        .any(|(k, v)| k == "genus" && v.contains("changed to 1")));
 }
