@@ -88,7 +88,9 @@ pub struct DemoArgs {
 }
 
 /// `blendfit experiments [-o DIR] [--quick]`: writes `DIR/index.html` (the Figure 6 table
-/// linking one report per fit, `DIR/<name>/index.html`, and real scans under `DIR/real/`).
+/// linking one report per fit, `DIR/<name>/index.html`, and real scans under `DIR/real/`),
+/// and per experiment the scan `<name>.ply`, the fit `<name>.json`, `.obj` and
+/// `<name>.trace.jsonl`.
 #[derive(Args)]
 pub struct ExperimentArgs {
     /// Output folder for data, models and meshes.
@@ -431,11 +433,12 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
         }
         let r = fit::fit(&cloud, &opts)?;
         let stem = e.gallery;
+        blendfit::io::write_cloud_ply(&a.output.join(format!("{stem}.ply")), &cloud, a.force)?;
         write_outputs(
             &r,
             Some(&a.output.join(format!("{stem}.obj"))),
             Some(&a.output.join(format!("{stem}.json"))),
-            None,
+            Some(&a.output.join(format!("{stem}.trace.jsonl"))),
             e.grid,
             a.force,
         )?;

@@ -4,18 +4,22 @@ use super::{parse_res, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
+use blendfit::fit::TraceRecord;
 use blendfit::io::model_file::ModelFile;
 use blendfit::io::{read_cloud, write_bytes, write_text};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Model;
 use blendfit::render::plot::PlotOptions;
 use blendfit::render::{render, render_views, Image, RenderOptions, Scene};
-use blendfit::report::{alpha_plot_of, fit_report, point_distances, point_radius_for};
+use blendfit::report::{
+    alpha_plot_of, fit_report, point_distances, point_radius_for, sequence_image,
+};
 use clap::Args;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
-/// `blendfit render MODEL.json [--points CLOUD] -o OUT.png [--view X,Y,Z | --views N] [--size WxH]`
+/// `blendfit render MODEL.json [--points CLOUD] -o OUT.png [--view X,Y,Z | --views N | --trace T]
+/// [--size WxH]`
 #[derive(Args)]
 pub struct RenderArgs {
     /// Model file (JSON).
@@ -30,8 +34,13 @@ pub struct RenderArgs {
     #[arg(long, conflicts_with = "views")]
     view: Option<String>,
     /// Number of views tiled side by side (1–3).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "trace")]
     views: Option<usize>,
+    /// A `fit --trace` file: draw the sequence of the fit instead (after the first iteration,
+    /// each stage's end, a genus change's pinch and opened hole) side by side, α(u) beneath;
+    /// MODEL gives the model family (e.g. the fit's `--save` file).
+    #[arg(long, conflicts_with = "view")]
+    trace: Option<PathBuf>,
     /// Image size WxH in pixels (per view).
     #[arg(long, default_value = "640x480")]
     size: String,
@@ -106,7 +115,16 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     if !(1..=3).contains(&views) {
         bail!("--views {views}: expected 1, 2 or 3");
     }
-    let img = scene_images(&f.model, &points, &opts, views);
+    let img = match &a.trace {
+        Some(t) => {
+            let trace = read_trace(t)?;
+            if trace.is_empty() {
+                bail!("{}: no trace records", t.display());
+            }
+            sequence_image(&f.model, &trace, &points, (w as u32, h as u32))
+        }
+        None => scene_images(&f.model, &points, &opts, views),
+    };
     write_bytes(&a.output, &img.to_png(), a.force)?;
     eprintln!(
         "wrote {} ({}x{})",
@@ -115,6 +133,20 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
         img.height()
     );
     Ok(())
+}
+
+/// Reads a `fit --trace` JSON-lines file.
+fn read_trace(path: &Path) -> Result<Vec<TraceRecord>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(k, l)| {
+            serde_json::from_str(l)
+                .with_context(|| format!("{}:{}: not a trace record", path.display(), k + 1))
+        })
+        .collect()
 }
 
 pub fn plot_cmd(a: PlotArgs) -> Result<()> {

@@ -32,7 +32,7 @@ pub mod colormap;
 pub(crate) mod font;
 pub mod image;
 pub mod options;
-mod overlay;
+pub(crate) mod overlay;
 pub mod plot;
 pub mod raster;
 

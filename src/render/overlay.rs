@@ -49,8 +49,9 @@ pub(crate) fn line(img: &mut Image, a: (f64, f64), b: (f64, f64), width: i64, c:
 /// The axis triad in the bottom-left corner: world x red, y green, z blue, each labelled at its
 /// tip; an axis pointing at the viewer is short and drawn last.
 pub fn axis_triad(img: &mut Image, cam: &Camera, background: [u8; 3]) {
-    let len = 30.0;
-    let o = (44.0, img.height() as f64 - 44.0);
+    // 30 px, less on small images so the triad stays in its corner
+    let len = (img.width().min(img.height()) as f64 / 10.0).clamp(14.0, 30.0);
+    let o = (len + 14.0, img.height() as f64 - len - 14.0);
     let axes = [
         (Vector3::x(), [220, 40, 40], "x"),
         (Vector3::y(), [30, 160, 50], "y"),
@@ -106,7 +107,7 @@ pub fn scale_bar(img: &mut Image, cam: &Camera, background: [u8; 3]) {
 
 /// The colour legend on the right: a viridis bar from `range.0` (bottom) to `range.1` (top),
 /// the two ends labelled (the top one `hi+` when `over`: some values exceed it), and `label`
-/// (if any) written upwards beside the bar.
+/// (if any) written upwards beside the bar (without a trailing ` (…)` if it is too long).
 pub fn legend(
     img: &mut Image,
     range: (f64, f64),
@@ -114,7 +115,10 @@ pub fn legend(
     label: Option<&str>,
     background: [u8; 3],
 ) {
-    let h = (img.height() as i64 * 11 / 20).max(20);
+    // 55 % of the height, but ending above the scale bar's label in the corner below
+    let h = (img.height() as i64 * 11 / 20)
+        .min(img.height() as i64 - 106)
+        .max(20);
     let w = 12;
     let x = img.width() as i64 - 24 - w;
     let y0 = 36;
@@ -133,6 +137,12 @@ pub fn legend(
         draw_text(img, lx, yy, &label, TEXT_SCALE, c, false);
     }
     if let Some(text) = label {
+        // too long for the bar even in the small font: drop a parenthesised tail ("(m)")
+        let text = if text_width(text, 1) as i64 > h {
+            text.split(" (").next().unwrap_or(text)
+        } else {
+            text
+        };
         let s = if text_width(text, TEXT_SCALE) as i64 <= h {
             TEXT_SCALE
         } else {

@@ -17,9 +17,9 @@ use crate::render::raster::{render_camera, scene_camera};
 use crate::render::{render_views, Image, RenderOptions, Scene};
 
 /// Width and height of one frame of the sequence (pixels).
-const FRAME: (u32, u32) = (400, 320);
+const FRAME: (u32, u32) = (360, 300);
 /// Height of the α(u) panel under a frame (pixels).
-const ALPHA_H: u32 = 230;
+const ALPHA_H: u32 = 220;
 /// Mesh resolution of the rendered models.
 const MESH: usize = 41;
 /// Quantile of the distances at which the colour scale saturates.
@@ -127,25 +127,44 @@ fn with_scene<T>(model: &Model, points: &[Vector3<f64>], f: impl FnOnce(&Scene) 
     f(&scene)
 }
 
-/// Everything the pictures of one report share: the options and the data's bounding sphere,
-/// so that every frame of the sequence has the same scale and framing.
+/// Everything the pictures of one sequence share: the options and the data's bounding sphere
+/// (grown by 10 %), so that every frame has the same scale and framing.
 struct Painter<'a> {
     points: &'a [Vector3<f64>],
     opts: RenderOptions,
     sphere: (Vector3<f64>, f64),
+    alpha_h: u32,
 }
 
-impl Painter<'_> {
-    /// One frame: `model` with the points, from the default oblique view, with α(u) beneath
-    /// (blended models).
-    fn frame(&self, model: &Model) -> Image {
-        let img = with_scene(model, self.points, |scene| {
+impl<'a> Painter<'a> {
+    fn new(points: &'a [Vector3<f64>], size: (u32, u32), alpha_h: u32) -> Painter<'a> {
+        let radius = point_radius_for(points.len(), size.0, size.1);
+        let opts = RenderOptions::DEFAULT
+            .with_size(size.0, size.1)
+            .and_then(|o| o.with_point_radius_px(radius))
+            .expect("valid render options");
+        let (c, r) = crate::render::camera::bounding_sphere(points.iter());
+        Painter {
+            points,
+            opts,
+            sphere: (c, r * 1.1),
+            alpha_h,
+        }
+    }
+
+    /// One frame: `model` with the points, from the default oblique view, captioned `label`
+    /// (if any) in its top-left corner, with α(u) beneath (blended models).
+    fn frame(&self, model: &Model, label: Option<&str>) -> Image {
+        let mut img = with_scene(model, self.points, |scene| {
             let (c, r) = self.sphere;
             let cam = scene_camera(scene, &self.opts, c, r, self.opts.view_dir);
             render_camera(scene, &self.opts, &cam)
         });
+        if let Some(l) = label {
+            crate::render::overlay::caption(&mut img, l, self.opts.background);
+        }
         let popts = PlotOptions::DEFAULT
-            .with_size(FRAME.0, ALPHA_H)
+            .with_size(self.opts.width.max(200), self.alpha_h.max(150))
             .expect("valid plot size");
         match alpha_plot_of(model, &popts) {
             Some(p) => Image::stack(&[img, p.to_image()], 2, [255; 3]),
@@ -154,15 +173,108 @@ impl Painter<'_> {
     }
 }
 
-/// Rebuilds the model of a trace record: `result.model` with the record's parameters and genus
-/// (unchanged when the parameter count differs, which a well-formed trace never has).
-pub fn model_at(result: &FitResult, t: &TraceRecord) -> Model {
-    let mut m = result.model.clone();
+/// The paper's Figs. 7–9 as one image: the model after the first iteration, at each stage's
+/// end and at a genus change's pinch and opened hole (see [`genus_frames`]), side by side,
+/// each `size` pixels with the data coloured by distance, its stage name written in the corner
+/// and, for blends, α(u) beneath. `template` gives the model family (e.g. the saved fit);
+/// the records give the parameters. Empty trace: a 1×1 image.
+pub fn sequence_image(
+    template: &Model,
+    trace: &[TraceRecord],
+    points: &[Vector3<f64>],
+    size: (u32, u32),
+) -> Image {
+    let painter = Painter::new(points, size, size.1 * 3 / 4);
+    let frames: Vec<Image> = sequence(trace)
+        .into_iter()
+        .map(|(i, short, _)| painter.frame(&model_from_record(template, &trace[i]), Some(&short)))
+        .collect();
+    Image::tile(&frames, frames.len().max(1), 4, [255; 3])
+}
+
+/// The frames of the sequence: `(trace index, short label, caption)` in trace order, captions
+/// of frames that show the same record merged.
+fn sequence(trace: &[TraceRecord]) -> Vec<(usize, String, String)> {
+    let mut frames: Vec<(usize, String, String)> = Vec::new();
+    if let Some(t) = trace.first() {
+        frames.push((
+            0,
+            "iteration 1".into(),
+            format!(
+                "after the first iteration (stage '{}'; the fit keeps no earlier state), \
+                 RMS {:.4}",
+                t.stage, t.rms
+            ),
+        ));
+    }
+    for i in stage_ends(trace) {
+        let t = &trace[i];
+        frames.push((
+            i,
+            t.stage.clone(),
+            format!(
+                "end of stage '{}' (iteration {}, genus {}, RMS {:.4})",
+                t.stage, t.iteration, t.genus, t.rms
+            ),
+        ));
+    }
+    for (switch, opened) in genus_frames(trace) {
+        let (a, b) = (&trace[switch - 1], &trace[switch]);
+        frames.push((
+            switch,
+            "pinch".into(),
+            format!(
+                "genus change {} → {} at iteration {} (stage '{}'): the pinch, where the \
+                 surface is the same in both genera",
+                a.genus, b.genus, b.iteration, b.stage
+            ),
+        ));
+        let o = &trace[opened];
+        let holes = o.holes.map_or(String::new(), |h| {
+            format!(", hole sizes a4 = {:.3}, a5 = {:.3}", h[0], h[1])
+        });
+        let (short, what) = if b.genus == 1 {
+            ("hole open", "the hole opens")
+        } else {
+            ("closed", "after the hole closed")
+        };
+        frames.push((
+            opened,
+            short.into(),
+            format!("{what} (iteration {}{holes})", o.iteration),
+        ));
+    }
+    frames.sort_by_key(|f| f.0);
+    let mut merged: Vec<(usize, String, String)> = Vec::new();
+    for (i, short, cap) in frames {
+        match merged.last_mut() {
+            Some((j, s, c)) if *j == i => {
+                s.push_str(", ");
+                s.push_str(&short);
+                c.push_str("; ");
+                c.push_str(&cap);
+            }
+            _ => merged.push((i, short, cap)),
+        }
+    }
+    merged
+}
+
+/// `template` with the record's parameters and genus (unchanged when the parameter count
+/// differs, which a trace of a fit of the template's family never has).
+pub fn model_from_record(template: &Model, t: &TraceRecord) -> Model {
+    let mut m = template.clone();
     if m.params().len() == t.params.len() {
         m.set_params(&t.params);
         m.genus = Genus::try_from(t.genus).unwrap_or(m.genus);
     }
     m
+}
+
+/// Rebuilds the model of a trace record: `result.model` with the record's parameters and genus
+/// (unchanged when the parameter count differs, which a well-formed trace never has).
+pub fn model_at(result: &FitResult, t: &TraceRecord) -> Model {
+    model_from_record(&result.model, t)
 }
 
 fn png(caption: String, img: &Image) -> Figure {
@@ -182,87 +294,20 @@ fn png(caption: String, img: &Image) -> Figure {
 pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> Report {
     let trace = &result.trace;
     let rep = &result.report;
-    let radius = point_radius_for(points.len(), FRAME.0, FRAME.1);
-    let opts = RenderOptions::DEFAULT
-        .with_size(FRAME.0, FRAME.1)
-        .and_then(|o| o.with_point_radius_px(radius))
-        .expect("valid render options");
-    let (c, r) = crate::render::camera::bounding_sphere(points.iter());
-    let painter = Painter {
-        points,
-        opts: opts.clone(),
-        sphere: (c, r * 1.1),
-    };
+    let painter = Painter::new(points, FRAME, ALPHA_H);
+    let opts = painter.opts.clone();
     let mut figures = Vec::new();
-    // the sequence: (trace index, caption), in trace order
-    let mut frames: Vec<(usize, String)> = Vec::new();
-    if !trace.is_empty() {
-        let t = &trace[0];
-        frames.push((
-            0,
-            format!(
-                "after the first iteration (stage '{}'; the fit keeps no earlier state), \
-                 RMS {:.4}",
-                t.stage, t.rms
-            ),
-        ));
-    }
-    let ends = stage_ends(trace);
-    for &i in &ends {
+    for (i, _, mut cap) in sequence(trace) {
         let t = &trace[i];
-        frames.push((
-            i,
-            format!(
-                "end of stage '{}' (iteration {}, genus {}, RMS {:.4} over {} data)",
-                t.stage,
-                t.iteration,
-                t.genus,
-                t.rms,
-                rep.stages
-                    .iter()
-                    .find(|s| s.name == t.stage)
-                    .map_or("the".to_string(), |s| s.points.to_string())
-            ),
-        ));
-    }
-    for (switch, opened) in genus_frames(trace) {
-        let (a, b) = (&trace[switch - 1], &trace[switch]);
-        frames.push((
-            switch,
-            format!(
-                "genus change {} → {} at iteration {} (stage '{}'): the pinch, where the \
-                 surface is the same in both genera",
-                a.genus, b.genus, b.iteration, b.stage
-            ),
-        ));
-        let o = &trace[opened];
-        let holes = o.holes.map_or(String::new(), |h| {
-            format!(", hole sizes a4 = {:.3}, a5 = {:.3}", h[0], h[1])
-        });
-        let what = if b.genus == 1 {
-            "the hole opens"
-        } else {
-            "after the hole closed"
-        };
-        frames.push((opened, format!("{what} (iteration {}{holes})", o.iteration)));
-    }
-    frames.sort_by_key(|f| f.0);
-    // merge captions of frames showing the same record
-    let mut merged: Vec<(usize, String)> = Vec::new();
-    for (i, cap) in frames {
-        match merged.last_mut() {
-            Some((j, c)) if *j == i => {
-                c.push_str("; ");
-                c.push_str(&cap);
+        if cap.starts_with("end of stage") {
+            if let Some(s) = rep.stages.iter().find(|s| s.name == t.stage) {
+                cap = cap.replace(
+                    &format!("RMS {:.4})", t.rms),
+                    &format!("RMS {:.4} over {} data)", t.rms, s.points),
+                );
             }
-            _ => merged.push((i, cap)),
         }
-    }
-    for (i, cap) in &merged {
-        figures.push(png(
-            cap.clone(),
-            &painter.frame(&model_at(result, &trace[*i])),
-        ));
+        figures.push(png(cap, &painter.frame(&model_at(result, t), None)));
     }
     let views = with_scene(&result.model, points, |scene| {
         Image::tile(&render_views(scene, &opts, 3), 3, 4, [255; 3])

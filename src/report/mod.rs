@@ -38,8 +38,8 @@ pub use html::render_html;
 
 mod fit;
 pub use fit::{
-    alpha_plot_of, fit_report, genus_frames, model_at, point_distances, point_radius_for,
-    stage_ends,
+    alpha_plot_of, fit_report, genus_frames, model_at, model_from_record, point_distances,
+    point_radius_for, sequence_image, stage_ends,
 };
 
 /// Everything a report shows, in order: title, summary table, parameter table, further tables,

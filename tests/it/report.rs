@@ -328,12 +328,12 @@ fn fit_report_shows_one_frame_per_stage_then_the_final_views() {
         panic!("frame is a PNG")
     };
     let frame = Image::from_png(frame).unwrap();
-    assert_eq!(frame.width(), 400);
-    assert!(frame.height() > 320 + 200, "α(u) under the model");
+    assert_eq!(frame.width(), 360);
+    assert!(frame.height() > 300 + 200, "α(u) under the model");
     let FigureKind::Png(v) = &report.figures[views].kind else {
         panic!("views are a PNG")
     };
-    assert_eq!(Image::from_png(v).unwrap().width(), 3 * 400 + 8);
+    assert_eq!(Image::from_png(v).unwrap().width(), 3 * 360 + 8);
     for text in ["α(u) of the final model", "RMS distance", "histogram"] {
         assert!(caps.iter().any(|c| c.contains(text)), "missing {text}");
     }

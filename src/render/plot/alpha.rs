@@ -42,7 +42,10 @@ pub fn alpha_plot(
     let knots: Vec<f64> = knots.iter().copied().filter(|k| k.is_finite()).collect();
     let mut plot = Plot::new(opts.width, opts.height);
     let f = Frame::new(opts, (-FRAC_PI_2, FRAC_PI_2), (Y_MIN, Y_MAX), false);
-    let x_ticks: Vec<_> = [-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5]
+    // every half radian, or every radian when the area is too narrow for seven labels
+    let all = [-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5];
+    let narrow = [-1.0, 0.0, 1.0];
+    let x_ticks: Vec<_> = if f.width >= 330.0 { &all[..] } else { &narrow[..] }
         .iter()
         .map(|&u| (u, format_number(u)))
         .collect();
