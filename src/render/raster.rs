@@ -98,8 +98,9 @@ pub fn scene_camera(
 /// Renders `n` views of `scene` at one common scale (the fit depends only on the bounding
 /// sphere): `n = 1` is `opts.view_dir`; otherwise front (from −y), side (from +x), oblique
 /// (`opts.view_dir`), top (from +z), then further views orbiting z at the oblique elevation.
-/// With `opts.overlay` each image is captioned with its view's name (see [`view_names`]).
-/// Combine them with [`Image::tile`].
+/// With `opts.overlay` each image is captioned with its view's name (see [`view_names`]), and
+/// only the last view carries the colour legend (and its strip); the others are centred in
+/// their image at the same scale. Combine them with [`Image::tile`].
 pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image> {
     let opts = &opts.sanitized();
     let (c, r) = scene.bounding_sphere();
@@ -107,8 +108,16 @@ pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image>
     view_directions(opts.view_dir, n)
         .into_iter()
         .zip(names)
-        .map(|(v, name)| {
-            let mut img = render_camera(scene, opts, &scene_camera(scene, opts, c, r, v));
+        .enumerate()
+        .map(|(k, (v, name))| {
+            let cam = scene_camera(scene, opts, c, r, v);
+            let mut img = if k + 1 < n {
+                // same scale as the last view, centred, no legend
+                let centred = Camera { center: c, ..cam };
+                render_camera_legend(scene, opts, &centred, false)
+            } else {
+                render_camera(scene, opts, &cam)
+            };
             if opts.overlay && n > 1 {
                 overlay::caption(&mut img, &name, opts.background);
             }
@@ -162,6 +171,11 @@ pub fn view_directions(oblique: Vector3<f64>, n: usize) -> Vec<Vector3<f64>> {
 /// # Panics
 /// As [`render`].
 pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image {
+    render_camera_legend(scene, opts, cam, true)
+}
+
+/// [`render_camera`], drawing the colour legend only if `legend` (and the overlay is on).
+fn render_camera_legend(scene: &Scene, opts: &RenderOptions, cam: &Camera, legend: bool) -> Image {
     let opts = &opts.sanitized();
     if let Some(v) = &scene.point_values {
         assert_eq!(
@@ -197,7 +211,7 @@ pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image
     if opts.overlay {
         overlay::axis_triad(&mut img, cam, opts.background);
         overlay::scale_bar(&mut img, cam, opts.background);
-        if let Some(range) = range {
+        if let Some(range) = range.filter(|_| legend) {
             let label = scene.value_label.as_deref();
             let over = scene
                 .point_values

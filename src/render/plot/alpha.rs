@@ -45,10 +45,14 @@ pub fn alpha_plot(
     // every half radian, or every radian when the area is too narrow for seven labels
     let all = [-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5];
     let narrow = [-1.0, 0.0, 1.0];
-    let x_ticks: Vec<_> = if f.width >= 330.0 { &all[..] } else { &narrow[..] }
-        .iter()
-        .map(|&u| (u, format_number(u)))
-        .collect();
+    let x_ticks: Vec<_> = if f.width >= 330.0 {
+        &all[..]
+    } else {
+        &narrow[..]
+    }
+    .iter()
+    .map(|&u| (u, format_number(u)))
+    .collect();
     let y_ticks: Vec<_> = nice_ticks(0.0, 1.0, 6)
         .into_iter()
         .map(|a| (a, format_number(a)))
