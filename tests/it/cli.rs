@@ -255,6 +255,31 @@ fn experiments_quick_writes_an_index_and_one_report_per_fit() {
         index.matches("<img src=\"data:image/png;base64,").count(),
         3
     );
+    // the saved scan and trace draw the sequence: 200-px frames, α(u) beneath
+    let ds = d.to_str().unwrap();
+    let seq = d.join("seq.png");
+    let out = run(&[
+        "render",
+        &format!("{ds}/torus.json"),
+        "--points",
+        &format!("{ds}/torus.ply"),
+        "--trace",
+        &format!("{ds}/torus.trace.jsonl"),
+        "--size",
+        "200x160",
+        "-o",
+        seq.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = blendfit::render::Image::from_png(&std::fs::read(&seq).unwrap()).unwrap();
+    // iteration 1, rough, blend, shape, final (plus two frames per genus change)
+    assert_eq!((img.width() + 4) % 204, 0, "whole 200-px frames 4 px apart");
+    assert!((img.width() + 4) / 204 >= 5);
+    assert!(img.height() > 160, "α(u) beneath");
 }
 
 #[test]
