@@ -6,7 +6,7 @@ use super::{base64, FigureKind, Report};
 
 const STYLE: &str = "
 body { font-family: system-ui, -apple-system, 'Segoe UI', Roboto, 'DejaVu Sans', sans-serif;
-       margin: 2rem auto; max-width: 72rem; padding: 0 1rem; color: #222; background: #fff; }
+       margin: 2rem auto; max-width: 78rem; padding: 0 1rem; color: #222; background: #fff; }
 h1 { font-size: 1.6rem; border-bottom: 2px solid #3b6ea8; padding-bottom: .3rem; }
 h2 { font-size: 1.2rem; margin-top: 2rem; color: #2b4f7a; }
 table { border-collapse: collapse; margin: .5rem 0; }
