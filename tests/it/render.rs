@@ -492,4 +492,62 @@ fn mismatched_point_values_panic() {
     render(&scene, &RenderOptions::DEFAULT);
 }
 
+/// With the overlay and per-point values, the legend gets its own strip on the right: the
+/// model stays left of it, and a fixed `value_range` saturates values above it at yellow.
+#[test]
+fn legend_strip_keeps_the_model_clear_and_value_range_clamps() {
+    use blendfit::render::colormap::viridis;
+    use blendfit::render::raster::{legend_strip, scene_camera, LEGEND_STRIP_PX};
+    let mesh = uv_sphere(1.0, 48, 24);
+    let far = Vector3::new(0.0, 0.0, 1.02);
+    let scene = Scene {
+        mesh: Some(&mesh),
+        points: vec![far],
+        point_values: Some(vec![5.0]),
+        value_label: Some("distance (m)".into()),
+        value_range: Some((0.0, 1.0)),
+    };
+    let opts = RenderOptions::DEFAULT
+        .with_view_dir(Vector3::z())
+        .unwrap()
+        .with_supersample(1)
+        .unwrap()
+        .with_point_radius_px(4.0)
+        .unwrap();
+    assert_eq!(legend_strip(&scene, &opts), LEGEND_STRIP_PX);
+    assert_eq!(legend_strip(&scene, &opts.clone().with_overlay(false)), 0);
+    let img = render(&scene, &opts);
+    let strip_x = opts.width - LEGEND_STRIP_PX;
+    let mut blue_in_strip = 0;
+    let mut blue_left = 0;
+    for y in 0..img.height() {
+        for x in 0..img.width() {
+            // the legend's bar (12 px, 24 px from the right edge) has bluish viridis colours
+            let bar = (opts.width - 36..opts.width - 24).contains(&x);
+            if bluish(img.pixel(x, y)) && !bar {
+                if x >= strip_x {
+                    blue_in_strip += 1;
+                } else {
+                    blue_left += 1;
+                }
+            }
+        }
+    }
+    assert!(blue_left > 50_000, "the sphere is drawn ({blue_left} px)");
+    assert!(
+        blue_in_strip < 50,
+        "{blue_in_strip} sphere pixels in the legend strip"
+    );
+    let (c, r) = scene.bounding_sphere();
+    let cam = scene_camera(&scene, &opts, c, r, opts.view_dir);
+    // the sphere's centre lands in the middle of the strip-less part
+    let (x, y, _) = cam.project(&Vector3::zeros());
+    assert!((x - strip_x as f64 / 2.0).abs() < 1e-9 && (y - 240.0).abs() < 1e-9);
+    assert_eq!(
+        pixel_at(&img, &cam, far),
+        viridis(1.0),
+        "value 5 > range: yellow"
+    );
+}
+
 mod plot;
