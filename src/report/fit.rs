@@ -127,8 +127,10 @@ fn with_scene<T>(model: &Model, points: &[Vector3<f64>], f: impl FnOnce(&Scene) 
     f(&scene)
 }
 
-/// Everything the pictures of one sequence share: the options and the data's bounding sphere
-/// (grown by 10 %), so that every frame has the same scale and framing.
+/// Everything the pictures of one sequence share: the options and the bounding sphere of the
+/// data and the final model (grown by 10 %), so that every frame has the same scale and framing
+/// and the final model is never cut off (a model fitted to a partial scan can reach far past
+/// the data).
 struct Painter<'a> {
     points: &'a [Vector3<f64>],
     opts: RenderOptions,
@@ -137,13 +139,21 @@ struct Painter<'a> {
 }
 
 impl<'a> Painter<'a> {
-    fn new(points: &'a [Vector3<f64>], size: (u32, u32), alpha_h: u32) -> Painter<'a> {
+    fn new(
+        points: &'a [Vector3<f64>],
+        last: &Model,
+        size: (u32, u32),
+        alpha_h: u32,
+    ) -> Painter<'a> {
         let radius = point_radius_for(points.len(), size.0, size.1);
         let opts = RenderOptions::DEFAULT
             .with_size(size.0, size.1)
             .and_then(|o| o.with_point_radius_px(radius))
             .expect("valid render options");
-        let (c, r) = crate::render::camera::bounding_sphere(points.iter());
+        let mesh = NodeGrid::new(MESH, MESH, last.genus)
+            .expect("valid grid")
+            .to_trimesh(last);
+        let (c, r) = crate::render::camera::bounding_sphere(points.iter().chain(&mesh.vertices));
         Painter {
             points,
             opts,
@@ -184,7 +194,7 @@ pub fn sequence_image(
     points: &[Vector3<f64>],
     size: (u32, u32),
 ) -> Image {
-    let painter = Painter::new(points, size, size.1 * 3 / 4);
+    let painter = Painter::new(points, template, size, size.1 * 3 / 4);
     let frames: Vec<Image> = sequence(trace)
         .into_iter()
         .map(|(i, short, _)| painter.frame(&model_from_record(template, &trace[i]), Some(&short)))
@@ -294,7 +304,7 @@ fn png(caption: String, img: &Image) -> Figure {
 pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> Report {
     let trace = &result.trace;
     let rep = &result.report;
-    let painter = Painter::new(points, FRAME, ALPHA_H);
+    let painter = Painter::new(points, &result.model, FRAME, ALPHA_H);
     let opts = painter.opts.clone();
     let mut figures = Vec::new();
     for (i, _, mut cap) in sequence(trace) {
