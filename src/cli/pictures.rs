@@ -121,6 +121,18 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
             if trace.is_empty() {
                 bail!("{}: no trace records", t.display());
             }
+            let n = f.model.params().len();
+            if let Some(r) = trace.iter().find(|r| r.params.len() != n) {
+                bail!(
+                    "{}: iteration {} has {} parameters but {} has {}: the trace is not of \
+                     this model's family (pass the fit's --save file)",
+                    t.display(),
+                    r.iteration,
+                    r.params.len(),
+                    a.model.display(),
+                    n
+                );
+            }
             sequence_image(&f.model, &trace, &points, (w as u32, h as u32))
         }
         None => scene_images(&f.model, &points, &opts, views),

@@ -280,6 +280,17 @@ fn experiments_quick_writes_an_index_and_one_report_per_fit() {
     assert_eq!((img.width() + 4) % 204, 0, "whole 200-px frames 4 px apart");
     assert!((img.width() + 4) / 204 >= 5);
     assert!(img.height() > 160, "α(u) beneath");
+    // a trace of another model family is refused, naming the file
+    let out = run(&[
+        "render",
+        &format!("{ds}/bullet.json"),
+        "--trace",
+        &format!("{ds}/torus.trace.jsonl"),
+        "-o",
+        d.join("bad.png").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("torus.trace.jsonl"));
 }
 
 #[test]
