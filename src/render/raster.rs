@@ -12,7 +12,8 @@
 //! Lambert + Blinn highlight from one directional light fixed to the camera (upper left, in
 //! front), a weak mirrored fill light and ambient. Points are disc splats, depth-tested against the mesh with a bias, then
 //! the image is box-filtered down from [`RenderOptions::supersample`]× resolution and the
-//! overlays (axis triad, scale bar, legend) are drawn on it.
+//! overlays (axis triad, scale bar, legend) are drawn on it. With a legend, the camera keeps
+//! [`LEGEND_STRIP_PX`] free on the right ([`scene_camera`]), so the legend never covers the model.
 
 use nalgebra::Vector3;
 
