@@ -12,7 +12,8 @@
 //! Lambert + Blinn highlight from one directional light fixed to the camera (upper left, in
 //! front), a weak mirrored fill light and ambient. Points are disc splats, depth-tested against the mesh with a bias, then
 //! the image is box-filtered down from [`RenderOptions::supersample`]× resolution and the
-//! overlays (axis triad, scale bar, legend) are drawn on it.
+//! overlays (axis triad, scale bar, legend) are drawn on it. With a legend, the camera keeps
+//! [`LEGEND_STRIP_PX`] free on the right ([`scene_camera`]), so the legend never covers the model.
 
 use nalgebra::Vector3;
 
@@ -37,6 +38,10 @@ pub struct Scene<'a> {
     /// What the values are, with unit (e.g. `"distance (m)"`), written beside the legend.
     /// Printable ASCII reads best (the built-in font has no other glyphs but α and π).
     pub value_label: Option<String>,
+    /// Fixed colour range `(lo, hi)` for `point_values` instead of their min and max, e.g.
+    /// `(0, p95)` so a few far points do not wash out the rest; values outside are clamped and,
+    /// when some exceed `hi`, the legend's top label reads `hi+`. `None`: the values' range.
+    pub value_range: Option<(f64, f64)>,
 }
 
 impl<'a> Scene<'a> {
@@ -62,14 +67,41 @@ impl<'a> Scene<'a> {
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Image {
     let opts = &opts.sanitized();
     let (c, r) = scene.bounding_sphere();
-    render_camera(scene, opts, &Camera::fit(c, r, opts))
+    render_camera(scene, opts, &scene_camera(scene, opts, c, r, opts.view_dir))
+}
+
+/// Width in pixels kept free on the right for the colour legend (see [`legend_strip`]).
+pub const LEGEND_STRIP_PX: u32 = 84;
+
+/// The pixels [`render`] keeps free on the right of the image for the colour legend: with the
+/// overlay on and per-point values, [`LEGEND_STRIP_PX`] (at most a third of the width), so
+/// the legend never covers the model; otherwise 0.
+pub fn legend_strip(scene: &Scene, opts: &RenderOptions) -> u32 {
+    if opts.overlay && scene.point_values.is_some() {
+        LEGEND_STRIP_PX.min(opts.width / 3)
+    } else {
+        0
+    }
+}
+
+/// The camera [`render`] uses for `scene` from `view_dir` around the sphere `(c, r)`: fitted
+/// to the image less the legend strip, whose centre is the strip-less part's centre.
+pub fn scene_camera(
+    scene: &Scene,
+    opts: &RenderOptions,
+    c: Vector3<f64>,
+    r: f64,
+    view_dir: Vector3<f64>,
+) -> Camera {
+    Camera::fit_view_reserving(c, r, opts, view_dir, legend_strip(scene, opts))
 }
 
 /// Renders `n` views of `scene` at one common scale (the fit depends only on the bounding
 /// sphere): `n = 1` is `opts.view_dir`; otherwise front (from −y), side (from +x), oblique
 /// (`opts.view_dir`), top (from +z), then further views orbiting z at the oblique elevation.
-/// With `opts.overlay` each image is captioned with its view's name (see [`view_names`]).
-/// Combine them with [`Image::tile`].
+/// With `opts.overlay` each image is captioned with its view's name (see [`view_names`]), and
+/// only the last view carries the colour legend (and its strip); the others are centred in
+/// their image at the same scale. Combine them with [`Image::tile`].
 pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image> {
     let opts = &opts.sanitized();
     let (c, r) = scene.bounding_sphere();
@@ -77,8 +109,16 @@ pub fn render_views(scene: &Scene, opts: &RenderOptions, n: usize) -> Vec<Image>
     view_directions(opts.view_dir, n)
         .into_iter()
         .zip(names)
-        .map(|(v, name)| {
-            let mut img = render_camera(scene, opts, &Camera::fit_view(c, r, opts, v));
+        .enumerate()
+        .map(|(k, (v, name))| {
+            let cam = scene_camera(scene, opts, c, r, v);
+            let mut img = if k + 1 < n {
+                // same scale as the last view, centred, no legend
+                let centred = Camera { center: c, ..cam };
+                render_camera_legend(scene, opts, &centred, false)
+            } else {
+                render_camera(scene, opts, &cam)
+            };
             if opts.overlay && n > 1 {
                 overlay::caption(&mut img, &name, opts.background);
             }
@@ -132,6 +172,11 @@ pub fn view_directions(oblique: Vector3<f64>, n: usize) -> Vec<Vector3<f64>> {
 /// # Panics
 /// As [`render`].
 pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image {
+    render_camera_legend(scene, opts, cam, true)
+}
+
+/// [`render_camera`], drawing the colour legend only if `legend` (and the overlay is on).
+fn render_camera_legend(scene: &Scene, opts: &RenderOptions, cam: &Camera, legend: bool) -> Image {
     let opts = &opts.sanitized();
     if let Some(v) = &scene.point_values {
         assert_eq!(
@@ -157,15 +202,23 @@ pub fn render_camera(scene: &Scene, opts: &RenderOptions, cam: &Camera) -> Image
     if let Some(mesh) = scene.mesh {
         draw_mesh(&mut fb, mesh, &big_cam, &big);
     }
-    let range = scene.point_values.as_deref().map(colormap::value_range);
+    let range = scene.point_values.as_deref().map(|v| {
+        scene
+            .value_range
+            .unwrap_or_else(|| colormap::value_range(v))
+    });
     draw_points(&mut fb, scene, &big_cam, &big, range, k as f64);
     let mut img = fb.color.downsample(k);
     if opts.overlay {
         overlay::axis_triad(&mut img, cam, opts.background);
         overlay::scale_bar(&mut img, cam, opts.background);
-        if let Some(range) = range {
+        if let Some(range) = range.filter(|_| legend) {
             let label = scene.value_label.as_deref();
-            overlay::legend(&mut img, range, label, opts.background);
+            let over = scene
+                .point_values
+                .as_deref()
+                .is_some_and(|v| v.iter().any(|&x| x > range.1));
+            overlay::legend(&mut img, range, over, label, opts.background);
         }
     }
     img
