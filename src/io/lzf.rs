@@ -59,9 +59,13 @@ pub(crate) fn decompress(input: &[u8], out_len: usize) -> Result<Vec<u8>, LzfErr
                 return Err(LzfError::TooLong { at });
             }
             let start = out.len() - dist;
-            for k in 0..len {
-                let b = out[start + k];
-                out.push(b);
+            if dist >= len {
+                out.extend_from_within(start..start + len);
+            } else {
+                for k in 0..len {
+                    let b = out[start + k];
+                    out.push(b);
+                }
             }
         }
     }

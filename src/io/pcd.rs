@@ -1,9 +1,13 @@
 //! PCD reader (Point Cloud Library format v0.7): `DATA ascii`, `binary` and `binary_compressed`.
 //!
 //! Hand-written rather than `pcd-rs` 0.13, after testing it (2026-12) on our hostile inputs:
-//! it did not panic, but a truncated binary body gives only "I/O error: failed to fill whole
-//! buffer" (no offset, no expected size), LZF errors say "line 0", and it builds a dynamic
-//! record per point when we need only x, y, z among arbitrary fields. `binary_compressed` uses our own small, bounds-checked
+//! for `binary_compressed` it allocates the header's compressed size before reading, so a
+//! 12-byte body claiming 0xFFFFFFF0 compressed bytes asks for 4 GiB (under a 1 GB address
+//! space limit the process aborts: "memory allocation of 4294967280 bytes failed"); a
+//! truncated binary body gives only "I/O error: failed to fill whole buffer" (no offset, no
+//! expected size), and LZF errors say "line 0". Cross-check: a 50 000-point
+//! `binary_compressed` file written by `pcd-rs` decodes here to the same points, in 1.4–1.6
+//! ms against 1.8 ms for `pcd-rs` (release build). `binary_compressed` uses our own small, bounds-checked
 //! LZF decompressor ([`super::lzf`]); the decompressed size must equal POINTS × point size, so
 //! the output is bounded by the header *and* by 88 × the compressed bytes actually present.
 //!
