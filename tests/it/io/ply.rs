@@ -411,3 +411,25 @@ fn latin1_comments_are_accepted() {
     b.extend_from_slice(b"end_header\n1 2 3\n");
     assert_eq!(ok(&b, PLY).cloud.len(), 1);
 }
+
+#[test]
+fn vertex_element_with_a_list_property_in_binary_and_ascii() {
+    let props = "element vertex 2\nproperty float x\nproperty list uchar ushort tags\n\
+                 property float y\nproperty float z\n";
+    let mut b = header("binary_big_endian", props);
+    for (v, tags) in [
+        ([1.0f32, 2.0, 3.0], vec![5u16, 6]),
+        ([4.0, 5.0, 6.0], vec![]),
+    ] {
+        b.extend_from_slice(&v[0].to_be_bytes());
+        b.push(tags.len() as u8);
+        tags.iter()
+            .for_each(|t| b.extend_from_slice(&t.to_be_bytes()));
+        b.extend_from_slice(&v[1].to_be_bytes());
+        b.extend_from_slice(&v[2].to_be_bytes());
+    }
+    assert_eq!(xyz(&ok(&b, PLY)), vec![[1., 2., 3.], [4., 5., 6.]]);
+    let mut a = header("ascii", props);
+    a.extend_from_slice(b"1 2 5 6 2 3\n4 0 5 6\n");
+    assert_eq!(xyz(&ok(&a, PLY)), vec![[1., 2., 3.], [4., 5., 6.]]);
+}
