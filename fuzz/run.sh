@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs each fuzz target in turn for SECONDS_PER_TARGET (default 600) under nice, one at a
 # time, from the seeds in seeds/<target> plus the growing corpus in corpus/<target>.
-# A crash is saved to artifacts/<target>/ and the target is restarted for the time left.
+# Keyword dictionaries come from dicts/<target>.dict. A crash is saved to artifacts/<target>/ and the target is restarted for the time left.
 # Build first:  RUSTC_BOOTSTRAP=1 cargo fuzz build -s none -a --target-dir "$FUZZ_TARGET_DIR"
 # Logs: $LOG_DIR/<target>.log (stat::number_of_executed_units is the exec count).
 set -u
@@ -20,7 +20,7 @@ for t in ${TARGETS:-ply pcd xyz obj stl}; do
     [ "$left" -le 5 ] && break
     nice -n 15 "$BIN/$t" "corpus/$t" "seeds/$t" -max_total_time="$left" -timeout=10 \
       -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
-      -artifact_prefix="artifacts/$t/" >> "$LOG_DIR/$t.log" 2>&1
+      -artifact_prefix="artifacts/$t/" -dict="dicts/$t.dict" >> "$LOG_DIR/$t.log" 2>&1
     rc=$?
     echo "== $t exit $rc at $(date -u +%FT%TZ)" >> "$LOG_DIR/$t.log"
     [ "$rc" -eq 0 ] && break
