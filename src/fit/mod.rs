@@ -36,11 +36,6 @@ use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
 use std::time::Instant;
 
-/// Every this many iterations of a stage, correspondences restart from the nearest node too.
-/// Measured: 2 or more (warm start only in between) ruins the 20 %-outlier fit (inlier RMS 11×
-/// worse) and the hammer scan, for a 10–25 % saving; so every iteration re-anchors.
-pub const REFRESH_EVERY: usize = 1;
-
 /// A stage has converged when its frozen-match energy after a step is not lower, by this
 /// relative amount, than five iterations before. (Measured: a best-RMS-with-patience rule ends
 /// the stages of a 20 %-outlier fit too early, because reweighting makes the RMS drift.)
@@ -152,6 +147,14 @@ fn fit_kind(
             f.run_stage("blend", &sub, StageSet::Blend);
         }
         f.run_stage("shape", &sub, StageSet::All);
+        if std::env::var_os("BFD").is_some() {
+            eprintln!(
+                "cand a={a:?} -> wrms {:.4} rms {:.4} q {:?}",
+                f.last_wrms,
+                f.last_rms,
+                &f.model.params()[0..12]
+            );
+        }
         let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
         if better {
             best = Some(f);
@@ -385,11 +388,14 @@ impl<'o> Fitter<'o> {
         };
         let lm = self.opts.solver == Solver::Lm;
         let mut fails = 0;
-        for it in 0..max_it {
+        for _ in 0..max_it {
             if self.out_of_budget() {
                 break;
             }
-            let attached = self.attach(data, it % REFRESH_EVERY == 0);
+            // Re-anchor every datum at its nearest node each iteration. Measured: a warm start
+            // alone on every 2nd or 3rd iteration ruins the 20 %-outlier fit (inlier RMS 11×
+            // worse) and the hammer scan, for a 10–25 % saving.
+            let attached = self.attach(data, true);
             let active = self.active(set);
             let project = |m: &mut Model| {
                 m.project(A_MIN);
@@ -638,13 +644,19 @@ fn median(d: &[f64]) -> f64 {
     *m
 }
 
-/// RMS closest-point distance from `points` to the surface of `model` (user units).
-pub fn surface_rms(model: &Model, points: &[Vec3]) -> f64 {
+/// Closest-point distance of every point to the surface of `model` (user units), searched from
+/// the nearest node of a 33×33 mesh.
+pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
     let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
     let mut m = Vec::new();
     correspond::correspond(model, grid, points, Correspondence::Surface, &mut m, true);
-    let s: f64 = m.iter().map(|m| m.map_or(0.0, |m| m.dist * m.dist)).sum();
-    (s / points.len().max(1) as f64).sqrt()
+    m.iter().map(|m| m.map_or(f64::NAN, |m| m.dist)).collect()
+}
+
+/// RMS closest-point distance from `points` to the surface of `model` (user units).
+pub fn surface_rms(model: &Model, points: &[Vec3]) -> f64 {
+    let d = surface_distances(model, points);
+    (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt()
 }
 
 /// Length of the bounding-box diagonal.

@@ -8,8 +8,7 @@ use nalgebra::Vector3;
 
 use super::{Figure, FigureKind, ParamRow, Report, Table, TableRow};
 use crate::blend::Shape;
-use crate::fit::correspond::correspond;
-use crate::fit::{Correspondence, FitResult, TraceRecord};
+use crate::fit::{FitResult, TraceRecord};
 use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::render::plot::{alpha_plot, convergence_plot, histogram_plot, Plot, PlotOptions};
@@ -67,10 +66,7 @@ pub fn genus_frames(trace: &[TraceRecord]) -> Vec<(usize, usize)> {
 
 /// Closest-point distance of every point to the surface of `model` (input units).
 pub fn point_distances(model: &Model, points: &[Vector3<f64>]) -> Vec<f64> {
-    let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
-    let mut m = Vec::new();
-    correspond(model, grid, points, Correspondence::Surface, &mut m);
-    m.iter().map(|m| m.map_or(f64::NAN, |m| m.dist)).collect()
+    crate::fit::surface_distances(model, points)
 }
 
 /// The α(u) plot of a blended model (201 samples, knots and control values marked), or `None`
