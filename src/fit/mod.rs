@@ -147,7 +147,6 @@ fn fit_kind(
             f.run_stage("blend", &sub, StageSet::Blend);
         }
         f.run_stage("shape", &sub, StageSet::All);
-        if std::env::var_os("BFD").is_some() {
             eprintln!(
                 "cand a={a:?} -> wrms {:.4} rms {:.4} q {:?}",
                 f.last_wrms,
