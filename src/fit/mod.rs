@@ -147,13 +147,6 @@ fn fit_kind(
             f.run_stage("blend", &sub, StageSet::Blend);
         }
         f.run_stage("shape", &sub, StageSet::All);
-            eprintln!(
-                "cand a={a:?} -> wrms {:.4} rms {:.4} q {:?}",
-                f.last_wrms,
-                f.last_rms,
-                &f.model.params()[0..12]
-            );
-        }
         let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
         if better {
             best = Some(f);
