@@ -61,9 +61,31 @@ pub fn open_hole_width(m: &Model) -> f64 {
     }
 }
 
+/// A pole spans empty space when its nearest datum is farther than this fraction of the size.
+pub const POLE_GAP: f64 = 0.1;
+
+/// True when both poles of the genus-0 mesh are farther than [`POLE_GAP`] × size from every
+/// datum: the sphere's caps then span a hole that the data do not support (a ring seen from any
+/// side, or a flat ring whose caps have no reason to dimple).
+fn poles_unsupported(f: &Fitter, data: &[Vec3]) -> bool {
+    let index = PointIndex::new(data);
+    let size = f.model.size();
+    let grid = f.grid;
+    [0, grid.n_nodes() - 1].iter().all(|&id| {
+        let x = f.model.position(&grid.node_uv(id));
+        index
+            .nearest(&x)
+            .is_some_and(|(_, d2)| d2.sqrt() > POLE_GAP * size)
+    })
+}
+
 /// Bookkeeping of the genus test.
 #[derive(Debug, Clone, Default)]
 pub struct GenusState {
+    /// Whether the unsupported-poles trial has run (it runs once per fit).
+    pole_trial_done: bool,
+    /// A genus-1 hole is closed and waits for the dwell to pass.
+    waiting: bool,
     held: usize,
     since_switch: usize,
     /// Smallest min(c_0, c_L) at which the next trial may run (raised after a rejected trial).
@@ -75,7 +97,7 @@ pub struct GenusState {
 impl GenusState {
     /// True while a trigger is building up (the stage should not stop then).
     pub fn pending(&self) -> bool {
-        self.held > 0
+        self.held > 0 || self.waiting
     }
 }
 
@@ -148,10 +170,13 @@ pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<S
     let (c0, cl) = (c[0], c[c.len() - 1]);
     let (a4, a5) = (t.a4, t.a5);
     f.genus_state.since_switch += 1;
+    let closed = a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9;
     let trigger = match f.model.genus {
         Genus::Zero => c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL,
-        Genus::One => a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9 && f.genus_state.since_switch > DWELL,
+        Genus::One => closed && f.genus_state.since_switch > DWELL,
     };
+    // A closed hole waiting out its dwell keeps the stage going (the switch is pending).
+    f.genus_state.waiting = f.model.genus == Genus::One && closed && !trigger;
     f.genus_state.held = if trigger { f.genus_state.held + 1 } else { 0 };
     if f.genus_state.held < N_HOLD {
         return None;
@@ -219,7 +244,12 @@ fn two_sided(f: &mut Fitter, data: &[Vec3]) -> f64 {
 /// switch — pinch, refold as a torus, let the data pull the hole open for [`TRIAL_ITERS`]
 /// iterations — against staying genus 0 for as long, and keep the torus only if it lowers the
 /// two-sided error by the factor [`TRIAL_GAIN`]. Returns the event text when the genus changed.
-pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Option<String> {
+pub(crate) fn maybe_open_hole(
+    f: &mut Fitter,
+    stage: &str,
+    set: super::StageSet,
+    data: &[Vec3],
+) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(_),
         alpha,
@@ -230,21 +260,37 @@ pub(crate) fn maybe_open_hole(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Opt
     };
     let c = alpha.controls();
     let lo = c[0].min(c[c.len() - 1]);
-    if f.model.genus != Genus::Zero || lo < TRIAL_C.max(f.genus_state.next_trial) {
+    if f.model.genus != Genus::Zero {
         return None;
     }
+    let dimpled = lo >= TRIAL_C.max(f.genus_state.next_trial);
+    let unsupported =
+        set == super::StageSet::All && !f.genus_state.pole_trial_done && poles_unsupported(f, data);
+    if !dimpled && !unsupported {
+        return None;
+    }
+    if unsupported {
+        f.genus_state.pole_trial_done = true;
+    }
+    let why = if dimpled {
+        "both poles dimpled"
+    } else {
+        "both poles span empty space"
+    };
     let text = format!(
-        "trial: genus 0 -> 1 at c0 = {:.4}, cL = {:.4}",
+        "trial ({why}): genus 0 -> 1 at c0 = {:.4}, cL = {:.4}",
         c[0],
         c[c.len() - 1]
     );
     let mut open = f.clone();
     switch(&mut open, Genus::One, stage, &text);
     open.genus_state.node_pull = true;
-    open.run_stage_n("hole", data, super::StageSet::Blend, TRIAL_ITERS);
+    open.plain_springs = true;
+    open.run_stage_n("hole", data, set, f.opts.max_stage_iterations);
+    open.plain_springs = false;
     let mut closed = f.clone();
     closed.genus_state.next_trial = f64::INFINITY;
-    closed.run_stage_n(stage, data, super::StageSet::Blend, TRIAL_ITERS);
+    closed.run_stage_n(stage, data, set, f.opts.max_stage_iterations);
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
     let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
     if eo < TRIAL_GAIN * ec && hole >= HOLE_MIN {

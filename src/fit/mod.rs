@@ -232,7 +232,7 @@ pub(crate) enum StageSet {
 pub(crate) struct Fitter<'o> {
     pub(crate) model: Model,
     pub(crate) grid: NodeGrid,
-    opts: &'o FitOptions,
+    pub(crate) opts: &'o FitOptions,
     pub(crate) matches: Vec<Option<Match>>,
     pub(crate) iterations: usize,
     pub(crate) trace: Vec<RawTrace>,
@@ -242,6 +242,9 @@ pub(crate) struct Fitter<'o> {
     pub(crate) last_rms: f64,
     /// Robust-weighted RMS (what candidate starts are compared by: outliers do not decide).
     pub(crate) last_wrms: f64,
+    /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
+    /// pull it are far from the closed model and would otherwise be treated as outliers.
+    pub(crate) plain_springs: bool,
     pub(crate) genus_state: genus::GenusState,
     start: Instant,
 }
@@ -262,6 +265,7 @@ impl<'o> Fitter<'o> {
             stop: None,
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
+            plain_springs: false,
             genus_state: genus::GenusState::default(),
             start,
         }
@@ -328,7 +332,12 @@ impl<'o> Fitter<'o> {
             .iter()
             .map(|m| m.map_or(0.0, |m| m.dist))
             .collect();
-        let weights = robust_weights(&dists, self.opts.robust);
+        let robust = if self.plain_springs {
+            Robust::None
+        } else {
+            self.opts.robust
+        };
+        let weights = robust_weights(&dists, robust);
         self.last_rms =
             (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
         let wsum: f64 = weights.iter().sum();
@@ -409,7 +418,7 @@ impl<'o> Fitter<'o> {
                 None
             };
             if self.opts.genus_change && name != "final" && name != "refit" && event.is_none() {
-                event = genus::maybe_open_hole(self, name, data);
+                event = genus::maybe_open_hole(self, name, set, data);
                 if event.is_some() {
                     history.clear(); // energies of the other genus are not comparable
                     st = StepState::INITIAL;

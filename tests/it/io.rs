@@ -66,9 +66,13 @@ fn fuzz_seeds_parse() {
         for entry in std::fs::read_dir(seeds.join(dir)).unwrap() {
             let path = entry.unwrap().path();
             let bytes = std::fs::read(&path).unwrap();
-            let l = parse_cloud(&bytes, format, &path.display().to_string())
-                .unwrap_or_else(|e| panic!("{e}"));
-            assert!(!l.cloud.is_empty(), "{}", path.display());
+            let parsed = parse_cloud(&bytes, format, &path.display().to_string());
+            // Hand-made seeds (named with an extension) are valid files; corpus entries the
+            // fuzzer kept (named by hash) only have to be read without a panic.
+            if path.extension().is_some() {
+                let l = parsed.unwrap_or_else(|e| panic!("{e}"));
+                assert!(!l.cloud.is_empty(), "{}", path.display());
+            }
         }
     }
 }
