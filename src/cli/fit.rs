@@ -400,7 +400,7 @@ fn thumbnail(r: &FitResult, cloud: &PointCloud, caption: String) -> Result<Figur
 pub fn experiments(a: ExperimentArgs) -> Result<()> {
     ensure_dir(&a.output)?;
     println!(
-        "{:<16} {:>7} {:>9} {:>9} {:>6} {:>3} {:>6} {:>6} {:>8} | paper: {:>6} {:>5} {:>5}",
+        "{:<16} {:>7} {:>9} {:>9} {:>6} {:>3} {:>6} {:>6} {:>8} {:>5} | paper: {:>6} {:>5} {:>5}",
         "data",
         "points",
         "rms %",
@@ -410,6 +410,7 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
         "mesh",
         "iter",
         "time s",
+        "genus",
         "MSE %",
         "#parm",
         "iter"
@@ -455,9 +456,9 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
         let rep = &r.report;
         let mesh = format!("{}x{}", e.grid.0, e.grid.1);
         println!(
-            "{:<16} {:>7} {:>9.3} {:>9.4} {:>6} {:>3} {mesh:>6} {:>6} {:>8.3} | paper: {:>5.2}% {:>5} {:>5}",
+            "{:<16} {:>7} {:>9.3} {:>9.4} {:>6} {:>3} {mesh:>6} {:>6} {:>8.3} {:>5} | paper: {:>5.2}% {:>5} {:>5}",
             e.label, rep.points, rep.rms_pct, rep.mse_pct, rep.shape_parameters, e.knots,
-            rep.iterations, rep.seconds, e.paper_mse, e.paper_parm, e.paper_iter
+            rep.iterations, rep.seconds, rep.genus, e.paper_mse, e.paper_parm, e.paper_iter
         );
         rows.push(TableRow {
             cells: vec![
