@@ -264,3 +264,39 @@ fn huge_finite_pose_and_shape_values() {
     let e = err("sphere", |v| v["model"]["genus"] = json!(256));
     assert!(syntax(e).contains("expected u8"));
 }
+
+/// Fuzz finds (`model_file` target, first run, 5 inputs): a number with more digits than its
+/// shortest exact form — a centre written `0.00…0400…0012297829382473034404`, a knot
+/// `-1.0000001383272778` — was read one ulp off by serde_json's default best-effort float
+/// parsing, so the model written back by `to_json` (shortest exact form) read as a different
+/// model. Fixed by serde_json's correctly rounded `float_roundtrip` parsing: each file now
+/// round-trips, and each value reads as Rust's own (correctly rounded) `str::parse` does.
+#[test]
+fn fuzz_find_long_decimals_read_correctly_rounded_and_round_trip() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/it/io/fuzz_finds");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.file_name().unwrap().to_str().unwrap().starts_with("model_file-") {
+            let f = ModelFile::read(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert_round_trip(&f);
+            n += 1;
+        }
+    }
+    assert_eq!(n, 5);
+    let long = "0.0000000000000000000000004000000000000000000000000000000000000000000000000000000000000000000000000000000000012297829382473034404";
+    let f = ok("sphere", |v| {
+        v["model"]["pose"]["center"][0] = serde_json::from_str(long).unwrap()
+    });
+    assert_eq!(f.model.pose.center[0], long.parse::<f64>().unwrap());
+    let text = file("bullet")
+        .to_string()
+        .replace("-0.7853981633974483", "-1.0000001383272778");
+    let f = ModelFile::parse(&text, "m.json").unwrap();
+    assert_round_trip(&f);
+    let knots = match &f.model.shape {
+        blendfit::blend::Shape::Blend { alpha, .. } => alpha.knots().to_vec(),
+        _ => unreachable!(),
+    };
+    assert_eq!(knots[2], "-1.0000001383272778".parse::<f64>().unwrap());
+}
