@@ -340,3 +340,56 @@ fn fit_report_flag_writes_the_sequence() {
         assert!(html.contains(text), "missing {text}");
     }
 }
+
+#[test]
+fn time_and_iteration_limits_end_a_fit_and_are_reported() {
+    let d = scratch("limits");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let pts = format!("{ds}/pts.ply");
+    assert!(run(&[
+        "sample",
+        &format!("{ds}/bullet.json"),
+        "-o",
+        &pts,
+        "--points",
+        "1500",
+        "--noise",
+        "0.01",
+        "--seed",
+        "4"
+    ])
+    .status
+    .success());
+    let fit_json = |limit: &[&str], save: &str| {
+        let mut args = vec!["fit", pts.as_str(), "--json", "--save", save];
+        args.extend_from_slice(limit);
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{limit:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+        v
+    };
+
+    let save = format!("{ds}/timed.json");
+    let v = fit_json(&["--max-seconds", "0.001"], &save);
+    assert_eq!(v["stop_reason"], "time_limit", "{v}");
+    // The model saved at the limit is a valid model file that `mesh` reads.
+    let f = blendfit::io::model_file::ModelFile::read(Path::new(&save))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(f.model.check().is_ok());
+    assert!(f.model.params().iter().all(|x| x.is_finite()));
+    assert!(run(&["mesh", &save, "-o", &format!("{ds}/timed.obj")])
+        .status
+        .success());
+
+    let save = format!("{ds}/three.json");
+    let v = fit_json(&["--max-iterations", "3"], &save);
+    assert_eq!(v["stop_reason"], "iteration_limit", "{v}");
+    assert!(v["iterations"].as_u64().unwrap() <= 3, "{v}");
+    blendfit::io::model_file::ModelFile::read(Path::new(&save)).unwrap_or_else(|e| panic!("{e}"));
+}
