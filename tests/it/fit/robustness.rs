@@ -128,3 +128,66 @@ proptest! {
         }
     }
 }
+
+/// A depth camera's view of an object standing on a table: the table plane's points around
+/// the object's foot (what the camera sees of it: not under the object, not in its shadow)
+/// make up a quarter of the cloud. The robust weights must keep the fit on the object.
+///
+/// Measured at 9bb0661 (fitter unchanged since): clean view fit RMS 0.00677, inlier RMS with
+/// the table 0.14856 (21.95×), 0 of 500 plane points reported as outliers; the fitted
+/// superellipsoid grows huge (a ≈ 5, 171, 36, centre ≈ (−20, −25, 3.6)) so that its flank
+/// passes through both object and table. A smaller share does not save it: with 5 % plane
+/// points the inlier RMS is 43× the clean fit's (0 outliers), with 10 % 2100×; only a table
+/// patch barely wider than the object (side 2.4 instead of 3.6, 25 %) stays near, at 8×.
+#[test]
+#[ignore = "known failure: a table plane (25 % of the cloud) pulls the Se fit off the object: inlier RMS 0.149 vs clean 0.0068 (22x), 0 of 500 plane points counted as outliers"]
+fn stray_table_plane_does_not_ruin_the_fit() {
+    let truth = by_name("cylinder").unwrap(); // radius 0.6, half-height 1.2, axis z, centred
+    let view = [1.0, 0.4, 0.7];
+    let clean = scan(&truth, 1500, Some(view), 0.005, 11);
+    let opts = FitOptions::DEFAULT.with_model(ModelKind::Se);
+    let base = fit(&clean, &opts).unwrap();
+
+    let (radius, half) = (0.6, 1.2);
+    let sigma = 0.005 * truth.size();
+    let d = Vector3::from(view).normalize();
+    // Seen from `view`: the ray from the table point towards the camera misses the cylinder.
+    let seen = |x: f64, y: f64| {
+        let t_top = 2.0 * half / d.z; // the ray leaves the object's height range here
+        let (px, py, dx, dy) = (x, y, d.x * t_top, d.y * t_top);
+        let s = (-(px * dx + py * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        let (cx, cy) = (px + s * dx, py + s * dy);
+        cx * cx + cy * cy > radius * radius
+    };
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    let n_plane = clean.len() / 3; // 25 % of the final cloud
+    let mut plane = Vec::with_capacity(n_plane);
+    while plane.len() < n_plane {
+        let (x, y) = (r.random_range(-1.8..1.8), r.random_range(-1.8..1.8));
+        if seen(x, y) {
+            let z = -half + sigma * (r.random_range(-1.0..1.0) + r.random_range(-1.0..1.0));
+            plane.push(Vector3::new(x, y, z));
+        }
+    }
+    let mut pts = clean.points().to_vec();
+    pts.extend_from_slice(&plane);
+    let res = fit(&cloud(pts), &opts).unwrap();
+    let inl = blendfit::fit::surface_rms(&res.model, clean.points());
+    eprintln!(
+        "table plane: clean fit rms {:.5}, inlier rms {inl:.5} ({:.2}x), outliers {} of {n_plane} plane points ({} points in all)",
+        base.report.rms,
+        inl / base.report.rms,
+        res.report.outliers,
+        clean.len() + n_plane
+    );
+    assert!(
+        inl < 1.5 * base.report.rms,
+        "inlier rms {inl} vs clean fit {}",
+        base.report.rms
+    );
+    assert!(
+        res.report.outliers > n_plane / 2,
+        "outliers reported: {} of {n_plane} plane points",
+        res.report.outliers
+    );
+}
