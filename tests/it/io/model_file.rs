@@ -151,7 +151,9 @@ fn absurd_displacement_grids_are_rejected_before_any_allocation() {
 fn absurd_blend_functions_are_typed_errors() {
     let alpha = |v: &mut Value| v["model"]["shape"]["alpha"].take();
     let set = |controls: Value, knots: Value| {
-        move |v: &mut Value| v["model"]["shape"]["alpha"] = json!({ "controls": controls, "knots": knots })
+        move |v: &mut Value| {
+            v["model"]["shape"]["alpha"] = json!({ "controls": controls, "knots": knots })
+        }
     };
     // Knot counts: none, one, one past the maximum, and a hundred thousand.
     for l in [0usize, 1, 1001, 100_000] {
@@ -174,7 +176,10 @@ fn absurd_blend_functions_are_typed_errors() {
             expected: 10
         }
     );
-    let e = blend(err("bullet", set(json!([]), json!([-FRAC_PI_2, FRAC_PI_2]))));
+    let e = blend(err(
+        "bullet",
+        set(json!([]), json!([-FRAC_PI_2, FRAC_PI_2])),
+    ));
     assert_eq!(
         e,
         BlendError::ControlCount {
@@ -184,7 +189,10 @@ fn absurd_blend_functions_are_typed_errors() {
         }
     );
     // The smallest valid spline parses and round-trips.
-    ok("bullet", set(json!([0.0, 0.5, 1.0]), json!([-FRAC_PI_2, FRAC_PI_2])));
+    ok(
+        "bullet",
+        set(json!([0.0, 0.5, 1.0]), json!([-FRAC_PI_2, FRAC_PI_2])),
+    );
     // Huge finite values in controls and knots.
     let e = blend(err("bullet", |v| {
         v["model"]["shape"]["alpha"]["controls"][4] = json!(1e308)
@@ -277,7 +285,13 @@ fn fuzz_find_long_decimals_read_correctly_rounded_and_round_trip() {
     let mut n = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.file_name().unwrap().to_str().unwrap().starts_with("model_file-") {
+        if path
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with("model_file-")
+        {
             let f = ModelFile::read(&path).unwrap_or_else(|e| panic!("{e}"));
             assert_round_trip(&f);
             n += 1;
