@@ -67,9 +67,13 @@ fn fuzz_seeds_parse() {
         for entry in std::fs::read_dir(seeds.join(dir)).unwrap() {
             let path = entry.unwrap().path();
             let bytes = std::fs::read(&path).unwrap();
-            let l = parse_cloud(&bytes, format, &path.display().to_string())
-                .unwrap_or_else(|e| panic!("{e}"));
-            assert!(!l.cloud.is_empty(), "{}", path.display());
+            let res = parse_cloud(&bytes, format, &path.display().to_string());
+            // The hand-made seeds (`ascii.ply`, …) are valid files; the entries named by their
+            // SHA-1 were grown by the fuzzer and need not be: Ok or a typed error.
+            if path.extension().is_some() {
+                let l = res.unwrap_or_else(|e| panic!("{e}"));
+                assert!(!l.cloud.is_empty(), "{}", path.display());
+            }
         }
     }
 }
