@@ -10,7 +10,7 @@ SECS=${SECONDS_PER_TARGET:-600}
 BIN=${FUZZ_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/release
 LOG_DIR=${LOG_DIR:-logs}
 mkdir -p "$LOG_DIR"
-for t in ${TARGETS:-ply pcd xyz obj stl}; do
+for t in ${TARGETS:-ply pcd xyz obj stl model_file}; do
   mkdir -p "corpus/$t" "artifacts/$t"
   start=$(date +%s)
   : > "$LOG_DIR/$t.log"
