@@ -2,6 +2,7 @@
 //! round trips and output safety, the real data set, and fuzz finds kept as regressions.
 
 mod formats;
+mod model_file;
 mod ply;
 mod props;
 mod real;
@@ -66,11 +67,11 @@ fn fuzz_seeds_parse() {
         for entry in std::fs::read_dir(seeds.join(dir)).unwrap() {
             let path = entry.unwrap().path();
             let bytes = std::fs::read(&path).unwrap();
-            let parsed = parse_cloud(&bytes, format, &path.display().to_string());
-            // Hand-made seeds (named with an extension) are valid files; corpus entries the
-            // fuzzer kept (named by hash) only have to be read without a panic.
+            let res = parse_cloud(&bytes, format, &path.display().to_string());
+            // The hand-made seeds (`ascii.ply`, …) are valid files; the entries named by their
+            // SHA-1 were grown by the fuzzer and need not be: Ok or a typed error.
             if path.extension().is_some() {
-                let l = parsed.unwrap_or_else(|e| panic!("{e}"));
+                let l = res.unwrap_or_else(|e| panic!("{e}"));
                 assert!(!l.cloud.is_empty(), "{}", path.display());
             }
         }
