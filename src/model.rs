@@ -359,10 +359,10 @@ impl Model {
         }
     }
 
-    /// Projects onto the parameter constraints (spec §6.5): unit quaternion, sizes ≥ `a_min`,
-    /// hole sizes ≥ 1, ε ∈ [EPS_MIN, EPS_MAX], blending and deformation constraints; non-finite
-    /// displacement components become 0.
-    pub fn project(&mut self, a_min: f64) {
+    /// Projects onto the parameter constraints (spec §6.5): unit quaternion, sizes in
+    /// `[a_min, a_max]`, hole sizes ≥ 1, ε ∈ [EPS_MIN, EPS_MAX], blending and deformation
+    /// constraints; non-finite displacement components become 0.
+    pub fn project(&mut self, a_min: f64, a_max: f64) {
         self.pose.normalize();
         for c in &mut self.pose.center {
             if !c.is_finite() {
@@ -376,7 +376,7 @@ impl Model {
                 let (lo, hi) = match *n {
                     "a4" | "a5" => (1.0, f64::INFINITY),
                     "eps1" | "eps2" => (EPS_MIN, EPS_MAX),
-                    _ => (a_min, f64::INFINITY),
+                    _ => (a_min, a_max),
                 };
                 *x = if x.is_nan() {
                     lo.max(a_min)

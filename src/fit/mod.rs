@@ -45,6 +45,10 @@ pub const STALL_TOL: f64 = 1e-6;
 pub const MIN_POINTS: usize = 10;
 /// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
 pub const A_MIN: f64 = 1e-3;
+/// Largest size in the normalised frame: 10 RMS radii. A semi-axis longer than that reaches far
+/// beyond every datum (no surface of the data is that far from their centroid), so no data
+/// support it; without the bound a cluttered scan can grow a huge flat side through a table.
+pub const A_MAX: f64 = 10.0;
 
 /// Why a fit could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -399,7 +403,7 @@ impl<'o> Fitter<'o> {
             let attached = self.attach(data, true);
             let active = self.active(set);
             let project = |m: &mut Model| {
-                m.project(A_MIN);
+                m.project(A_MIN, A_MAX);
                 genus::apply_fixed(m);
             };
             let out = solver::step(
