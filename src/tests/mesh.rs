@@ -26,6 +26,15 @@ fn assert_closed_manifold(m: &TriMesh, chi: i64) {
     assert!(m.signed_volume() > 0.0, "outward orientation");
 }
 
+/// No two vertices at the same position: the fold merged every pole and seam copy.
+fn assert_no_duplicate_vertices(m: &TriMesh) {
+    let mut seen = std::collections::HashSet::new();
+    for v in &m.vertices {
+        let key = v.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() });
+        assert!(seen.insert((key.x, key.y, key.z)), "duplicated vertex {v:?}");
+    }
+}
+
 fn shapes() -> Vec<Model> {
     let mut out = Vec::new();
     for &e in &[0.1, 0.5, 1.0, 1.9] {
@@ -72,6 +81,7 @@ fn folded_meshes_are_closed_oriented_manifolds() {
             assert_eq!(mesh.vertices.len(), g.n_nodes());
             let chi = if m.genus == Genus::Zero { 2 } else { 0 };
             assert_closed_manifold(&mesh, chi);
+            assert_no_duplicate_vertices(&mesh);
         }
     }
 }
