@@ -222,7 +222,7 @@ pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
 /// Two-sided error of a fitter on `data`: mean squared datum→surface distance plus mean squared
 /// node→nearest-datum distance. The second term is what tells an empty hole from a membrane
 /// spanning it: data→model distances alone cannot (no datum lies on the membrane).
-fn two_sided(f: &mut Fitter, data: &[Vec3]) -> f64 {
+fn two_sided(f: &mut Fitter, data: &[Vec3]) -> TwoSided {
     f.attach(data, true);
     let d: f64 = f
         .matches
@@ -232,12 +232,36 @@ fn two_sided(f: &mut Fitter, data: &[Vec3]) -> f64 {
         / data.len().max(1) as f64;
     let index = PointIndex::new(data);
     let nodes = f.grid.node_positions(&f.model);
-    let n: f64 = nodes
+    let n2: Vec<f64> = nodes
         .iter()
         .map(|x| index.nearest(x).map_or(0.0, |(_, d2)| d2))
-        .sum::<f64>()
-        / nodes.len().max(1) as f64;
-    d + n
+        .collect();
+    TwoSided {
+        data: d,
+        nodes_mean: n2.iter().sum::<f64>() / n2.len().max(1) as f64,
+        nodes_max: n2.iter().copied().fold(0.0, f64::max),
+    }
+}
+
+/// The parts of the two-sided error.
+#[derive(Debug, Clone, Copy)]
+struct TwoSided {
+    /// Mean squared datum→surface distance.
+    data: f64,
+    /// Mean squared node→nearest-datum distance.
+    nodes_mean: f64,
+    /// Largest squared node→nearest-datum distance (a membrane over a hole shows here).
+    nodes_max: f64,
+}
+
+impl TwoSided {
+    /// Whether `self` (the opened model) beats `closed`: the mean two-sided error drops by
+    /// [`TRIAL_GAIN`], or the worst node gap does while the data are fitted as well (within 5 %).
+    fn beats(&self, closed: &TwoSided) -> bool {
+        let mean = self.data + self.nodes_mean < TRIAL_GAIN * (closed.data + closed.nodes_mean);
+        let gap = self.nodes_max < TRIAL_GAIN * closed.nodes_max && self.data <= 1.05 * closed.data;
+        mean || gap
+    }
 }
 
 /// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), try the
@@ -293,13 +317,16 @@ pub(crate) fn maybe_open_hole(
     closed.run_stage_n(stage, data, set, f.opts.max_stage_iterations);
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
     let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
-    if eo < TRIAL_GAIN * ec && hole >= HOLE_MIN {
+    if eo.beats(&ec) && hole >= HOLE_MIN {
         let node_pull = f.genus_state.node_pull;
         *f = open;
         f.genus_state.node_pull = node_pull;
         if let Some(e) = f.events.last_mut() {
             e.trigger =
-                format!("{text}; kept: two-sided error {eo:.3e} vs {ec:.3e} staying genus 0");
+                format!(
+                "{text}; kept: data {:.3e} vs {:.3e}, node gap² mean {:.3e} vs {:.3e}, max {:.3e} vs {:.3e}; hole {hole:.3} of the size",
+                eo.data, ec.data, eo.nodes_mean, ec.nodes_mean, eo.nodes_max, ec.nodes_max
+            );
         }
         return Some(text);
     }

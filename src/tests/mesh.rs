@@ -31,7 +31,10 @@ fn assert_no_duplicate_vertices(m: &TriMesh) {
     let mut seen = std::collections::HashSet::new();
     for v in &m.vertices {
         let key = v.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() });
-        assert!(seen.insert((key.x, key.y, key.z)), "duplicated vertex {v:?}");
+        assert!(
+            seen.insert((key.x, key.y, key.z)),
+            "duplicated vertex {v:?}"
+        );
     }
 }
 

@@ -158,13 +158,16 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
     assert!(failures.is_empty(), "failures:\n{}", failures.join("\n"));
 }
 
-/// The whole grid of issue 4 (thin and fat tubes, round and square, full and one-view scans).
-/// Known to fail today (measured 4 of 13 pass; see the closing note): single views and the
-/// thin-tube rings often stay genus 0.
+/// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today
+/// (measured 1 of 8 pass; 4 more become genus 1 but miss the hidden half; see the closing note).
 #[test]
-#[ignore = "known failure (issue 4 open): measured 4 of 13 grid cases pass"]
-fn whole_grid_becomes_genus_one() {
-    let failures = run_cases(&grid_cases());
+#[ignore = "known failure (issue 4 open): measured 1 of 8 single-view cases pass"]
+fn single_view_rings_become_genus_one() {
+    let cases: Vec<Case> = grid_cases()
+        .into_iter()
+        .filter(|c| c.view.is_some())
+        .collect();
+    let failures = run_cases(&cases);
     assert!(failures.is_empty(), "failures:\n{}", failures.join("\n"));
 }
 
