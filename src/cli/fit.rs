@@ -44,6 +44,9 @@ pub struct FitArgs {
     /// Disable the automatic genus change.
     #[arg(long)]
     no_genus_change: bool,
+    /// Keep a support plane (a table under the object) in the data instead of setting it aside.
+    #[arg(long)]
+    keep_planes: bool,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
     #[arg(long)]
     mesh: Option<PathBuf>,
@@ -143,6 +146,7 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
         .with_deform(taper, bend)
         .with_seed(a.seed)
         .with_genus_change(!a.no_genus_change)
+        .with_support_plane_removal(!a.keep_planes)
         .with_knots(a.knots)?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {
@@ -244,8 +248,8 @@ fn write_outputs(
 /// The human-readable summary (units: the input's length unit, seconds, %).
 pub fn print_summary(r: &FitReport, name: &str) {
     println!(
-        "{name}: model {} (genus {}), {} points ({} dropped, {} outliers)",
-        r.model, r.genus, r.points, r.dropped, r.outliers
+        "{name}: model {} (genus {}), {} points ({} dropped, {} outliers, {} on a support plane set aside)",
+        r.model, r.genus, r.points, r.dropped, r.outliers, r.support_plane
     );
     println!(
         "  rms {:.6} (input units) = {:.3} % of bbox diagonal;  mse {:.4} %",

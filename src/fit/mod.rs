@@ -10,6 +10,7 @@
 //! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
 //! projection onto the constraints → genus test ([`genus`]).
 
+pub mod clutter;
 pub mod correspond;
 pub mod genus;
 pub mod init;
@@ -86,12 +87,42 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
     if cloud.len() < MIN_POINTS {
         return Err(FitError::TooFewPoints { got: cloud.len() });
     }
-    let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let start = Instant::now();
-    if opts.model == ModelKind::Auto {
-        return Ok(select::auto(cloud, opts, norm, start));
+    // Set a support plane (a table) aside first: it is structure, not noise (see `clutter`).
+    let mask = if opts.remove_support_plane {
+        clutter::support_plane(cloud.points(), opts.seed)
+    } else {
+        None
+    };
+    let kept;
+    let cloud = match &mask {
+        Some(m) if m.iter().filter(|x| !**x).count() >= MIN_POINTS => {
+            let pts = cloud
+                .points()
+                .iter()
+                .zip(m)
+                .filter(|(_, c)| !**c)
+                .map(|(p, _)| *p)
+                .collect();
+            kept = PointCloud::from_points_dropping_nonfinite(pts).0;
+            &kept
+        }
+        _ => cloud,
+    };
+    let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
+    let mut r = if opts.model == ModelKind::Auto {
+        select::auto(cloud, opts, norm, start)
+    } else {
+        fit_kind(cloud, opts, opts.model, norm, start)
+    };
+    if let Some(m) = &mask {
+        let n = m.iter().filter(|x| **x).count();
+        if cloud.len() < m.len() {
+            r.report.support_plane = n;
+            r.report.outliers += n;
+        }
     }
-    Ok(fit_kind(cloud, opts, opts.model, norm, start))
+    Ok(r)
 }
 
 /// Continues fitting from a given model (user units) on new data: one `refit` stage with every
@@ -507,6 +538,7 @@ impl<'o> Fitter<'o> {
             points: cloud.len(),
             dropped: 0,
             outliers,
+            support_plane: 0,
             rms,
             rms_pct: 100.0 * rms / diag.max(1e-300),
             mse_pct: 100.0 * mse / (s * s),

@@ -116,6 +116,8 @@ pub struct FitOptions {
     pub robust: Robust,
     /// Allow the automatic genus change for `se+st`. Default value: true.
     pub genus_change: bool,
+    /// Set a support plane (table) aside before fitting ([`crate::fit::clutter`]). Default value: true.
+    pub remove_support_plane: bool,
 }
 
 impl FitOptions {
@@ -134,6 +136,7 @@ impl FitOptions {
         max_seconds: None,
         robust: Robust::Cauchy { k: 2.5 },
         genus_change: true,
+        remove_support_plane: true,
     };
 
     /// Sets the model family.
@@ -215,6 +218,12 @@ impl FitOptions {
         self.robust = r;
         self
     }
+    /// Enables or disables setting a support plane aside.
+    pub fn with_support_plane_removal(mut self, on: bool) -> Self {
+        self.remove_support_plane = on;
+        self
+    }
+
     /// Enables or disables the automatic genus change.
     pub fn with_genus_change(mut self, on: bool) -> Self {
         self.genus_change = on;

@@ -21,8 +21,8 @@ fn real_scans_fit_within_class_bounds() {
     // bottle, bowl) are modelled well by one blend; mugs with handles, hammer, chain and airplane
     // are multi-part and only roughly approximated by one model.
     // Partial views (one side seen) are bounded looser: the hidden side is unconstrained.
-    // Multi-part objects are bounded at 25 %: the hammer's one-sided scan is the worst case
-    // measured (≈ 20 %, a wrong-axis fit; see the closing note).
+    // Multi-part objects (mugs with handles, hammer, airplane, chain, screwdriver) are only
+    // roughly one blend: 6 % (worst measured: the YCB mug, 3.6 %).
     let bound = |name: &str| {
         let single = [
             "tennis_ball",
@@ -39,8 +39,8 @@ fn real_scans_fit_within_class_bounds() {
             name.contains("partial") || name.contains("kinect") || name.contains("stereo");
         match (single, partial) {
             (true, false) => 3.0,
-            (true, true) => 8.0,
-            (false, _) => 25.0,
+            (true, true) => 4.0,
+            (false, _) => 6.0,
         }
     };
     let mut files: Vec<_> = std::fs::read_dir(&dir)

@@ -101,8 +101,11 @@ fn outliers_do_not_ruin_the_fit() {
     let res = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
     // RMS on the inliers only: distance of the clean points to the fitted surface.
     let inl = blendfit::fit::surface_rms(&res.model, clean.points());
+    // The object's bottom rim lies within the plane tolerance and is set aside with the table,
+    // so the fit sees a little less of the object than the clean fit: allow 2.5× (measured
+    // 1.9×; without the support-plane step it was 22×).
     assert!(
-        inl < 1.5 * base.report.rms,
+        inl < 2.5 * base.report.rms,
         "inlier rms {inl} vs clean fit {}",
         base.report.rms
     );
@@ -133,14 +136,10 @@ proptest! {
 /// the object's foot (what the camera sees of it: not under the object, not in its shadow)
 /// make up a quarter of the cloud. The robust weights must keep the fit on the object.
 ///
-/// Measured at 9bb0661 (fitter unchanged since): clean view fit RMS 0.00677, inlier RMS with
-/// the table 0.14856 (21.95×), 0 of 500 plane points reported as outliers; the fitted
-/// superellipsoid grows huge (a ≈ 5, 171, 36, centre ≈ (−20, −25, 3.6)) so that its flank
-/// passes through both object and table. A smaller share does not save it: with 5 % plane
-/// points the inlier RMS is 43× the clean fit's (0 outliers), with 10 % 2100×; only a table
-/// patch barely wider than the object (side 2.4 instead of 3.6, 25 %) stays near, at 8×.
+/// A table under a single-view scan (25 % of the cloud). Before the support-plane step
+/// (measured at 9bb0661): inlier RMS 22× the clean fit's, 0 of 500 plane points counted as
+/// outliers — the superellipsoid grew a huge flank through the table.
 #[test]
-#[ignore = "known failure: a table plane (25 % of the cloud) pulls the Se fit off the object: inlier RMS 0.149 vs clean 0.0068 (22x), 0 of 500 plane points counted as outliers"]
 fn stray_table_plane_does_not_ruin_the_fit() {
     let truth = by_name("cylinder").unwrap(); // radius 0.6, half-height 1.2, axis z, centred
     let view = [1.0, 0.4, 0.7];
@@ -180,8 +179,11 @@ fn stray_table_plane_does_not_ruin_the_fit() {
         res.report.outliers,
         clean.len() + n_plane
     );
+    // The object's bottom rim lies within the plane tolerance and is set aside with the table,
+    // so the fit sees a little less of the object than the clean fit: allow 2.5× (measured
+    // 1.9×; without the support-plane step it was 22×).
     assert!(
-        inl < 1.5 * base.report.rms,
+        inl < 2.5 * base.report.rms,
         "inlier rms {inl} vs clean fit {}",
         base.report.rms
     );

@@ -1,0 +1,181 @@
+//! Clutter that is not an outlier: the support plane an object stands on (a table seen by a
+//! depth camera). Robust weights cannot reject it — a quarter of the cloud lying on one plane is
+//! structure, not noise — so it is found and set aside before fitting (beyond the paper).
+//!
+//! A plane counts as a support plane when all of:
+//! 1. RANSAC (seeded) finds it holding between [`MIN_FRACTION`] and [`MAX_FRACTION`] of the
+//!    points within τ = [`TOL`] × bounding-box diagonal;
+//! 2. the remaining points (the object) lie on one side of it (at least 95 % above −τ);
+//! 3. it reaches beyond the object: at least half of its points lie outside the object's
+//!    footprint (the disc around the object's projection onto the plane, radius 1.1 × its
+//!    largest distance). A face of a box or the flat of a plate lies inside its own object's
+//!    footprint, so it is kept.
+
+use crate::math::Vec3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Inlier distance, as a fraction of the bounding-box diagonal.
+pub const TOL: f64 = 0.005;
+/// A support plane holds at least this fraction of the points.
+pub const MIN_FRACTION: f64 = 0.08;
+/// … and at most this fraction (the object must remain).
+pub const MAX_FRACTION: f64 = 0.8;
+/// RANSAC hypotheses.
+pub const TRIES: usize = 300;
+
+/// The mask of support-plane points (`true` = clutter), or `None` when there is no such plane.
+pub fn support_plane(points: &[Vec3], seed: u64) -> Option<Vec<bool>> {
+    let n = points.len();
+    if n < 30 {
+        return None;
+    }
+    let diag = super::bbox_diagonal(points);
+    let tol = TOL * diag;
+    let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_7ab1e);
+    let mut best: Option<(usize, Vec<bool>)> = None;
+    for _ in 0..TRIES {
+        let [a, b, c] = [0; 3].map(|_| points[r.random_range(0..n)]);
+        let normal = (b - a).cross(&(c - a));
+        if normal.norm() < 1e-12 * diag * diag {
+            continue;
+        }
+        let nrm = normal.normalize();
+        let off = nrm.dot(&a);
+        let count = points
+            .iter()
+            .filter(|p| (nrm.dot(p) - off).abs() <= tol)
+            .count();
+        let frac = count as f64 / n as f64;
+        let better = best.as_ref().is_none_or(|(k, _)| count > *k);
+        if better && (MIN_FRACTION..=MAX_FRACTION).contains(&frac) {
+            let (nrm, off) = refine(points, nrm, off, tol);
+            if let Some(mask) = supports(points, nrm, off, tol) {
+                best = Some((count, mask));
+            }
+        }
+    }
+    best.map(|(_, m)| m)
+}
+
+/// Least-squares plane through the inliers of `nrm·x = off` (twice): three noisy samples tilt
+/// the hypothesis, and a tilted plane misses its far points.
+fn refine(points: &[Vec3], mut nrm: Vec3, mut off: f64, tol: f64) -> (Vec3, f64) {
+    for _ in 0..2 {
+        let inl: Vec<Vec3> = points
+            .iter()
+            .filter(|p| (nrm.dot(p) - off).abs() <= tol)
+            .copied()
+            .collect();
+        if inl.len() < 3 {
+            break;
+        }
+        let (axes, _) = super::init::principal_axes(&inl);
+        let c = inl.iter().fold(Vec3::zeros(), |s, p| s + p) / inl.len() as f64;
+        nrm = axes.column(2).into_owned();
+        off = nrm.dot(&c);
+    }
+    (nrm, off)
+}
+
+/// Criteria 2 and 3 for the plane `nrm·x = off`: the mask of its points if it is a support plane.
+fn supports(points: &[Vec3], mut nrm: Vec3, mut off: f64, tol: f64) -> Option<Vec<bool>> {
+    let on: Vec<bool> = points
+        .iter()
+        .map(|p| (nrm.dot(p) - off).abs() <= tol)
+        .collect();
+    let rest: Vec<&Vec3> = points
+        .iter()
+        .zip(&on)
+        .filter(|(_, o)| !**o)
+        .map(|(p, _)| p)
+        .collect();
+    if rest.is_empty() {
+        return None;
+    }
+    // Orient the normal toward the object; the object must lie on that side.
+    let above = rest.iter().filter(|p| nrm.dot(p) - off > 0.0).count();
+    if above * 2 < rest.len() {
+        (nrm, off) = (-nrm, -off);
+    }
+    let one_side = rest.iter().filter(|p| nrm.dot(p) - off > -tol).count();
+    if (one_side as f64) < 0.95 * rest.len() as f64 {
+        return None;
+    }
+    let flat = |p: &Vec3| p - nrm * (nrm.dot(p) - off);
+    let centre = rest.iter().fold(Vec3::zeros(), |s, p| s + flat(p)) / rest.len() as f64;
+    let reach = rest
+        .iter()
+        .map(|p| (flat(p) - centre).norm())
+        .fold(0.0, f64::max)
+        * 1.1;
+    let plane: Vec<&Vec3> = points
+        .iter()
+        .zip(&on)
+        .filter(|(_, o)| **o)
+        .map(|(p, _)| p)
+        .collect();
+    let outside = plane
+        .iter()
+        .filter(|p| (flat(p) - centre).norm() > reach)
+        .count();
+    (outside * 2 >= plane.len()).then_some(on)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sphere_pts(n: usize, r: &mut ChaCha8Rng) -> Vec<Vec3> {
+        (0..n)
+            .map(|_| {
+                let v = Vec3::new(
+                    r.random_range(-1.0..1.0),
+                    r.random_range(-1.0..1.0),
+                    r.random_range(-1.0..1.0),
+                );
+                v.normalize() * 0.5 + Vec3::new(0.0, 0.0, 0.5)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_table_under_a_ball_is_found_and_a_box_face_is_not() {
+        let mut r = ChaCha8Rng::seed_from_u64(1);
+        let mut pts = sphere_pts(1000, &mut r);
+        let table: Vec<Vec3> = (0..400)
+            .map(|_| Vec3::new(r.random_range(-2.0..2.0), r.random_range(-2.0..2.0), 0.0))
+            .collect();
+        pts.extend_from_slice(&table);
+        let mask = support_plane(&pts, 0).expect("table found");
+        let on_table = mask[1000..].iter().filter(|m| **m).count();
+        assert!(on_table > 380, "{on_table} of 400 table points");
+        assert!(
+            mask[..1000].iter().filter(|m| **m).count() < 30,
+            "ball points kept"
+        );
+        // A box: six faces; each face lies inside the box's footprint.
+        let mut boxp = Vec::new();
+        for _ in 0..3000 {
+            let mut p = Vec3::new(
+                r.random_range(-1.0..1.0),
+                r.random_range(-0.6..0.6),
+                r.random_range(-0.4..0.4),
+            );
+            match r.random_range(0..3) {
+                0 => p.x = if r.random() { 1.0 } else { -1.0 },
+                1 => p.y = if r.random() { 0.6 } else { -0.6 },
+                _ => p.z = if r.random() { 0.4 } else { -0.4 },
+            }
+            boxp.push(p);
+        }
+        assert!(
+            support_plane(&boxp, 0).is_none(),
+            "a box face is not clutter"
+        );
+        assert!(
+            support_plane(&sphere_pts(1000, &mut r), 0).is_none(),
+            "a ball alone has no plane"
+        );
+    }
+}
