@@ -43,11 +43,13 @@ fn planar_collinear_huge_and_tiny_clouds_give_finite_constrained_fits() {
         .map(|p| p * 1e9 + Vector3::repeat(3e9))
         .collect();
     let tiny: Vec<_> = sphere.points().iter().map(|p| p * 1e-9).collect();
+    let doubled: Vec<_> = sphere.points().iter().flat_map(|p| [*p, *p]).collect();
     for (name, pts) in [
         ("planar", planar),
         ("collinear", line),
         ("huge", huge),
         ("tiny", tiny),
+        ("every point twice", doubled),
     ] {
         let res = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
         let q = res.model.params();
