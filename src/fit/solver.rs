@@ -232,3 +232,90 @@ pub fn pseudo_inverse(h: &DMatrix<f64>) -> DMatrix<f64> {
     svd.pseudo_inverse(1e-10 * smax.max(1e-300))
         .unwrap_or_else(|_| DMatrix::zeros(h.nrows(), h.ncols()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::correspond::correspond;
+    use crate::fit::options::Correspondence;
+    use crate::mesh::NodeGrid;
+    use crate::synth::sample_surface;
+    use crate::tests::fd::{random_model, rng};
+
+    /// Data from a perturbed copy of `m`, matched to `m` by closest point.
+    fn attached(m: &Model, seed: u64) -> Vec<Attached> {
+        let mut truth = m.clone();
+        let mut q = truth.params();
+        for (k, x) in q.iter_mut().enumerate() {
+            *x *= 1.0 + 0.05 * ((seed as f64 + k as f64) * 1.7).sin();
+        }
+        truth.set_params(&q);
+        truth.project(1e-3, 1e3);
+        let pts: Vec<Vec3> = sample_surface(&truth, 300, 0.0, seed)
+            .unwrap()
+            .into_iter()
+            .map(|s| s.point)
+            .collect();
+        let mut matches = Vec::new();
+        let grid = NodeGrid::new(17, 17, m.genus).unwrap();
+        correspond(m, grid, &pts, Correspondence::Surface, &mut matches, true);
+        pts.iter()
+            .zip(matches)
+            .map(|(z, mm)| Attached {
+                z: *z,
+                m: mm.unwrap(),
+                w: 1.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_small_dynamics_step_lowers_the_energy_and_keeps_the_constraints() {
+        let mut r = rng(31);
+        for trial in 0..40 {
+            let mut m = random_model(&mut r, trial, trial % 3 == 0);
+            m.displacements = None;
+            if m.genus == crate::model::Genus::One {
+                continue; // a single supertoroid; blends are covered by kinds 2 and 3
+            }
+            let project = |x: &mut Model| {
+                x.project(1e-3, 1e3);
+                crate::fit::genus::apply_fixed(x); // the genus constraints, as the fitter does
+            };
+            project(&mut m);
+            let data = attached(&m, trial as u64);
+            let active: Vec<usize> = (0..m.params().len()).collect();
+            for lm in [false, true] {
+                let mut mm = m.clone();
+                let mut st = StepState { dt: 1e-3, mu: 1e-3 };
+                let out = step(
+                    &mut mm,
+                    &data,
+                    &active,
+                    Residual::Projected,
+                    lm,
+                    &mut st,
+                    &project,
+                );
+                // f_q = −∇E: a small step along it must be accepted and strictly lower E.
+                assert!(out.accepted, "trial {trial} lm {lm}: no descent");
+                assert!(
+                    out.e_after < out.e_before,
+                    "trial {trial} lm {lm}: {} >= {}",
+                    out.e_after,
+                    out.e_before
+                );
+                assert!(
+                    mm.check().is_ok(),
+                    "constraints after a step: {:?}",
+                    mm.check()
+                );
+                // The energy the step reports is the frozen-match energy at the new state.
+                assert!(
+                    (energy(&mm, &data, Residual::Projected) - out.e_after).abs()
+                        <= 1e-12 * (1.0 + out.e_after)
+                );
+            }
+        }
+    }
+}

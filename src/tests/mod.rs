@@ -3,6 +3,6 @@
 //! (spec §5.3–5.4).
 
 mod displacement;
-mod fd;
+pub(crate) mod fd;
 mod geometry;
 mod mesh;
