@@ -92,9 +92,14 @@ pub fn principal_axes(points: &[Vec3]) -> (Mat3, Vec3) {
 }
 
 /// Candidate starts: (rotation, semi-axes a1, a2, a3) with model z along principal axis k.
+///
+/// With `both_x`, each blending axis is also tried with the model x axis along either remaining
+/// principal axis: bending acts in the model's x–z plane only, so the bend's direction must be
+/// one of the starts (measured: with one choice, 3 of 6 random poses of a bent rod missed it).
 pub fn candidate_frames(
     points: &[Vec3],
     both_directions: bool,
+    both_x: bool,
 ) -> Vec<(UnitQuaternion<f64>, [f64; 3])> {
     let (axes, sd) = principal_axes(points);
     let mut out = Vec::new();
@@ -103,15 +108,20 @@ pub fn candidate_frames(
             if sign < 0.0 && !both_directions {
                 continue;
             }
-            let z: Vec3 = axes.column(k) * sign;
-            let x: Vec3 = axes.column((k + 1) % 3).into();
-            let y = z.cross(&x);
-            let r = Rotation3::from_matrix_unchecked(Mat3::from_columns(&[x, y, z]));
-            let a = |i: usize| (3f64.sqrt() * sd[i]).max(0.05);
-            out.push((
-                UnitQuaternion::from_rotation_matrix(&r),
-                [a((k + 1) % 3), a((k + 2) % 3), a(k)],
-            ));
+            for (xi, yi) in [((k + 1) % 3, (k + 2) % 3), ((k + 2) % 3, (k + 1) % 3)] {
+                if xi == (k + 2) % 3 && !both_x {
+                    continue;
+                }
+                let z: Vec3 = axes.column(k) * sign;
+                let x: Vec3 = axes.column(xi).into();
+                let y = z.cross(&x);
+                let r = Rotation3::from_matrix_unchecked(Mat3::from_columns(&[x, y, z]));
+                let a = |i: usize| (3f64.sqrt() * sd[i]).max(0.05);
+                out.push((
+                    UnitQuaternion::from_rotation_matrix(&r),
+                    [a(xi), a(yi), a(k)],
+                ));
+            }
         }
     }
     out

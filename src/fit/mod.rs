@@ -171,7 +171,7 @@ fn fit_kind(
     let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
     let blended = kind != ModelKind::Se;
     let mut best: Option<Fitter> = None;
-    for (rot, a) in init::candidate_frames(&sub, blended) {
+    for (rot, a) in init::candidate_frames(&sub, blended, opts.bend) {
         let mut f = Fitter::new(initial_model(kind, opts, rot, a), opts, start);
         f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
         f.run_stage("rough", &sub, StageSet::Rough);

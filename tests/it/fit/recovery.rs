@@ -121,3 +121,42 @@ fn single_view_box_is_not_a_flat_shell() {
         "chamfer to the full true surface {c:.4} of the model size"
     );
 }
+
+fn check_bent(truth: &Model, seed: u64) {
+    let cloud = scan(truth, 2000, None, 0.005, seed);
+    let r = fit(
+        &cloud,
+        &FitOptions::DEFAULT
+            .with_model(ModelKind::Se)
+            .with_deform(false, true),
+    )
+    .unwrap();
+    assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "bent");
+    // Bend magnitude |b1| = 0.4 (its sign goes with the rotation about z), extent b3 = 0.5.
+    let p = |n: &str| {
+        r.report
+            .parameters
+            .iter()
+            .find(|p| p.name == n)
+            .unwrap()
+            .value
+    };
+    assert!(
+        (p("deform.bend_amount").abs() - 0.4).abs() < 0.04,
+        "b1 {}",
+        p("deform.bend_amount")
+    );
+    assert!(
+        (p("deform.bend_extent") - 0.5).abs() < 0.05,
+        "b3 {}",
+        p("deform.bend_extent")
+    );
+}
+
+#[test]
+#[ignore = "known failure (issue 3 open): about 2 of 3 scans recover the bend (4 of 6 random poses; the unrotated rod fails for one sampling seed); the rest stay at the straight-rod fit (rms 4-6 σ)"]
+fn bent_shape_recovered_from_random_poses() {
+    for seed in 0..6 {
+        check_bent(&posed(by_name("bent").unwrap(), seed), seed);
+    }
+}
