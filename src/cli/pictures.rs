@@ -36,7 +36,7 @@ pub struct RenderArgs {
     /// Number of views tiled side by side (1–3).
     #[arg(long, conflicts_with = "trace")]
     views: Option<usize>,
-    /// A `fit --trace` file: draw the sequence of the fit instead (after the first iteration,
+    /// A `fit --trace` file: draw the sequence of the fit instead (the initial model,
     /// each stage's end, a genus change's pinch and opened hole) side by side, α(u) beneath;
     /// MODEL gives the model family (e.g. the fit's `--save` file).
     #[arg(long, conflicts_with = "view")]
@@ -185,7 +185,7 @@ pub fn plot_cmd(a: PlotArgs) -> Result<()> {
 }
 
 /// Writes `DIR/index.html`, the report of [`blendfit::report::fit_report`]: summary, parameter
-/// and stage tables, the model after the first iteration, at each stage's end (and a genus
+/// and stage tables, the initial model, at each stage's end (and a genus
 /// change's pinch and opened hole) with α(u), the final fit from three views, α(u),
 /// convergence and residual histogram.
 pub fn write_fit_report(

@@ -174,6 +174,7 @@ fn fit_kind(
     for (rot, a) in init::candidate_frames(&sub, blended, opts.bend) {
         let mut f = Fitter::new(initial_model(kind, opts, rot, a), opts, start);
         f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
+        f.record_initial(&sub);
         f.run_stage("rough", &sub, StageSet::Rough);
         if kind == ModelKind::SeSt {
             f.copy_sizes_to_torus();
@@ -404,6 +405,20 @@ impl<'o> Fitter<'o> {
         out
     }
 
+    /// Records the starting state as trace entry 0 (stage `initial`), so that the trace (and the
+    /// report's first frame) shows the model before any step.
+    fn record_initial(&mut self, data: &[Vec3]) {
+        self.attach(data, true);
+        self.trace.push((
+            "initial".into(),
+            self.last_rms,
+            self.model.genus,
+            self.model.params(),
+            Some("initial model".into()),
+        ));
+        self.matches.clear();
+    }
+
     /// Runs one stage until converged, its budget, or a global limit.
     fn run_stage(&mut self, name: &str, data: &[Vec3], set: StageSet) {
         self.run_stage_n(name, data, set, self.opts.max_stage_iterations);
@@ -529,7 +544,7 @@ impl<'o> Fitter<'o> {
             .iter()
             .enumerate()
             .map(|(i, (stage, r, g, q, ev))| {
-                trace_record(&self.model, i + 1, stage, r * s, *g, q, ev.clone(), norm)
+                trace_record(&self.model, i, stage, r * s, *g, q, ev.clone(), norm)
             })
             .collect();
         let report = FitReport {

@@ -1,5 +1,5 @@
 //! The report of one fit, built from a [`FitResult`] and its data: the sequence of the paper's
-//! Figs. 7–9 (the model after the first iteration, at each stage's end, at a genus change's
+//! Figs. 7–9 (the initial model, at each stage's end, at a genus change's
 //! pinch and once the hole has opened, the final fit from three views), α(u) beside each
 //! stage's model and on its own for the final fit, the convergence plot with the stages
 //! marked, the residual histogram, and the summary, parameter and stage tables with units.
@@ -179,7 +179,7 @@ impl<'a> Painter<'a> {
     }
 }
 
-/// The paper's Figs. 7–9 as one image: the model after the first iteration, at each stage's
+/// The paper's Figs. 7–9 as one image: the initial model, at each stage's
 /// end and at a genus change's pinch and opened hole (see [`genus_frames`]), side by side,
 /// each `size` pixels with the data coloured by distance, its stage name written in the corner
 /// and, for blends, α(u) beneath. `template` gives the model family (e.g. the saved fit);
@@ -203,17 +203,26 @@ pub fn sequence_image(
 fn sequence(trace: &[TraceRecord]) -> Vec<(usize, String, String)> {
     let mut frames: Vec<(usize, String, String)> = Vec::new();
     if let Some(t) = trace.first() {
-        frames.push((
-            0,
-            "iteration 1".into(),
-            format!(
-                "after the first iteration (stage '{}'; the fit keeps no earlier state), \
-                 RMS {:.4}",
-                t.stage, t.rms
-            ),
-        ));
+        let (label, caption) = if t.stage == "initial" {
+            (
+                "initial".to_string(),
+                format!("the initial model (before any step), RMS {:.4}", t.rms),
+            )
+        } else {
+            (
+                "iteration 1".to_string(),
+                format!(
+                    "after the first iteration (stage '{}'), RMS {:.4}",
+                    t.stage, t.rms
+                ),
+            )
+        };
+        frames.push((0, label, caption));
     }
-    for i in stage_ends(trace) {
+    for i in stage_ends(trace)
+        .into_iter()
+        .filter(|&i| trace[i].stage != "initial")
+    {
         let t = &trace[i];
         frames.push((
             i,
@@ -292,7 +301,7 @@ fn png(caption: String, img: &Image) -> Figure {
 
 /// The report of `result` fitted to `points` (the cloud, in input units), titled `title`.
 ///
-/// Figures, in order: the frames of the sequence (after the first iteration; the end of each
+/// Figures, in order: the frames of the sequence (the initial model; the end of each
 /// stage, captioned `end of stage '…'`; for each genus change the pinch and the opened hole),
 /// each the model with the data coloured by distance and, for a blend, its α(u) beneath; the
 /// final fit from three views; α(u) of the final model; RMS against iteration with the stage

@@ -276,7 +276,7 @@ fn experiments_quick_writes_an_index_and_one_report_per_fit() {
         String::from_utf8_lossy(&out.stderr)
     );
     let img = blendfit::render::Image::from_png(&std::fs::read(&seq).unwrap()).unwrap();
-    // iteration 1, rough, blend, shape, final (plus two frames per genus change)
+    // initial, rough, blend, shape, final (plus two frames per genus change)
     assert_eq!((img.width() + 4) % 204, 0, "whole 200-px frames 4 px apart");
     assert!((img.width() + 4) / 204 >= 5);
     assert!(img.height() > 160, "α(u) beneath");

@@ -309,12 +309,18 @@ fn fit_report_shows_one_frame_per_stage_then_the_final_views() {
     let caps = captions(&report);
     let stages: Vec<&str> = r.report.stages.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(stages, ["rough", "blend", "shape", "final"]);
-    assert!(caps[0].starts_with("after the first iteration"));
+    assert!(caps[0].starts_with("the initial model"), "{}", caps[0]);
+    assert_eq!(r.trace[0].stage, "initial");
+    assert_eq!(r.trace[0].iteration, 0);
     let ends: Vec<usize> = (0..caps.len())
         .filter(|&i| caps[i].contains("end of stage '"))
         .collect();
     assert_eq!(ends.len(), stages.len(), "one frame per stage: {caps:?}");
-    assert_eq!(stage_ends(&r.trace).len(), stages.len());
+    assert_eq!(
+        stage_ends(&r.trace).len(),
+        stages.len() + 1,
+        "the initial record is its own run"
+    );
     for (k, name) in stages.iter().enumerate() {
         assert!(caps[ends[k]].contains(&format!("end of stage '{name}'")));
     }
