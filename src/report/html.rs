@@ -28,20 +28,9 @@ window.addEventListener('load', function () {
 });
 ";
 
-/// Escapes text for HTML content and attribute values.
+/// Escapes text for HTML content and attribute values (the same five characters as XML).
 fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            _ => out.push(c),
-        }
-    }
-    out
+    crate::render::plot::escape(s)
 }
 
 /// `x` with 6 significant digits: fixed notation for 1e-4 ≤ |x| < 1e6, else scientific.

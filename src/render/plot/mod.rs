@@ -25,6 +25,8 @@ mod histogram;
 mod raster;
 mod svg;
 
+pub(crate) use svg::escape;
+
 pub use alpha::alpha_plot;
 pub use axes::nice_ticks;
 pub use convergence::convergence_plot;
