@@ -38,8 +38,6 @@ pub const DWELL: usize = 20;
 
 /// Both end control values at or above this start a trial opening of the hole.
 pub const TRIAL_C: f64 = 0.35;
-/// Iterations each side of a trial runs.
-pub const TRIAL_ITERS: usize = 25;
 /// The opened model must bring the two-sided error below this fraction of the closed one's.
 pub const TRIAL_GAIN: f64 = 0.8;
 
@@ -264,10 +262,11 @@ impl TwoSided {
     }
 }
 
-/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), try the
-/// switch — pinch, refold as a torus, let the data pull the hole open for [`TRIAL_ITERS`]
-/// iterations — against staying genus 0 for as long, and keep the torus only if it lowers the
-/// two-sided error by the factor [`TRIAL_GAIN`]. Returns the event text when the genus changed.
+/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), or once
+/// (in a stage moving every parameter) both poles span empty space ([`POLE_GAP`]), try the
+/// switch — pinch, refold as a torus, let the data pull the hole open with plain springs until
+/// the stage converges — against staying genus 0 as long, and keep the torus only if the hole
+/// opened (≥ [`HOLE_MIN`]) and [`TwoSided::beats`] holds. Returns the event text on a switch.
 pub(crate) fn maybe_open_hole(
     f: &mut Fitter,
     stage: &str,
@@ -331,7 +330,8 @@ pub(crate) fn maybe_open_hole(
         return Some(text);
     }
     f.genus_state.next_trial = lo + 0.15;
-    f.iterations += 2 * TRIAL_ITERS.min(open.iterations.saturating_sub(f.iterations));
+    // A rejected trial still cost its iterations: count both sides.
+    f.iterations += (open.iterations - f.iterations) + (closed.iterations - f.iterations);
     None
 }
 
