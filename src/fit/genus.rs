@@ -65,8 +65,8 @@ pub const POLE_GAP: f64 = 0.1;
 /// True when both poles of the genus-0 mesh are farther than [`POLE_GAP`] × size from every
 /// datum: the sphere's caps then span a hole that the data do not support (a ring seen from any
 /// side, or a flat ring whose caps have no reason to dimple).
-fn poles_unsupported(f: &Fitter, data: &[Vec3]) -> bool {
-    let index = PointIndex::new(data);
+fn poles_unsupported(f: &mut Fitter, data: &[Vec3]) -> bool {
+    let index = f.data_index(data);
     let size = f.model.size();
     let grid = f.grid;
     [0, grid.n_nodes() - 1].iter().all(|&id| {
@@ -228,7 +228,7 @@ fn two_sided(f: &mut Fitter, data: &[Vec3]) -> TwoSided {
         .map(|m| m.map_or(0.0, |m| m.dist * m.dist))
         .sum::<f64>()
         / data.len().max(1) as f64;
-    let index = PointIndex::new(data);
+    let index = f.data_index(data);
     let nodes = f.grid.node_positions(&f.model);
     let n2: Vec<f64> = nodes
         .iter()
@@ -281,7 +281,7 @@ pub(crate) fn maybe_open_hole(
     else {
         return None;
     };
-    let c = alpha.controls();
+    let c = alpha.controls().to_vec();
     let lo = c[0].min(c[c.len() - 1]);
     if f.model.genus != Genus::Zero {
         return None;
@@ -347,13 +347,13 @@ pub fn unclaimed_node_pulls(
     m: &Model,
     grid: NodeGrid,
     data: &[Vec3],
+    index: &PointIndex,
     matches: &[Option<Match>],
 ) -> Vec<Attached> {
     let mut claimed = vec![false; grid.n_nodes()];
     for mm in matches.iter().flatten() {
         claimed[nearest_grid(grid, mm.u, mm.v)] = true;
     }
-    let index = PointIndex::new(data);
     let mut out = Vec::new();
     for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {
         let uv = grid.node_uv(id);

@@ -29,6 +29,7 @@ use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::pose::Pose;
 use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
+use crate::spatial::PointIndex;
 use correspond::Match;
 use init::Normalization;
 use rand::seq::SliceRandom;
@@ -281,6 +282,8 @@ pub(crate) struct Fitter<'o> {
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
+    /// Cached k-d tree over the data in use, keyed by the slice's address and length.
+    data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
     pub(crate) genus_state: genus::GenusState,
     start: Instant,
 }
@@ -302,6 +305,7 @@ impl<'o> Fitter<'o> {
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
             plain_springs: false,
+            data_index: None,
             genus_state: genus::GenusState::default(),
             start,
         }
@@ -395,14 +399,30 @@ impl<'o> Fitter<'o> {
             })
             .collect();
         if self.genus_state.node_pull {
+            let index = self.data_index(data);
             out.extend(genus::unclaimed_node_pulls(
                 &self.model,
                 self.grid,
                 data,
+                &index,
                 &self.matches,
             ));
         }
         out
+    }
+
+    /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every
+    /// iteration was the node pulls' main cost).
+    pub(crate) fn data_index(&mut self, data: &[Vec3]) -> std::sync::Arc<PointIndex> {
+        let key = (data.as_ptr() as usize, data.len());
+        match &self.data_index {
+            Some((k, idx)) if *k == key => idx.clone(),
+            _ => {
+                let idx = std::sync::Arc::new(PointIndex::new(data));
+                self.data_index = Some((key, idx.clone()));
+                idx
+            }
+        }
     }
 
     /// Records the starting state as trace entry 0 (stage `initial`), so that the trace (and the
