@@ -1,16 +1,10 @@
 //! Fuzz target: the stl reader must return Ok or a typed error, never panic or hang.
 #![no_main]
 
-use blendfit::io::{parse_cloud, CloudFormat};
+#[path = "cloud_check.rs"]
+mod cloud_check;
+
+use blendfit::io::CloudFormat;
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    match parse_cloud(data, CloudFormat::Stl, "fuzz.stl") {
-        Ok(loaded) => assert!(loaded
-            .cloud
-            .points()
-            .iter()
-            .all(|p| p.iter().all(|c| c.is_finite()))),
-        Err(e) => drop(e.to_string()),
-    }
-});
+fuzz_target!(|data: &[u8]| cloud_check::check(data, CloudFormat::Stl, "fuzz.stl"));
