@@ -50,6 +50,8 @@ fn superellipsoid_recovered_from_random_poses() {
         .unwrap();
         assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "se");
         // Sizes: the sorted semi-axes match within 3 % (axis order may be permuted by symmetry).
+        // With 0.5 % noise on 2000 points the semi-axes are determined to well under 1 %; 3 %
+        // still fails a fit that traded size for squareness (a common local minimum).
         let q = r.model.params();
         let mut got = [q[7], q[8], q[9]];
         got.sort_by(f64::total_cmp);
