@@ -47,6 +47,9 @@ pub struct FitArgs {
     /// Keep a support plane (a table under the object) in the data instead of setting it aside.
     #[arg(long)]
     keep_planes: bool,
+    /// Keep isolated points (stray returns far from every other point) instead of setting them aside.
+    #[arg(long)]
+    keep_sparse: bool,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
     #[arg(long)]
     mesh: Option<PathBuf>,
@@ -147,6 +150,7 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
         .with_seed(a.seed)
         .with_genus_change(!a.no_genus_change)
         .with_support_plane_removal(!a.keep_planes)
+        .with_sparse_point_removal(!a.keep_sparse)
         .with_knots(a.knots)?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {

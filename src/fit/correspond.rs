@@ -53,9 +53,25 @@ pub fn chart(genus: Genus, mut u: f64, mut v: f64) -> (f64, f64) {
     (u, wrap_pi(v))
 }
 
-/// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0).
+/// Offset of a seed whose tangent vanishes. On a coordinate line θ ∈ (π/2)ℤ (every node row
+/// u = 0, v = 0, ±π/2, π) the factor `|sin θ|^(ε−1)` or `|cos θ|^(ε−1)` of a superquadric's
+/// tangent is 0 when ε > 1, and Gauss–Newton cannot leave the line. Measured: a bent rod's fit
+/// (ε1 = 1.005) kept 156 of 2000 data stuck on the equator at 5–20 σ. Only a vanishing tangent
+/// is moved: for ε < 1 the tangent is large but finite there, and a fixed offset would jump far
+/// along the surface (ε1 = 0.1: u = 1e−3 is already half-way up a cylinder's wall).
+pub const SEED_NUDGE: f64 = 1e-3;
+
+/// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0) (moved off a line
+/// where a tangent vanishes first, see [`SEED_NUDGE`]).
 pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
     let (mut u, mut v) = (u0, v0);
+    let e0 = model.tangents(&Uv::new(u, v));
+    let tiny = 1e-12 * (e0.xu.norm() + e0.xv.norm() + e0.x.norm() + 1e-300);
+    if e0.xu.norm() <= tiny || e0.xv.norm() <= tiny {
+        let du = if e0.xu.norm() <= tiny { SEED_NUDGE } else { 0.0 };
+        let dv = if e0.xv.norm() <= tiny { SEED_NUDGE } else { 0.0 };
+        (u, v) = chart(model.genus, u + du, v + dv);
+    }
     let mut e = model.tangents(&Uv::new(u, v));
     let mut phi = (e.x - z).norm_squared();
     let mut mu = 1e-3;

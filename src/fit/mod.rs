@@ -38,10 +38,50 @@ use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
 use std::time::Instant;
 
-/// A stage has converged when its frozen-match energy after a step is not lower, by this
-/// relative amount, than five iterations before. (Measured: a best-RMS-with-patience rule ends
-/// the stages of a 20 %-outlier fit too early, because reweighting makes the RMS drift.)
+/// Relative energy decrease that counts as progress in [`stalled`]. (Measured: a best-RMS-with-
+/// patience rule ends the stages of a 20 %-outlier fit too early, because reweighting makes the
+/// RMS drift.)
 pub const STALL_TOL: f64 = 1e-6;
+
+/// Graduated robustness (graduated non-convexity, Black & Rangarajan 1996): the Cauchy scale c
+/// is at least a floor that starts coarse and shrinks stage by stage — [`GNC_START`] in `rough`,
+/// `GNC_START / GNC_RATE` in `deform` and `blend`, `GNC_START / GNC_RATE²` in `shape`, none in
+/// `final` and `refit` — so the coarse stages see the data almost as the paper's plain springs
+/// do, and only the final fit rejects by the data's own scale k·1.4826·MAD. A MAD scale taken
+/// from a rough model's residuals lets the model choose the subset it fits (measured: a tapered
+/// cone's rough ellipsoid slid 8 radii away and laid one flank on the data, 13–23 σ; without the
+/// floors the full-surface bullet blend and the real-scan bounds fail).
+pub const GNC_RATE: f64 = 3.0;
+/// Floor of the Cauchy scale in the rough stage (normalised units: 0.3 of the data's RMS radius).
+pub const GNC_START: f64 = 0.3;
+
+/// The paper's integrator has converged when the model has come to rest: its last
+/// [`STALL_PATIENCE`] steps together moved no matched model point farther than this (normalised
+/// units: 1e−3 of the data's RMS radius).
+pub const REST_MOVE: f64 = 1e-3;
+
+/// Whether the model is at rest (the dynamics' convergence test, see [`REST_MOVE`]). The energy
+/// test of [`stalled`] does not fit the explicit integrator: its steps are small, and re-matching
+/// and re-weighting change the energy of one iteration more than a step does (measured: it ended
+/// an ε = 0.1 cylinder at 10 σ, where the model was still moving towards the flat ends).
+fn at_rest(moves: &[f64]) -> bool {
+    let n = moves.len();
+    n > STALL_PATIENCE && moves[n - STALL_PATIENCE..].iter().sum::<f64>() < REST_MOVE
+}
+
+/// Iterations over which [`stalled`] and [`at_rest`] look back.
+pub const STALL_PATIENCE: usize = 5;
+
+/// Whether a stage's energies (one per iteration) have stopped falling (the LM test): the last
+/// is not lower than the one [`STALL_PATIENCE`] iterations before by the relative amount
+/// [`STALL_TOL`].
+fn stalled(history: &[f64]) -> bool {
+    let n = history.len();
+    n > STALL_PATIENCE && {
+        let then = history[n - 1 - STALL_PATIENCE];
+        then - history[n - 1] <= STALL_TOL * then.abs()
+    }
+}
 
 /// Fewest valid points accepted by [`fit`].
 pub const MIN_POINTS: usize = 10;
@@ -89,15 +129,36 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
         return Err(FitError::TooFewPoints { got: cloud.len() });
     }
     let start = Instant::now();
-    // Set a support plane (a table) aside first: it is structure, not noise (see `clutter`).
-    let mask = if opts.remove_support_plane {
+    // Set a support plane (a table) aside first: it is structure, not noise (see `clutter`);
+    // then the isolated points (stray returns) of what is left.
+    let mut mask = if opts.remove_support_plane {
         clutter::support_plane(cloud.points(), opts.seed)
     } else {
         None
     };
+    let mut n_plane = mask.as_ref().map_or(0, |m| m.iter().filter(|x| **x).count());
+    if cloud.len() - n_plane < MIN_POINTS {
+        mask = None;
+        n_plane = 0;
+    }
+    let mut n_sparse = 0;
+    if opts.remove_sparse_points {
+        let m = mask.get_or_insert_with(|| vec![false; cloud.len()]);
+        let rest: Vec<usize> = (0..cloud.len()).filter(|&i| !m[i]).collect();
+        let pts: Vec<Vec3> = rest.iter().map(|&i| cloud.points()[i]).collect();
+        let sparse = clutter::sparse_points(&pts);
+        n_sparse = sparse.iter().filter(|x| **x).count();
+        if rest.len() - n_sparse >= MIN_POINTS {
+            for (&i, s) in rest.iter().zip(&sparse) {
+                m[i] |= *s;
+            }
+        } else {
+            n_sparse = 0;
+        }
+    }
     let kept;
     let cloud = match &mask {
-        Some(m) if m.iter().filter(|x| !**x).count() >= MIN_POINTS => {
+        Some(m) if m.iter().any(|x| *x) => {
             let pts = cloud
                 .points()
                 .iter()
@@ -116,13 +177,9 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
     } else {
         fit_kind(cloud, opts, opts.model, norm, start)
     };
-    if let Some(m) = &mask {
-        let n = m.iter().filter(|x| **x).count();
-        if cloud.len() < m.len() {
-            r.report.support_plane = n;
-            r.report.outliers += n;
-        }
-    }
+    r.report.support_plane = n_plane;
+    r.report.sparse = n_sparse;
+    r.report.outliers += n_plane + n_sparse;
     Ok(r)
 }
 
@@ -177,6 +234,9 @@ fn fit_kind(
         f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
         f.record_initial(&sub);
         f.run_stage("rough", &sub, StageSet::Rough);
+        if opts.taper || opts.bend {
+            f.run_stage("deform", &sub, StageSet::Deform);
+        }
         if kind == ModelKind::SeSt {
             f.copy_sizes_to_torus();
         }
@@ -258,6 +318,8 @@ pub(crate) type RawTrace = (String, f64, Genus, Vec<f64>, Option<String>);
 pub(crate) enum StageSet {
     /// Pose and the sizes of the rough component.
     Rough,
+    /// Rough + the global deformations (tapering, bending) that the options switch on.
+    Deform,
     /// Rough + blending function (+ hole sizes in genus 1).
     Blend,
     /// Everything not fixed.
@@ -282,6 +344,8 @@ pub(crate) struct Fitter<'o> {
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
+    /// Lower bound on the Cauchy scale c of this stage (normalised units; see [`GNC_RATE`]).
+    pub(crate) robust_floor: f64,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
     data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
     pub(crate) genus_state: genus::GenusState,
@@ -305,6 +369,7 @@ impl<'o> Fitter<'o> {
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
             plain_springs: false,
+            robust_floor: GNC_START,
             data_index: None,
             genus_state: genus::GenusState::default(),
             start,
@@ -335,6 +400,7 @@ impl<'o> Fitter<'o> {
                 }
                 match set {
                     StageSet::Rough => pose || size,
+                    StageSet::Deform => pose || size || n.starts_with("deform."),
                     StageSet::Blend => pose || size || blend,
                     StageSet::All => true,
                 }
@@ -377,7 +443,7 @@ impl<'o> Fitter<'o> {
         } else {
             self.opts.robust
         };
-        let weights = robust_weights(&dists, robust);
+        let weights = robust_weights(&dists, robust, self.robust_floor);
         self.last_rms =
             (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
         let wsum: f64 = weights.iter().sum();
@@ -452,12 +518,19 @@ impl<'o> Fitter<'o> {
         self.matches.truncate(0);
         let mut st = StepState::INITIAL;
         let mut history: Vec<f64> = Vec::new();
+        let mut moves: Vec<f64> = Vec::new();
         let first = self.iterations;
         let kind = match self.opts.correspondence {
             Correspondence::Surface => Residual::Projected,
             Correspondence::Node => Residual::Full,
         };
         let lm = self.opts.solver == Solver::Lm;
+        self.robust_floor = match (set, name) {
+            (_, "final" | "refit") => 0.0,
+            (StageSet::Rough, _) => GNC_START,
+            (StageSet::Deform | StageSet::Blend, _) => GNC_START / GNC_RATE,
+            (StageSet::All, _) => GNC_START / (GNC_RATE * GNC_RATE),
+        };
         let mut fails = 0;
         for _ in 0..max_it {
             if self.out_of_budget() {
@@ -491,6 +564,7 @@ impl<'o> Fitter<'o> {
                 event = genus::maybe_open_hole(self, name, set, data);
                 if event.is_some() {
                     history.clear(); // energies of the other genus are not comparable
+                    moves.clear();
                     st = StepState::INITIAL;
                 }
             }
@@ -503,9 +577,12 @@ impl<'o> Fitter<'o> {
             ));
             fails = if out.accepted { 0 } else { fails + 1 };
             history.push(out.e_after);
-            let n = history.len();
-            let stalled =
-                n > 5 && (history[n - 6] - history[n - 1]) <= STALL_TOL * history[n - 6].abs();
+            moves.push(out.moved);
+            let stalled = if lm {
+                stalled(&history)
+            } else {
+                at_rest(&moves)
+            };
             if fails >= 3 || (stalled && !self.genus_state.pending()) {
                 break;
             }
@@ -574,6 +651,7 @@ impl<'o> Fitter<'o> {
             dropped: 0,
             outliers,
             support_plane: 0,
+            sparse: 0,
             rms,
             rms_pct: 100.0 * rms / diag.max(1e-300),
             mse_pct: 100.0 * mse / (s * s),
@@ -695,12 +773,12 @@ pub fn param_unit(name: &str) -> &'static str {
     }
 }
 
-/// Cauchy weights (or all ones).
-fn robust_weights(d: &[f64], r: Robust) -> Vec<f64> {
+/// Cauchy weights (or all ones); the scale is at least `floor` (graduated robustness).
+fn robust_weights(d: &[f64], r: Robust, floor: f64) -> Vec<f64> {
     match r {
         Robust::None => vec![1.0; d.len()],
         Robust::Cauchy { k } => {
-            let c = (k * 1.4826 * median(d)).max(1e-9);
+            let c = (k * 1.4826 * median(d)).max(floor).max(1e-9);
             d.iter().map(|x| 1.0 / (1.0 + (x / c).powi(2))).collect()
         }
     }

@@ -118,6 +118,9 @@ pub struct FitOptions {
     pub genus_change: bool,
     /// Set a support plane (table) aside before fitting ([`crate::fit::clutter`]). Default value: true.
     pub remove_support_plane: bool,
+    /// Set isolated points aside before fitting ([`crate::fit::clutter::sparse_points`]).
+    /// Default value: true.
+    pub remove_sparse_points: bool,
 }
 
 impl FitOptions {
@@ -137,6 +140,7 @@ impl FitOptions {
         robust: Robust::Cauchy { k: 2.5 },
         genus_change: true,
         remove_support_plane: true,
+        remove_sparse_points: true,
     };
 
     /// Sets the model family.
@@ -221,6 +225,12 @@ impl FitOptions {
     /// Enables or disables setting a support plane aside.
     pub fn with_support_plane_removal(mut self, on: bool) -> Self {
         self.remove_support_plane = on;
+        self
+    }
+
+    /// Enables or disables setting isolated points aside.
+    pub fn with_sparse_point_removal(mut self, on: bool) -> Self {
+        self.remove_sparse_points = on;
         self
     }
 

@@ -88,12 +88,17 @@ pub struct FitReport {
     pub points: usize,
     /// Points dropped (non-finite coordinates).
     pub dropped: usize,
-    /// Points whose final residual exceeds 3 robust scales, plus the support-plane points set
-    /// aside before fitting (treated as outliers).
+    /// Points whose final residual exceeds 3 robust scales, plus the support-plane and sparse
+    /// points set aside before fitting (treated as outliers).
     pub outliers: usize,
     /// Points of a support plane (a table under the object) set aside before fitting; not in
     /// `points`, `rms` or `mse_pct`. 0 when none was found or `--keep-planes` was given.
     pub support_plane: usize,
+    /// Isolated points (stray returns far from every other point, [`crate::fit::clutter::sparse_points`])
+    /// set aside before fitting; like `support_plane`, not in `points`, `rms` or `mse_pct`.
+    /// 0 with `--keep-sparse`.
+    #[serde(default)]
+    pub sparse: usize,
     /// RMS point-to-surface distance (input units).
     pub rms: f64,
     /// RMS as % of the input bounding-box diagonal.

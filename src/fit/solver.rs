@@ -9,6 +9,9 @@
 //! * Dynamics (the paper): `D q̇ = f_q` with Jacobi-scaled damping `D = diag(H) + λ`, explicit
 //!   Euler `q ← Π(q + Δt q̇)`, Δt grown ×1.2 on acceptance (E did not increase), halved otherwise.
 //! * Levenberg–Marquardt: `(H + μ diag(H) + λ I) δ = f_q`, μ ÷3 on acceptance, ×4 otherwise.
+//!
+//! Both keep a trust radius: a step that would move a matched model point farther than
+//! [`MAX_MOVE`] is shortened to it (same direction) before the energy test.
 
 use super::correspond::Match;
 use crate::math::Vec3;
@@ -16,6 +19,13 @@ use crate::model::Model;
 use crate::primitive::Uv;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
+
+/// Trust radius of one step: no matched model point may move farther than this (normalised
+/// units, where the data's RMS radius is 1). The frozen-match energy is only a model of the true
+/// energy while points move little compared with the shape: measured, without the bound a taper
+/// step slid every datum along its tangent plane, lowered the frozen energy 3× and sent the
+/// tapered fit to a 13 σ minimum.
+pub const MAX_MOVE: f64 = 0.1;
 
 /// Data per parallel work item; sums run over chunks in a fixed order (determinism).
 const CHUNK: usize = 256;
@@ -154,6 +164,8 @@ pub struct StepOutcome {
     pub e_after: f64,
     /// Whether a step was accepted.
     pub accepted: bool,
+    /// How far the accepted step moved the farthest matched model point (0 if none).
+    pub moved: f64,
 }
 
 /// One accepted (or failed) step of the chosen solver; `project` enforces the constraints.
@@ -188,15 +200,16 @@ pub fn step(
         } else {
             DVector::from_fn(m, |k, _| st.dt * g[k] / (h[(k, k)] + lambda))
         };
-        let mut q = q0.clone();
-        for (k, &i) in active.iter().enumerate() {
-            q[i] += delta[k];
+        let mut trial = trial_model(model, &q0, active, &delta, 1.0, project);
+        let mut moved = max_move(model, &trial, data);
+        if moved > MAX_MOVE {
+            // Clip the step to the trust radius (same direction, no change of damping).
+            let scale = 0.9 * MAX_MOVE / moved;
+            trial = trial_model(model, &q0, active, &delta, scale, project);
+            moved = max_move(model, &trial, data);
         }
-        let mut trial = model.clone();
-        trial.set_params(&q);
-        project(&mut trial);
         let e1 = energy(&trial, data, kind);
-        if e1.is_finite() && e1 <= e0 {
+        if e1.is_finite() && e1 <= e0 && moved <= MAX_MOVE {
             *model = trial;
             if lm {
                 st.mu = (st.mu / 3.0).max(1e-12);
@@ -207,6 +220,7 @@ pub fn step(
                 e_before: e0,
                 e_after: e1,
                 accepted: true,
+                moved,
             };
         }
         if lm {
@@ -222,7 +236,41 @@ pub fn step(
         e_before: e0,
         e_after: e0,
         accepted: false,
+        moved: 0.0,
     }
+}
+
+/// `model` with the parameters `q0 + scale·δ` on the `active` indices, projected.
+fn trial_model(
+    model: &Model,
+    q0: &[f64],
+    active: &[usize],
+    delta: &DVector<f64>,
+    scale: f64,
+    project: &dyn Fn(&mut Model),
+) -> Model {
+    let mut q = q0.to_vec();
+    for (k, &i) in active.iter().enumerate() {
+        q[i] += scale * delta[k];
+    }
+    let mut trial = model.clone();
+    trial.set_params(&q);
+    project(&mut trial);
+    trial
+}
+
+/// The largest distance a matched model point moves from `a` to `b`.
+pub fn max_move(a: &Model, b: &Model, data: &[Attached]) -> f64 {
+    data.par_chunks(CHUNK)
+        .map(|c| {
+            c.iter()
+                .map(|d| {
+                    let uv = Uv::new(d.m.u, d.m.v);
+                    (a.position(&uv) - b.position(&uv)).norm()
+                })
+                .fold(0.0, f64::max)
+        })
+        .reduce(|| 0.0, f64::max)
 }
 
 /// Inverse of H on its range (SVD pseudo-inverse; the quaternion gauge direction is excluded).
