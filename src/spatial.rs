@@ -94,6 +94,11 @@ mod tests {
             }
         }
         assert!(idx.k_nearest(&Vec3::zeros(), 0).is_empty());
-        assert_eq!(PointIndex::new(&pts[..3]).k_nearest(&Vec3::zeros(), 5).len(), 3);
+        assert_eq!(
+            PointIndex::new(&pts[..3])
+                .k_nearest(&Vec3::zeros(), 5)
+                .len(),
+            3
+        );
     }
 }

@@ -11,10 +11,10 @@
 //!    largest distance). A face of a box or the flat of a plate lies inside its own object's
 //!    footprint, so it is kept.
 
-use rayon::prelude::*;
 use crate::math::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 /// Inlier distance, as a fraction of the bounding-box diagonal.
 pub const TOL: f64 = 0.005;

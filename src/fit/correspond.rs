@@ -68,8 +68,16 @@ pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
     let e0 = model.tangents(&Uv::new(u, v));
     let tiny = 1e-12 * (e0.xu.norm() + e0.xv.norm() + e0.x.norm() + 1e-300);
     if e0.xu.norm() <= tiny || e0.xv.norm() <= tiny {
-        let du = if e0.xu.norm() <= tiny { SEED_NUDGE } else { 0.0 };
-        let dv = if e0.xv.norm() <= tiny { SEED_NUDGE } else { 0.0 };
+        let du = if e0.xu.norm() <= tiny {
+            SEED_NUDGE
+        } else {
+            0.0
+        };
+        let dv = if e0.xv.norm() <= tiny {
+            SEED_NUDGE
+        } else {
+            0.0
+        };
         (u, v) = chart(model.genus, u + du, v + dv);
     }
     let mut e = model.tangents(&Uv::new(u, v));

@@ -28,7 +28,7 @@ use crate::math::Vec3;
 use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::pose::Pose;
-use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
+use crate::primitive::{Primitive, Superellipsoid, Supertoroid, Uv};
 use crate::spatial::PointIndex;
 use correspond::Match;
 use init::Normalization;
@@ -136,7 +136,9 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
     } else {
         None
     };
-    let mut n_plane = mask.as_ref().map_or(0, |m| m.iter().filter(|x| **x).count());
+    let mut n_plane = mask
+        .as_ref()
+        .map_or(0, |m| m.iter().filter(|x| **x).count());
     if cloud.len() - n_plane < MIN_POINTS {
         mask = None;
         n_plane = 0;
@@ -244,7 +246,9 @@ fn fit_kind(
             f.run_stage("blend", &sub, StageSet::Blend);
         }
         f.run_stage("shape", &sub, StageSet::All);
-        let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
+        let better = best
+            .as_ref()
+            .is_none_or(|b| f.last_trimmed < b.last_trimmed);
         if better {
             best = Some(f);
         }
@@ -339,8 +343,11 @@ pub(crate) struct Fitter<'o> {
     pub(crate) events: Vec<GenusEvent>,
     pub(crate) stop: Option<StopReason>,
     pub(crate) last_rms: f64,
-    /// Robust-weighted RMS (what candidate starts are compared by: outliers do not decide).
+    /// Robust-weighted RMS.
     pub(crate) last_wrms: f64,
+    /// RMS of the closest [`TRIMMED_FRACTION`] of the data: what candidate starts are compared
+    /// by (see there).
+    pub(crate) last_trimmed: f64,
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
@@ -368,6 +375,7 @@ impl<'o> Fitter<'o> {
             stop: None,
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
+            last_trimmed: f64::INFINITY,
             plain_springs: false,
             robust_floor: GNC_START,
             data_index: None,
@@ -446,6 +454,7 @@ impl<'o> Fitter<'o> {
         let weights = robust_weights(&dists, robust, self.robust_floor);
         self.last_rms =
             (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
+        self.last_trimmed = trimmed_rms(&dists, TRIMMED_FRACTION);
         let wsum: f64 = weights.iter().sum();
         self.last_wrms = (dists
             .iter()
@@ -545,9 +554,13 @@ impl<'o> Fitter<'o> {
                 m.project(A_MIN, A_MAX);
                 genus::apply_fixed(m);
             };
+            let probes: Vec<Uv> = (0..self.grid.n_nodes())
+                .map(|k| self.grid.node_uv(k))
+                .collect();
             let out = solver::step(
                 &mut self.model,
                 &attached,
+                &probes,
                 &active,
                 kind,
                 lm,
@@ -771,6 +784,24 @@ pub fn param_unit(name: &str) -> &'static str {
     } else {
         "1"
     }
+}
+
+/// Candidate starts are compared by the RMS of the closest 80 % of the data. Outliers (up to
+/// 20 %) do not decide, and neither can a candidate choose which data it fits: measured, the
+/// robust-weighted RMS (each candidate weighted by the MAD of its own residuals) chose, on a
+/// partial scan of a chain, a start that fitted half the points and ignored the rest (11 % of
+/// the diagonal against 0.7 %).
+pub const TRIMMED_FRACTION: f64 = 0.8;
+
+/// RMS of the smallest `fraction` of `d` (at least one value; 0 for none).
+fn trimmed_rms(d: &[f64], fraction: f64) -> f64 {
+    if d.is_empty() {
+        return 0.0;
+    }
+    let k = ((d.len() as f64 * fraction).ceil() as usize).clamp(1, d.len());
+    let mut v = d.to_vec();
+    v.select_nth_unstable_by(k - 1, f64::total_cmp);
+    (v[..k].iter().map(|x| x * x).sum::<f64>() / k as f64).sqrt()
 }
 
 /// Cauchy weights (or all ones); the scale is at least `floor` (graduated robustness).

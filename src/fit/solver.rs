@@ -168,11 +168,13 @@ pub struct StepOutcome {
     pub moved: f64,
 }
 
-/// One accepted (or failed) step of the chosen solver; `project` enforces the constraints.
+/// One accepted (or failed) step of the chosen solver; `project` enforces the constraints, and
+/// `probes` (the node mesh's (u, v)) are watched by the trust radius along with the matches.
 #[allow(clippy::too_many_arguments)]
 pub fn step(
     model: &mut Model,
     data: &[Attached],
+    probes: &[Uv],
     active: &[usize],
     kind: Residual,
     lm: bool,
@@ -201,12 +203,12 @@ pub fn step(
             DVector::from_fn(m, |k, _| st.dt * g[k] / (h[(k, k)] + lambda))
         };
         let mut trial = trial_model(model, &q0, active, &delta, 1.0, project);
-        let mut moved = max_move(model, &trial, data);
+        let mut moved = max_move(model, &trial, data, probes);
         if moved > MAX_MOVE {
             // Clip the step to the trust radius (same direction, no change of damping).
             let scale = 0.9 * MAX_MOVE / moved;
             trial = trial_model(model, &q0, active, &delta, scale, project);
-            moved = max_move(model, &trial, data);
+            moved = max_move(model, &trial, data, probes);
         }
         let e1 = energy(&trial, data, kind);
         if e1.is_finite() && e1 <= e0 && moved <= MAX_MOVE {
@@ -259,18 +261,21 @@ fn trial_model(
     trial
 }
 
-/// The largest distance a matched model point moves from `a` to `b`.
-pub fn max_move(a: &Model, b: &Model, data: &[Attached]) -> f64 {
-    data.par_chunks(CHUNK)
+/// The largest distance a matched model point or a probe point moves from `a` to `b`. The probes
+/// matter where no datum is matched: a component's sizes where the blend gives it little weight
+/// move no matched point, and unwatched they drifted to the size bound (measured on a
+/// partial scan of a chain: a1 = 10 RMS radii, a spike the final stage could not undo).
+pub fn max_move(a: &Model, b: &Model, data: &[Attached], probes: &[Uv]) -> f64 {
+    let shift = |uv: &Uv| (a.position(uv) - b.position(uv)).norm();
+    let matched = data
+        .par_chunks(CHUNK)
         .map(|c| {
             c.iter()
-                .map(|d| {
-                    let uv = Uv::new(d.m.u, d.m.v);
-                    (a.position(&uv) - b.position(&uv)).norm()
-                })
+                .map(|d| shift(&Uv::new(d.m.u, d.m.v)))
                 .fold(0.0, f64::max)
         })
-        .reduce(|| 0.0, f64::max)
+        .reduce(|| 0.0, f64::max);
+    probes.iter().map(shift).fold(matched, f64::max)
 }
 
 /// Inverse of H on its range (SVD pseudo-inverse; the quaternion gauge direction is excluded).
@@ -339,6 +344,7 @@ mod tests {
                 let out = step(
                     &mut mm,
                     &data,
+                    &[],
                     &active,
                     Residual::Projected,
                     lm,

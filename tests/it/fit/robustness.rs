@@ -103,7 +103,10 @@ fn outliers_do_not_ruin_the_fit() {
     let res = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
     // RMS on the inliers only: distance of the clean points to the fitted surface.
     let inl = blendfit::fit::surface_rms(&res.model, clean.points());
-    eprintln!("outliers: inlier rms {inl:.5}, clean fit rms {:.5}", base.report.rms);
+    eprintln!(
+        "outliers: inlier rms {inl:.5}, clean fit rms {:.5}",
+        base.report.rms
+    );
     // The object's bottom rim lies within the plane tolerance and is set aside with the table,
     // so the fit sees a little less of the object than the clean fit: allow 2.5× (measured
     // 1.9×; without the support-plane step it was 22×).
@@ -175,13 +178,27 @@ fn stray_table_plane_does_not_ruin_the_fit() {
     pts.extend_from_slice(&plane);
     let res = fit(&cloud(pts), &opts).unwrap();
     let inl = blendfit::fit::surface_rms(&res.model, clean.points());
-    eprintln!("DBG rms {} sparse {} plane {} points {} model {:?}", res.report.rms, res.report.sparse, res.report.support_plane, res.report.points, res.model.params());
+    eprintln!(
+        "DBG rms {} sparse {} plane {} points {} model {:?}",
+        res.report.rms,
+        res.report.sparse,
+        res.report.support_plane,
+        res.report.points,
+        res.model.params()
+    );
     eprintln!("DBG base {:?}", base.model.params());
     for g in [17usize, 33, 65, 129, 257] {
         let mut m = Vec::new();
-        blendfit::fit::correspond::correspond(&res.model, blendfit::mesh::NodeGrid::new(g, g, res.model.genus).unwrap(), clean.points(), blendfit::fit::Correspondence::Surface, &mut m, true);
+        blendfit::fit::correspond::correspond(
+            &res.model,
+            blendfit::mesh::NodeGrid::new(g, g, res.model.genus).unwrap(),
+            clean.points(),
+            blendfit::fit::Correspondence::Surface,
+            &mut m,
+            true,
+        );
         let d: Vec<f64> = m.iter().map(|x| x.unwrap().dist).collect();
-        let rms = (d.iter().map(|x| x*x).sum::<f64>() / d.len() as f64).sqrt();
+        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         let big = d.iter().filter(|&&x| x > 0.05).count();
         eprintln!("DBG grid {g}: rms {rms:.5} big {big}");
     }
