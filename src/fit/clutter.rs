@@ -123,6 +123,39 @@ fn supports(points: &[Vec3], mut nrm: Vec3, mut off: f64, tol: f64) -> Option<Ve
     (outside * 2 >= plane.len()).then_some(on)
 }
 
+/// Neighbours in the sparse-point test.
+pub const SPARSE_K: usize = 8;
+/// A point is sparse when its mean distance to its [`SPARSE_K`] nearest neighbours exceeds this
+/// many times the median of that distance over the cloud.
+pub const SPARSE_FACTOR: f64 = 3.0;
+
+/// The mask of isolated points (`true` = outlier): statistical outlier removal (Rusu et al.
+/// 2008, PCL's `StatisticalOutlierRemoval`, with the median for the mean so that the outliers do
+/// not set their own threshold). A surface sampled with spacing h has mean k-NN distance ≈ h
+/// everywhere; a point floating in space (a flying pixel, a speck of dust, a stray return) is
+/// many spacings from any other. Measured: with 20 % of the cloud uniform in the bounding
+/// volume, the Cauchy weights alone let the stray points stretch a cylinder's rough fit to
+/// 5× its length and the fit ended at 11× the clean fit's error.
+pub fn sparse_points(points: &[Vec3]) -> Vec<bool> {
+    let n = points.len();
+    if n <= 2 * SPARSE_K {
+        return vec![false; n];
+    }
+    let index = crate::spatial::PointIndex::new(points);
+    let spread: Vec<f64> = points
+        .par_iter()
+        .map(|p| {
+            let nn = index.k_nearest(p, SPARSE_K + 1); // the point itself comes first
+            nn.iter().skip(1).map(|(_, d2)| d2.sqrt()).sum::<f64>() / SPARSE_K as f64
+        })
+        .collect();
+    let mut sorted = spread.clone();
+    let mid = n / 2;
+    let (_, med, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
+    let limit = SPARSE_FACTOR * *med;
+    spread.iter().map(|&s| s > limit).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,37 +212,45 @@ mod tests {
             "a ball alone has no plane"
         );
     }
-}
 
-/// Neighbours in the sparse-point test.
-pub const SPARSE_K: usize = 8;
-/// A point is sparse when its mean distance to its [`SPARSE_K`] nearest neighbours exceeds this
-/// many times the median of that distance over the cloud.
-pub const SPARSE_FACTOR: f64 = 3.0;
-
-/// The mask of isolated points (`true` = outlier): statistical outlier removal (Rusu et al.
-/// 2008, PCL's `StatisticalOutlierRemoval`, with the median for the mean so that the outliers do
-/// not set their own threshold). A surface sampled with spacing h has mean k-NN distance ≈ h
-/// everywhere; a point floating in space (a flying pixel, a speck of dust, a stray return) is
-/// many spacings from any other. Measured: with 20 % of the cloud uniform in the bounding
-/// volume, the Cauchy weights alone let the stray points stretch a cylinder's rough fit to
-/// 5× its length and the fit ended at 11× the clean fit's error.
-pub fn sparse_points(points: &[Vec3]) -> Vec<bool> {
-    let n = points.len();
-    if n <= 2 * SPARSE_K {
-        return vec![false; n];
+    #[test]
+    fn stray_points_are_sparse_and_surface_points_are_not() {
+        // A sphere sampled on a Fibonacci lattice plus points scattered through its bounding box.
+        let n = 1500;
+        let mut pts: Vec<Vec3> = (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let phi = i as f64 * 2.399_963;
+                Vec3::new(r * phi.cos(), r * phi.sin(), z)
+            })
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let strays: Vec<Vec3> = (0..150)
+            .map(|_| {
+                Vec3::new(
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                )
+            })
+            .filter(|p: &Vec3| (p.norm() - 1.0).abs() > 0.3)
+            .collect();
+        pts.extend(&strays);
+        let mask = sparse_points(&pts);
+        assert!(
+            mask[..n].iter().all(|s| !s),
+            "a surface point was called sparse"
+        );
+        let caught = mask[n..].iter().filter(|s| **s).count();
+        assert!(
+            caught * 10 >= strays.len() * 9,
+            "{caught} of {} strays caught",
+            strays.len()
+        );
+        assert!(
+            sparse_points(&pts[..10]).iter().all(|s| !s),
+            "tiny clouds are left alone"
+        );
     }
-    let index = crate::spatial::PointIndex::new(points);
-    let spread: Vec<f64> = points
-        .par_iter()
-        .map(|p| {
-            let nn = index.k_nearest(p, SPARSE_K + 1); // the point itself comes first
-            nn.iter().skip(1).map(|(_, d2)| d2.sqrt()).sum::<f64>() / SPARSE_K as f64
-        })
-        .collect();
-    let mut sorted = spread.clone();
-    let mid = n / 2;
-    let (_, med, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
-    let limit = SPARSE_FACTOR * *med;
-    spread.iter().map(|&s| s > limit).collect()
 }
