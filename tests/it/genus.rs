@@ -147,7 +147,7 @@ fn run_cases(cases: &[Case]) -> Vec<String> {
 fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
     let mut cases: Vec<Case> = grid_cases()
         .into_iter()
-        .filter(|c| c.view.is_none() && !c.name.starts_with("hole 3"))
+        .filter(|c| c.view.is_none())
         .collect();
     cases.push(Case {
         name: "gallery torus".into(),
