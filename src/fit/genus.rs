@@ -13,9 +13,17 @@
 //! Beyond the paper (spec §7.6, marked as such): nodes that no datum claims are pulled toward their
 //! nearest datum ([`unclaimed_node_pulls`]) while the se+st model is coarse; that is what draws the
 //! poles into the empty hole of a ring.
+//!
+//! Beyond the paper, the mirror of the pole test: a genus-1 hole must be supported by the data
+//! ([`hole_unsupported`]): its passage (the hole's cross-section swept along the axis over the
+//! model's height) holds no more than [`PASSAGE_DATA`] of the data, and some node of its rim lies
+//! within [`POLE_GAP`] × size of a datum. After the dwell, an unsupported hole is shut by
+//! shrinking bounds on a4, a5 ([`HOLE_SHRINK`] per iteration), after which the reverse rule fires.
+//! Data forces alone do not do it: a ring refitted to a sphere's data opened its hole to
+//! a4 ≈ 400 and covered the sphere with a degenerate blend (data→model distance is small there).
 
 use super::correspond::Match;
-use super::solver::{Attached, StepOutcome};
+use super::solver::Attached;
 use super::Fitter;
 use crate::blend::Shape;
 use crate::math::Vec3;
@@ -90,12 +98,14 @@ pub struct GenusState {
     next_trial: f64,
     /// Whether unclaimed nodes pull toward the data (se+st coarse stages).
     pub node_pull: bool,
+    /// Upper bounds on (a4, a5) while an unsupported hole is being shut ([`hole_unsupported`]).
+    hole_cap: Option<(f64, f64)>,
 }
 
 impl GenusState {
     /// True while a trigger is building up (the stage should not stop then).
     pub fn pending(&self) -> bool {
-        self.held > 0 || self.waiting
+        self.held > 0 || self.waiting || self.hole_cap.is_some()
     }
 }
 
@@ -155,7 +165,14 @@ pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
 }
 
 /// The genus test after a step; returns an event text when the genus switched.
-pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<String> {
+pub(crate) fn check(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Option<String> {
+    let closing = shut_unsupported_hole(f, data);
+    let switched = check_switch(f, stage);
+    switched.or(closing)
+}
+
+/// The switch tests of [`check`] (pinch and closed hole).
+fn check_switch(f: &mut Fitter, stage: &str) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         alpha,
@@ -215,6 +232,7 @@ pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
     });
     f.genus_state.held = 0;
     f.genus_state.since_switch = 0;
+    f.genus_state.hole_cap = None;
 }
 
 /// Two-sided error of a fitter on `data`: mean squared datum→surface distance plus mean squared
@@ -378,4 +396,146 @@ pub fn unclaimed_node_pulls(
         });
     }
     out
+}
+
+/// The passage of a hole is its cross-section shrunk by this factor (so that noisy samples of the
+/// inner wall, which lie on the rim, are not counted as data inside the hole).
+pub const PASSAGE_SCALE: f64 = 0.8;
+/// A hole whose passage holds more than this fraction of the data is unsupported.
+pub const PASSAGE_DATA: f64 = 0.02;
+/// While a hole is unsupported its size bounds shrink by this factor per iteration
+/// (`a4 − 1 ← HOLE_SHRINK·(a4 − 1)`), so it is shut within a few dozen iterations.
+pub const HOLE_SHRINK: f64 = 0.5;
+/// Below this `a − 1` the shrinking bound snaps to 1 (the hole is closed).
+pub const HOLE_SNAP: f64 = 1e-3;
+
+/// Why the hole of a genus-1 model is not supported by `data`, if it is not (beyond the paper;
+/// the mirror image of [`poles_unsupported`]). A hole is a passage through the model: seen along
+/// the axis, nothing is in it.
+/// * "data in the passage": more than [`PASSAGE_DATA`] of the data lie inside the hole's
+///   cross-section (scaled by [`PASSAGE_SCALE`]) within the model's height along the axis;
+///   e.g. a ring whose hole opened wide and whose blend covers a sphere's data.
+/// * "rim spans empty space": every node of the hole's rim (the merged row u = ±π/2) is farther
+///   than [`POLE_GAP`] × size from every datum; e.g. a small hole inside a solid's data.
+fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
+    let Shape::Blend {
+        s1: Primitive::Supertoroid(t),
+        ..
+    } = &f.model.shape
+    else {
+        return None;
+    };
+    let (hx, hy) = t.hole_half_widths();
+    let (hx, hy) = (PASSAGE_SCALE * hx, PASSAGE_SCALE * hy);
+    let grid = f.grid;
+    let m = &f.model;
+    let height = grid
+        .node_positions(m)
+        .iter()
+        .map(|x| m.pose.inverse_apply(x).z.abs())
+        .fold(0.0, f64::max);
+    let inside = data
+        .iter()
+        .map(|z| m.pose.inverse_apply(z))
+        .filter(|p| in_passage(p, hx, hy, height))
+        .count();
+    let frac = inside as f64 / data.len().max(1) as f64;
+    if frac > PASSAGE_DATA {
+        return Some(format!("data in the passage: {frac:.3} of the data"));
+    }
+    let size = m.size();
+    let rim: Vec<Vec3> = (0..grid.nv())
+        .map(|j| m.position(&grid.uv(grid.nu() - 1, j)))
+        .collect();
+    let index = f.data_index(data);
+    let gap = rim
+        .iter()
+        .map(|x| index.nearest(x).map_or(f64::INFINITY, |(_, d2)| d2.sqrt()))
+        .fold(f64::INFINITY, f64::min);
+    (gap > POLE_GAP * size)
+        .then(|| format!("rim spans empty space: gap {:.3} of the size", gap / size))
+}
+
+/// Whether a body-frame point lies in the elliptic prism |x/hx|² + |y/hy|² < 1, |z| ≤ height.
+fn in_passage(p: &Vec3, hx: f64, hy: f64, height: f64) -> bool {
+    hx > 0.0 && hy > 0.0 && p.z.abs() <= height && (p.x / hx).powi(2) + (p.y / hy).powi(2) < 1.0
+}
+
+/// Next bound while a hole is being shut: `1 + HOLE_SHRINK·(a − 1)`, snapped to 1 below
+/// [`HOLE_SNAP`].
+fn shrink_bound(a: f64) -> f64 {
+    let b = 1.0 + HOLE_SHRINK * (a - 1.0);
+    if b - 1.0 < HOLE_SNAP {
+        1.0
+    } else {
+        b
+    }
+}
+
+/// Beyond the paper: after the dwell in genus 1, while [`hole_unsupported`] holds, shrinks the
+/// bounds on a4, a5 (from their current values, [`shrink_bound`]) and clamps them, so that the
+/// hole shuts and the reverse rule of [`check`] fires; the bounds are released as soon as the
+/// hole is supported again. Returns a trace text when the shutting starts.
+fn shut_unsupported_hole(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
+    if f.model.genus != Genus::One || f.genus_state.since_switch < DWELL {
+        f.genus_state.hole_cap = None;
+        return None;
+    }
+    let (a4, a5) = match &f.model.shape {
+        Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        } => (t.a4, t.a5),
+        _ => return None,
+    };
+    if a4 <= 1.0 && a5 <= 1.0 {
+        return None;
+    }
+    let Some(why) = hole_unsupported(f, data) else {
+        f.genus_state.hole_cap = None;
+        return None;
+    };
+    let started = f.genus_state.hole_cap.is_none();
+    let (c4, c5) = f.genus_state.hole_cap.unwrap_or((a4, a5));
+    let cap = (shrink_bound(c4.min(a4)), shrink_bound(c5.min(a5)));
+    f.genus_state.hole_cap = Some(cap);
+    if let Shape::Blend {
+        s1: Primitive::Supertoroid(t),
+        ..
+    } = &mut f.model.shape
+    {
+        (t.a4, t.a5) = (t.a4.min(cap.0), t.a5.min(cap.1));
+    }
+    started.then(|| format!("hole unsupported ({why}) at a4 = {a4:.4}, a5 = {a5:.4}: shutting"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shrinking_bound_halves_the_hole_and_snaps_shut() {
+        assert_eq!(shrink_bound(3.0), 2.0);
+        assert_eq!(shrink_bound(1.0 + 1.5 * HOLE_SNAP), 1.0);
+        let mut a = 1000.0;
+        let mut n = 0;
+        while a > 1.0 {
+            a = shrink_bound(a);
+            n += 1;
+        }
+        assert!(n < 25, "{n} iterations to shut a4 = 1000");
+    }
+
+    #[test]
+    fn the_passage_is_the_elliptic_prism_over_the_model_height() {
+        let p = |x, y, z| Vec3::new(x, y, z);
+        assert!(in_passage(&p(0.0, 0.0, 0.0), 0.5, 0.2, 1.0));
+        assert!(in_passage(&p(0.3, 0.1, -0.9), 0.5, 0.2, 1.0));
+        assert!(!in_passage(&p(0.0, 0.25, 0.0), 0.5, 0.2, 1.0));
+        assert!(!in_passage(&p(0.0, 0.0, 1.1), 0.5, 0.2, 1.0));
+        assert!(
+            !in_passage(&p(0.0, 0.0, 0.0), 0.0, 0.0, 1.0),
+            "a closed hole has no passage"
+        );
+    }
 }

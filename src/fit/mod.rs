@@ -483,7 +483,7 @@ impl<'o> Fitter<'o> {
             );
             self.iterations += 1;
             let mut event = if self.opts.genus_change {
-                genus::check(self, name, &out)
+                genus::check(self, name, data)
             } else {
                 None
             };

@@ -200,8 +200,9 @@ fn refold_moves_no_node() {
     assert!(blendfit::fit::genus::refold_jump(&m, g0, g1) < 1e-12);
 }
 
+/// Without the unsupported-hole rule the ring opened its hole to a4 ≈ 400 and covered the sphere
+/// as a degenerate genus-1 blend; now the hole is shut and the reverse rule fires.
 #[test]
-#[ignore = "known failure (issue 4 open): on a sphere's data the fitted ring opens its hole wide (a4 ≈ 400) and covers the sphere as a degenerate genus-1 blend instead of closing"]
 fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
     // Fit a ring first (genus 1), then give the fitted model a sphere's data.
     let ring_fit = fit(
@@ -214,4 +215,16 @@ fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
     let r = blendfit::fit::refit(&ring_fit.model, &sphere, &se_st()).unwrap();
     assert_eq!(r.report.genus, 0, "events {:?}", r.report.genus_events);
     assert!(r.report.genus_events.iter().any(|e| e.genus == 0));
+    let truth = by_name("sphere").unwrap();
+    let ch = surface_chamfer(&truth, &r.model) / truth.size();
+    assert!(
+        ch <= 0.02,
+        "genus 0 but a poor sphere: Chamfer {ch:.4} of the size"
+    );
+    let shut = r.trace.iter().filter_map(|t| t.event.as_deref());
+    assert!(
+        shut.clone().any(|e| e.starts_with("hole unsupported")),
+        "no shutting event in the trace: {:?}",
+        shut.collect::<Vec<_>>()
+    );
 }
