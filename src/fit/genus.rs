@@ -12,7 +12,8 @@
 //!
 //! Beyond the paper (spec §7.6, marked as such): nodes that no datum claims are pulled toward their
 //! nearest datum ([`unclaimed_node_pulls`]) while the se+st model is coarse; that is what draws the
-//! poles into the empty hole of a ring.
+//! poles into the empty hole of a ring. On a torus the trial has accepted they pull only toward
+//! data the model does not explain yet ([`GenusState::only_unexplained`]).
 //!
 //! Beyond the paper, the mirror of the pole test: a genus-1 hole must be supported by the data
 //! ([`hole_unsupported`]): its passage (the hole's cross-section swept along the axis over the
@@ -100,9 +101,32 @@ pub struct GenusState {
     pub node_pull: bool,
     /// Upper bounds on (a4, a5) while an unsupported hole is being shut ([`hole_unsupported`]).
     hole_cap: Option<(f64, f64)>,
+    /// The torus was accepted by the hole trial ([`maybe_open_hole`])
+    /// ([`GenusState::only_unexplained`]).
+    hole_accepted: bool,
+    /// The pinch test is disarmed after an unsupported hole was shut, until the poles separate
+    /// ([`REARM_C`]).
+    pinch_disarmed: bool,
 }
 
+/// After a hole was shut, the pinch test re-arms once min(c_0, c_L) drops below this (the poles
+/// have separated); otherwise a model left pinched by the shutting would reopen at once (box:
+/// measured genus 0 → 1 → 0 → 1 within one fit).
+pub const REARM_C: f64 = 1.0 - 100.0 * PINCH_TOL;
+
 impl GenusState {
+    /// Whether node pulls go only toward data the model does not explain yet
+    /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial. Its unclaimed nodes are
+    /// mostly unseen surface (the hidden half of a one-view scan); pulling them onto the nearest
+    /// seen datum, which the seen half already fits, flattened the hidden half (measured over
+    /// the 8 single-view rings × 3 scan seeds: 4 of 24 passed with every pull, 10 with this rule;
+    /// no pulls on an accepted torus also gave 10, but the coarse stages then converged slowly:
+    /// a noise-free 375-point torus took 168 iterations, against 84 with every pull and 137 with
+    /// this rule).
+    pub fn only_unexplained(&self, genus: Genus) -> bool {
+        genus == Genus::One && self.hole_accepted
+    }
+
     /// True while a trigger is building up (the stage should not stop then).
     pub fn pending(&self) -> bool {
         self.held > 0 || self.waiting || self.hole_cap.is_some()
@@ -186,8 +210,13 @@ fn check_switch(f: &mut Fitter, stage: &str) -> Option<String> {
     let (a4, a5) = (t.a4, t.a5);
     f.genus_state.since_switch += 1;
     let closed = a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9;
+    if c0.min(cl) < REARM_C {
+        f.genus_state.pinch_disarmed = false;
+    }
     let trigger = match f.model.genus {
-        Genus::Zero => c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL,
+        Genus::Zero => {
+            c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL && !f.genus_state.pinch_disarmed
+        }
         Genus::One => closed && f.genus_state.since_switch > DWELL,
     };
     // A closed hole waiting out its dwell keeps the stage going (the switch is pending).
@@ -200,6 +229,8 @@ fn check_switch(f: &mut Fitter, stage: &str) -> Option<String> {
         Genus::Zero => Genus::One,
         Genus::One => Genus::Zero,
     };
+    // A hole shut for lack of support must not reopen just because the model is still pinched.
+    f.genus_state.pinch_disarmed = new == Genus::Zero;
     let text = format!(
         "genus {} -> {}: c0 = {c0:.6}, cL = {cl:.6}, a4 = {a4:.6}, a5 = {a5:.6}",
         u8::from(f.model.genus),
@@ -338,6 +369,7 @@ pub(crate) fn maybe_open_hole(
         let node_pull = f.genus_state.node_pull;
         *f = open;
         f.genus_state.node_pull = node_pull;
+        f.genus_state.hole_accepted = true;
         if let Some(e) = f.events.last_mut() {
             e.trigger =
                 format!(
@@ -360,18 +392,38 @@ fn nearest_grid(grid: NodeGrid, u: f64, v: f64) -> usize {
     grid.node_id(i.min(grid.nu() - 1), j.min(grid.nv() - 1))
 }
 
-/// Attachments pulling every node that no datum claims toward its nearest datum (beyond the paper).
+/// A datum farther from the model than this many robust standard deviations (1.4826 × median
+/// distance) is not yet explained by it.
+pub const UNEXPLAINED_K: f64 = 3.0;
+
+/// Distance beyond which a datum is not explained by the model: [`UNEXPLAINED_K`] × 1.4826 ×
+/// the median datum distance (0 without data).
+fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
+    let mut d: Vec<f64> = matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    let mid = d.len() / 2;
+    let (_, med, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
+    UNEXPLAINED_K * 1.4826 * *med
+}
+
+/// Attachments pulling every node that no datum claims toward its nearest datum (beyond the
+/// paper); with `only_unexplained`, only toward a datum farther from the model than
+/// [`unexplained_threshold`].
 pub fn unclaimed_node_pulls(
     m: &Model,
     grid: NodeGrid,
     data: &[Vec3],
     index: &PointIndex,
     matches: &[Option<Match>],
+    only_unexplained: bool,
 ) -> Vec<Attached> {
     let mut claimed = vec![false; grid.n_nodes()];
     for mm in matches.iter().flatten() {
         claimed[nearest_grid(grid, mm.u, mm.v)] = true;
     }
+    let thr = unexplained_threshold(matches);
     let mut out = Vec::new();
     for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {
         let uv = grid.node_uv(id);
@@ -384,6 +436,9 @@ pub fn unclaimed_node_pulls(
             continue;
         }
         let z = data[k];
+        if only_unexplained && matches[k].is_some_and(|m| m.dist <= thr) {
+            continue;
+        }
         out.push(Attached {
             w: NODE_PULL_WEIGHT,
             z,

@@ -399,6 +399,7 @@ impl<'o> Fitter<'o> {
             })
             .collect();
         if self.genus_state.node_pull {
+            let only_unexplained = self.genus_state.only_unexplained(self.model.genus);
             let index = self.data_index(data);
             out.extend(genus::unclaimed_node_pulls(
                 &self.model,
@@ -406,6 +407,7 @@ impl<'o> Fitter<'o> {
                 data,
                 &index,
                 &self.matches,
+                only_unexplained,
             ));
         }
         out

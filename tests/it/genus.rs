@@ -158,10 +158,12 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
     assert!(failures.is_empty(), "failures:\n{}", failures.join("\n"));
 }
 
-/// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today
-/// (measured 1 of 8 pass; 4 more become genus 1 but miss the hidden half; see the closing note).
+/// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today:
+/// measured 3 of 8 pass (the 30° views of hole 1.8 ε1 1, hole 3 ε1 1 and hole 3 ε1 0.3; 3 and
+/// 4 of 8 with scan seeds 12 and 13). Most failures stay genus 0 with a poor genus-0 fit: the
+/// candidate starts already miss the visible data (subset RMS 0.06–0.2 of the RMS radius).
 #[test]
-#[ignore = "known failure (issue 4 open): measured 1 of 8 single-view cases pass"]
+#[ignore = "known failure (issue 4 open): measured 3 of 8 single-view cases pass"]
 fn single_view_rings_become_genus_one() {
     let cases: Vec<Case> = grid_cases()
         .into_iter()
