@@ -22,6 +22,9 @@
 //! shrinking bounds on a4, a5 ([`HOLE_SHRINK`] per iteration), after which the reverse rule fires.
 //! Data forces alone do not do it: a ring refitted to a sphere's data opened its hole to
 //! a4 ≈ 400 and covered the sphere with a degenerate blend (data→model distance is small there).
+//! The same rule shuts the occasional hole a trial wrongly opens on a genus-0 object (measured:
+//! box, bullet and light bulb over scan seeds 3–6, full and one-view: a few transient tori, all
+//! shut again, every fit ends genus 0).
 
 use super::correspond::Match;
 use super::solver::Attached;
@@ -49,6 +52,10 @@ pub const DWELL: usize = 20;
 pub const TRIAL_C: f64 = 0.35;
 /// The opened model must bring the two-sided error below this fraction of the closed one's.
 pub const TRIAL_GAIN: f64 = 0.8;
+
+/// The opened model is also kept when it brings the mean squared datum distance alone below this
+/// fraction of the closed one's ([`TwoSided::beats`]).
+pub const DATA_GAIN: f64 = 0.5;
 
 /// The data must have pulled the hole open to at least this half-width (relative to the model
 /// size) during the trial: a hole that stays shut is no hole.
@@ -303,11 +310,17 @@ struct TwoSided {
 
 impl TwoSided {
     /// Whether `self` (the opened model) beats `closed`: the mean two-sided error drops by
-    /// [`TRIAL_GAIN`], or the worst node gap does while the data are fitted as well (within 5 %).
+    /// [`TRIAL_GAIN`], or the worst node gap does while the data are fitted as well (within 5 %),
+    /// or the data error alone drops below [`DATA_GAIN`] of the closed one's. The last clause is
+    /// for one-view scans: the torus's unseen half lies far from every datum, so its node gaps
+    /// exceed those of a closed model collapsed onto the seen patch (measured: opened data error
+    /// 6–24× lower, node gap² mean 3–7× higher, rejected); on the 24 single-view rings it raised
+    /// the pass count from 10 to 14.
     fn beats(&self, closed: &TwoSided) -> bool {
         let mean = self.data + self.nodes_mean < TRIAL_GAIN * (closed.data + closed.nodes_mean);
         let gap = self.nodes_max < TRIAL_GAIN * closed.nodes_max && self.data <= 1.05 * closed.data;
-        mean || gap
+        let data = self.data < DATA_GAIN * closed.data;
+        mean || gap || data
     }
 }
 

@@ -159,11 +159,12 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
 }
 
 /// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today:
-/// measured 3 of 8 pass (the 30° views of hole 1.8 ε1 1, hole 3 ε1 1 and hole 3 ε1 0.3; 3 and
-/// 4 of 8 with scan seeds 12 and 13). Most failures stay genus 0 with a poor genus-0 fit: the
-/// candidate starts already miss the visible data (subset RMS 0.06–0.2 of the RMS radius).
+/// measured 4 of 8 pass (the four 30° views; 5 and 5 of 8 with scan seeds 12 and 13). Of the
+/// 60° views, two stay genus 0 with a poor fit (the candidate starts already miss the visible
+/// data), one becomes genus 1 with the hidden half wrong (Chamfer 0.083), one stays genus 0 at
+/// Chamfer 0.071.
 #[test]
-#[ignore = "known failure (issue 4 open): measured 3 of 8 single-view cases pass"]
+#[ignore = "known failure (issue 4 open): measured 4 of 8 single-view cases pass"]
 fn single_view_rings_become_genus_one() {
     let cases: Vec<Case> = grid_cases()
         .into_iter()
