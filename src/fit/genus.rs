@@ -595,6 +595,23 @@ mod tests {
     }
 
     #[test]
+    fn a_datum_is_unexplained_beyond_three_robust_deviations() {
+        let m = |dist: f64| {
+            Some(Match {
+                u: 0.0,
+                v: 0.0,
+                dist,
+                dir: Vec3::x(),
+            })
+        };
+        let matches = vec![m(1.0), m(2.0), m(3.0), None, m(100.0)];
+        // Median of (1, 2, 3, 0, 100) is 2: a far outlier does not move the threshold.
+        let t = unexplained_threshold(&matches);
+        assert!((t - UNEXPLAINED_K * 1.4826 * 2.0).abs() < 1e-12, "{t}");
+        assert_eq!(unexplained_threshold(&[]), 0.0);
+    }
+
+    #[test]
     fn the_passage_is_the_elliptic_prism_over_the_model_height() {
         let p = |x, y, z| Vec3::new(x, y, z);
         assert!(in_passage(&p(0.0, 0.0, 0.0), 0.5, 0.2, 1.0));
