@@ -231,3 +231,41 @@ fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
         shut.collect::<Vec<_>>()
     );
 }
+
+/// The unsupported-hole rule must not shut a hole that the data support: refitting a fitted ring
+/// to a fresh scan of the same ring (full, or one view 30° or 60° off the axis) keeps genus 1,
+/// with the hole.
+#[test]
+fn a_supported_hole_stays_open_on_refit() {
+    let truth = ring(1.0, 2.5, 2.5, 1.0, 2);
+    let ring_fit = fit(&scan(&truth, 1500, None, 0.005, 3), &se_st()).unwrap();
+    assert_eq!(ring_fit.report.genus, 1);
+    for view_deg in [None, Some(30.0f64), Some(60.0)] {
+        let view = view_deg.map(|d| {
+            let v = truth.pose.quaternion()
+                * Vector3::new(d.to_radians().sin(), 0.0, d.to_radians().cos());
+            [v.x, v.y, v.z]
+        });
+        let cloud = scan(&truth, 1500, view, 0.005, 5);
+        let r = blendfit::fit::refit(&ring_fit.model, &cloud, &se_st()).unwrap();
+        assert_eq!(
+            r.report.genus, 1,
+            "{view_deg:?}: {:?}",
+            r.report.genus_events
+        );
+        let shut: Vec<_> = r
+            .trace
+            .iter()
+            .filter_map(|t| t.event.as_deref())
+            .filter(|e| e.starts_with("hole unsupported"))
+            .collect();
+        assert!(shut.is_empty(), "{view_deg:?}: {shut:?}");
+        let (got, want) = (holes(&r.model), holes(&truth));
+        for k in 0..2 {
+            assert!(
+                (got[k] - want[k]).abs() <= 0.1 * want[k],
+                "{view_deg:?}: hole {got:?} vs {want:?}"
+            );
+        }
+    }
+}
