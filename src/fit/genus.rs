@@ -12,10 +12,22 @@
 //!
 //! Beyond the paper (spec §7.6, marked as such): nodes that no datum claims are pulled toward their
 //! nearest datum ([`unclaimed_node_pulls`]) while the se+st model is coarse; that is what draws the
-//! poles into the empty hole of a ring.
+//! poles into the empty hole of a ring. On a torus the trial has accepted they pull only toward
+//! data the model does not explain yet ([`GenusState::only_unexplained`]).
+//!
+//! Beyond the paper, the mirror of the pole test: a genus-1 hole must be supported by the data
+//! ([`hole_unsupported`]): its passage (the hole's cross-section swept along the axis over the
+//! model's height) holds no more than [`PASSAGE_DATA`] of the data, and some node of its rim lies
+//! within [`POLE_GAP`] × size of a datum. After the dwell, an unsupported hole is shut by
+//! shrinking bounds on a4, a5 ([`HOLE_SHRINK`] per iteration), after which the reverse rule fires.
+//! Data forces alone do not do it: a ring refitted to a sphere's data opened its hole to
+//! a4 ≈ 400 and covered the sphere with a degenerate blend (data→model distance is small there).
+//! The same rule shuts the occasional hole a trial wrongly opens on a genus-0 object (measured:
+//! box, bullet and light bulb over scan seeds 3–6, full and one-view: a few transient tori, all
+//! shut again, every fit ends genus 0).
 
 use super::correspond::Match;
-use super::solver::{Attached, StepOutcome};
+use super::solver::Attached;
 use super::Fitter;
 use crate::blend::Shape;
 use crate::math::Vec3;
@@ -40,6 +52,10 @@ pub const DWELL: usize = 20;
 pub const TRIAL_C: f64 = 0.35;
 /// The opened model must bring the two-sided error below this fraction of the closed one's.
 pub const TRIAL_GAIN: f64 = 0.8;
+
+/// The opened model is also kept when it brings the mean squared datum distance alone below this
+/// fraction of the closed one's ([`TwoSided::beats`]).
+pub const DATA_GAIN: f64 = 0.5;
 
 /// The data must have pulled the hole open to at least this half-width (relative to the model
 /// size) during the trial: a hole that stays shut is no hole.
@@ -90,12 +106,37 @@ pub struct GenusState {
     next_trial: f64,
     /// Whether unclaimed nodes pull toward the data (se+st coarse stages).
     pub node_pull: bool,
+    /// Upper bounds on (a4, a5) while an unsupported hole is being shut ([`hole_unsupported`]).
+    hole_cap: Option<(f64, f64)>,
+    /// The torus was accepted by the hole trial ([`maybe_open_hole`])
+    /// ([`GenusState::only_unexplained`]).
+    hole_accepted: bool,
+    /// The pinch test is disarmed after an unsupported hole was shut, until the poles separate
+    /// ([`REARM_C`]).
+    pinch_disarmed: bool,
 }
 
+/// After a hole was shut, the pinch test re-arms once min(c_0, c_L) drops below this (the poles
+/// have separated); otherwise a model left pinched by the shutting would reopen at once (box:
+/// measured genus 0 → 1 → 0 → 1 within one fit).
+pub const REARM_C: f64 = 1.0 - 100.0 * PINCH_TOL;
+
 impl GenusState {
+    /// Whether node pulls go only toward data the model does not explain yet
+    /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial. Its unclaimed nodes are
+    /// mostly unseen surface (the hidden half of a one-view scan); pulling them onto the nearest
+    /// seen datum, which the seen half already fits, flattened the hidden half (measured over
+    /// the 8 single-view rings × 3 scan seeds: 4 of 24 passed with every pull, 10 with this rule;
+    /// no pulls on an accepted torus also gave 10, but the coarse stages then converged slowly:
+    /// a noise-free 375-point torus took 168 iterations, against 84 with every pull and 137 with
+    /// this rule).
+    pub fn only_unexplained(&self, genus: Genus) -> bool {
+        genus == Genus::One && self.hole_accepted
+    }
+
     /// True while a trigger is building up (the stage should not stop then).
     pub fn pending(&self) -> bool {
-        self.held > 0 || self.waiting
+        self.held > 0 || self.waiting || self.hole_cap.is_some()
     }
 }
 
@@ -155,7 +196,14 @@ pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
 }
 
 /// The genus test after a step; returns an event text when the genus switched.
-pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<String> {
+pub(crate) fn check(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Option<String> {
+    let closing = shut_unsupported_hole(f, data);
+    let switched = check_switch(f, stage);
+    switched.or(closing)
+}
+
+/// The switch tests of [`check`] (pinch and closed hole).
+fn check_switch(f: &mut Fitter, stage: &str) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         alpha,
@@ -169,8 +217,13 @@ pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<S
     let (a4, a5) = (t.a4, t.a5);
     f.genus_state.since_switch += 1;
     let closed = a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9;
+    if c0.min(cl) < REARM_C {
+        f.genus_state.pinch_disarmed = false;
+    }
     let trigger = match f.model.genus {
-        Genus::Zero => c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL,
+        Genus::Zero => {
+            c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL && !f.genus_state.pinch_disarmed
+        }
         Genus::One => closed && f.genus_state.since_switch > DWELL,
     };
     // A closed hole waiting out its dwell keeps the stage going (the switch is pending).
@@ -183,6 +236,8 @@ pub(crate) fn check(f: &mut Fitter, stage: &str, _out: &StepOutcome) -> Option<S
         Genus::Zero => Genus::One,
         Genus::One => Genus::Zero,
     };
+    // A hole shut for lack of support must not reopen just because the model is still pinched.
+    f.genus_state.pinch_disarmed = new == Genus::Zero;
     let text = format!(
         "genus {} -> {}: c0 = {c0:.6}, cL = {cl:.6}, a4 = {a4:.6}, a5 = {a5:.6}",
         u8::from(f.model.genus),
@@ -215,6 +270,7 @@ pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
     });
     f.genus_state.held = 0;
     f.genus_state.since_switch = 0;
+    f.genus_state.hole_cap = None;
 }
 
 /// Two-sided error of a fitter on `data`: mean squared datum→surface distance plus mean squared
@@ -254,11 +310,17 @@ struct TwoSided {
 
 impl TwoSided {
     /// Whether `self` (the opened model) beats `closed`: the mean two-sided error drops by
-    /// [`TRIAL_GAIN`], or the worst node gap does while the data are fitted as well (within 5 %).
+    /// [`TRIAL_GAIN`], or the worst node gap does while the data are fitted as well (within 5 %),
+    /// or the data error alone drops below [`DATA_GAIN`] of the closed one's. The last clause is
+    /// for one-view scans: the torus's unseen half lies far from every datum, so its node gaps
+    /// exceed those of a closed model collapsed onto the seen patch (measured: opened data error
+    /// 6–24× lower, node gap² mean 3–7× higher, rejected); on the 24 single-view rings it raised
+    /// the pass count from 10 to 14.
     fn beats(&self, closed: &TwoSided) -> bool {
         let mean = self.data + self.nodes_mean < TRIAL_GAIN * (closed.data + closed.nodes_mean);
         let gap = self.nodes_max < TRIAL_GAIN * closed.nodes_max && self.data <= 1.05 * closed.data;
-        mean || gap
+        let data = self.data < DATA_GAIN * closed.data;
+        mean || gap || data
     }
 }
 
@@ -320,6 +382,7 @@ pub(crate) fn maybe_open_hole(
         let node_pull = f.genus_state.node_pull;
         *f = open;
         f.genus_state.node_pull = node_pull;
+        f.genus_state.hole_accepted = true;
         if let Some(e) = f.events.last_mut() {
             e.trigger =
                 format!(
@@ -342,18 +405,38 @@ fn nearest_grid(grid: NodeGrid, u: f64, v: f64) -> usize {
     grid.node_id(i.min(grid.nu() - 1), j.min(grid.nv() - 1))
 }
 
-/// Attachments pulling every node that no datum claims toward its nearest datum (beyond the paper).
+/// A datum farther from the model than this many robust standard deviations (1.4826 × median
+/// distance) is not yet explained by it.
+pub const UNEXPLAINED_K: f64 = 3.0;
+
+/// Distance beyond which a datum is not explained by the model: [`UNEXPLAINED_K`] × 1.4826 ×
+/// the median datum distance (0 without data).
+fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
+    let mut d: Vec<f64> = matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    let mid = d.len() / 2;
+    let (_, med, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
+    UNEXPLAINED_K * 1.4826 * *med
+}
+
+/// Attachments pulling every node that no datum claims toward its nearest datum (beyond the
+/// paper); with `only_unexplained`, only toward a datum farther from the model than
+/// [`unexplained_threshold`].
 pub fn unclaimed_node_pulls(
     m: &Model,
     grid: NodeGrid,
     data: &[Vec3],
     index: &PointIndex,
     matches: &[Option<Match>],
+    only_unexplained: bool,
 ) -> Vec<Attached> {
     let mut claimed = vec![false; grid.n_nodes()];
     for mm in matches.iter().flatten() {
         claimed[nearest_grid(grid, mm.u, mm.v)] = true;
     }
+    let thr = unexplained_threshold(matches);
     let mut out = Vec::new();
     for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {
         let uv = grid.node_uv(id);
@@ -366,6 +449,9 @@ pub fn unclaimed_node_pulls(
             continue;
         }
         let z = data[k];
+        if only_unexplained && matches[k].is_some_and(|m| m.dist <= thr) {
+            continue;
+        }
         out.push(Attached {
             w: NODE_PULL_WEIGHT,
             z,
@@ -378,4 +464,163 @@ pub fn unclaimed_node_pulls(
         });
     }
     out
+}
+
+/// The passage of a hole is its cross-section shrunk by this factor (so that noisy samples of the
+/// inner wall, which lie on the rim, are not counted as data inside the hole).
+pub const PASSAGE_SCALE: f64 = 0.8;
+/// A hole whose passage holds more than this fraction of the data is unsupported.
+pub const PASSAGE_DATA: f64 = 0.02;
+/// While a hole is unsupported its size bounds shrink by this factor per iteration
+/// (`a4 − 1 ← HOLE_SHRINK·(a4 − 1)`), so it is shut within a few dozen iterations.
+pub const HOLE_SHRINK: f64 = 0.5;
+/// Below this `a − 1` the shrinking bound snaps to 1 (the hole is closed).
+pub const HOLE_SNAP: f64 = 1e-3;
+
+/// Why the hole of a genus-1 model is not supported by `data`, if it is not (beyond the paper;
+/// the mirror image of [`poles_unsupported`]). A hole is a passage through the model: seen along
+/// the axis, nothing is in it.
+/// * "data in the passage": more than [`PASSAGE_DATA`] of the data lie inside the hole's
+///   cross-section (scaled by [`PASSAGE_SCALE`]) within the model's height along the axis;
+///   e.g. a ring whose hole opened wide and whose blend covers a sphere's data.
+/// * "rim spans empty space": every node of the hole's rim (the merged row u = ±π/2) is farther
+///   than [`POLE_GAP`] × size from every datum; e.g. a small hole inside a solid's data.
+fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
+    let Shape::Blend {
+        s1: Primitive::Supertoroid(t),
+        ..
+    } = &f.model.shape
+    else {
+        return None;
+    };
+    let (hx, hy) = t.hole_half_widths();
+    let (hx, hy) = (PASSAGE_SCALE * hx, PASSAGE_SCALE * hy);
+    let grid = f.grid;
+    let m = &f.model;
+    let height = grid
+        .node_positions(m)
+        .iter()
+        .map(|x| m.pose.inverse_apply(x).z.abs())
+        .fold(0.0, f64::max);
+    let inside = data
+        .iter()
+        .map(|z| m.pose.inverse_apply(z))
+        .filter(|p| in_passage(p, hx, hy, height))
+        .count();
+    let frac = inside as f64 / data.len().max(1) as f64;
+    if frac > PASSAGE_DATA {
+        return Some(format!("data in the passage: {frac:.3} of the data"));
+    }
+    let size = m.size();
+    let rim: Vec<Vec3> = (0..grid.nv())
+        .map(|j| m.position(&grid.uv(grid.nu() - 1, j)))
+        .collect();
+    let index = f.data_index(data);
+    let gap = rim
+        .iter()
+        .map(|x| index.nearest(x).map_or(f64::INFINITY, |(_, d2)| d2.sqrt()))
+        .fold(f64::INFINITY, f64::min);
+    (gap > POLE_GAP * size)
+        .then(|| format!("rim spans empty space: gap {:.3} of the size", gap / size))
+}
+
+/// Whether a body-frame point lies in the elliptic prism |x/hx|² + |y/hy|² < 1, |z| ≤ height.
+fn in_passage(p: &Vec3, hx: f64, hy: f64, height: f64) -> bool {
+    hx > 0.0 && hy > 0.0 && p.z.abs() <= height && (p.x / hx).powi(2) + (p.y / hy).powi(2) < 1.0
+}
+
+/// Next bound while a hole is being shut: `1 + HOLE_SHRINK·(a − 1)`, snapped to 1 below
+/// [`HOLE_SNAP`].
+fn shrink_bound(a: f64) -> f64 {
+    let b = 1.0 + HOLE_SHRINK * (a - 1.0);
+    if b - 1.0 < HOLE_SNAP {
+        1.0
+    } else {
+        b
+    }
+}
+
+/// Beyond the paper: after the dwell in genus 1, while [`hole_unsupported`] holds, shrinks the
+/// bounds on a4, a5 (from their current values, [`shrink_bound`]) and clamps them, so that the
+/// hole shuts and the reverse rule of [`check`] fires; the bounds are released as soon as the
+/// hole is supported again. Returns a trace text when the shutting starts.
+fn shut_unsupported_hole(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
+    if f.model.genus != Genus::One || f.genus_state.since_switch < DWELL {
+        f.genus_state.hole_cap = None;
+        return None;
+    }
+    let (a4, a5) = match &f.model.shape {
+        Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        } => (t.a4, t.a5),
+        _ => return None,
+    };
+    if a4 <= 1.0 && a5 <= 1.0 {
+        return None;
+    }
+    let Some(why) = hole_unsupported(f, data) else {
+        f.genus_state.hole_cap = None;
+        return None;
+    };
+    let started = f.genus_state.hole_cap.is_none();
+    let (c4, c5) = f.genus_state.hole_cap.unwrap_or((a4, a5));
+    let cap = (shrink_bound(c4.min(a4)), shrink_bound(c5.min(a5)));
+    f.genus_state.hole_cap = Some(cap);
+    if let Shape::Blend {
+        s1: Primitive::Supertoroid(t),
+        ..
+    } = &mut f.model.shape
+    {
+        (t.a4, t.a5) = (t.a4.min(cap.0), t.a5.min(cap.1));
+    }
+    started.then(|| format!("hole unsupported ({why}) at a4 = {a4:.4}, a5 = {a5:.4}: shutting"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shrinking_bound_halves_the_hole_and_snaps_shut() {
+        assert_eq!(shrink_bound(3.0), 2.0);
+        assert_eq!(shrink_bound(1.0 + 1.5 * HOLE_SNAP), 1.0);
+        let mut a = 1000.0;
+        let mut n = 0;
+        while a > 1.0 {
+            a = shrink_bound(a);
+            n += 1;
+        }
+        assert!(n < 25, "{n} iterations to shut a4 = 1000");
+    }
+
+    #[test]
+    fn a_datum_is_unexplained_beyond_three_robust_deviations() {
+        let m = |dist: f64| {
+            Some(Match {
+                u: 0.0,
+                v: 0.0,
+                dist,
+                dir: Vec3::x(),
+            })
+        };
+        let matches = vec![m(1.0), m(2.0), m(3.0), None, m(100.0)];
+        // Median of (1, 2, 3, 0, 100) is 2: a far outlier does not move the threshold.
+        let t = unexplained_threshold(&matches);
+        assert!((t - UNEXPLAINED_K * 1.4826 * 2.0).abs() < 1e-12, "{t}");
+        assert_eq!(unexplained_threshold(&[]), 0.0);
+    }
+
+    #[test]
+    fn the_passage_is_the_elliptic_prism_over_the_model_height() {
+        let p = |x, y, z| Vec3::new(x, y, z);
+        assert!(in_passage(&p(0.0, 0.0, 0.0), 0.5, 0.2, 1.0));
+        assert!(in_passage(&p(0.3, 0.1, -0.9), 0.5, 0.2, 1.0));
+        assert!(!in_passage(&p(0.0, 0.25, 0.0), 0.5, 0.2, 1.0));
+        assert!(!in_passage(&p(0.0, 0.0, 1.1), 0.5, 0.2, 1.0));
+        assert!(
+            !in_passage(&p(0.0, 0.0, 0.0), 0.0, 0.0, 1.0),
+            "a closed hole has no passage"
+        );
+    }
 }

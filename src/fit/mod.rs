@@ -474,6 +474,7 @@ impl<'o> Fitter<'o> {
             })
             .collect();
         if self.genus_state.node_pull {
+            let only_unexplained = self.genus_state.only_unexplained(self.model.genus);
             let index = self.data_index(data);
             out.extend(genus::unclaimed_node_pulls(
                 &self.model,
@@ -481,6 +482,7 @@ impl<'o> Fitter<'o> {
                 data,
                 &index,
                 &self.matches,
+                only_unexplained,
             ));
         }
         out
@@ -569,7 +571,7 @@ impl<'o> Fitter<'o> {
             );
             self.iterations += 1;
             let mut event = if self.opts.genus_change {
-                genus::check(self, name, &out)
+                genus::check(self, name, data)
             } else {
                 None
             };

@@ -147,7 +147,7 @@ fn run_cases(cases: &[Case]) -> Vec<String> {
 fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
     let mut cases: Vec<Case> = grid_cases()
         .into_iter()
-        .filter(|c| c.view.is_none() && !c.name.starts_with("hole 3"))
+        .filter(|c| c.view.is_none())
         .collect();
     cases.push(Case {
         name: "gallery torus".into(),
@@ -158,10 +158,13 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
     assert!(failures.is_empty(), "failures:\n{}", failures.join("\n"));
 }
 
-/// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today
-/// (measured 1 of 8 pass; 4 more become genus 1 but miss the hidden half; see the closing note).
+/// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today:
+/// measured 4 of 8 pass (the four 30° views; 5 and 5 of 8 with scan seeds 12 and 13). Of the
+/// 60° views, two stay genus 0 with a poor fit (the candidate starts already miss the visible
+/// data), one becomes genus 1 with the hidden half wrong (Chamfer 0.083), one stays genus 0 at
+/// Chamfer 0.071.
 #[test]
-#[ignore = "known failure (issue 4 open): measured 1 of 8 single-view cases pass"]
+#[ignore = "known failure (issue 4 open): measured 4 of 8 single-view cases pass"]
 fn single_view_rings_become_genus_one() {
     let cases: Vec<Case> = grid_cases()
         .into_iter()
@@ -200,8 +203,9 @@ fn refold_moves_no_node() {
     assert!(blendfit::fit::genus::refold_jump(&m, g0, g1) < 1e-12);
 }
 
+/// Without the unsupported-hole rule the ring opened its hole to a4 ≈ 400 and covered the sphere
+/// as a degenerate genus-1 blend; now the hole is shut and the reverse rule fires.
 #[test]
-#[ignore = "known failure (issue 4 open): on a sphere's data the fitted ring opens its hole wide (a4 ≈ 400) and covers the sphere as a degenerate genus-1 blend instead of closing"]
 fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
     // Fit a ring first (genus 1), then give the fitted model a sphere's data.
     let ring_fit = fit(
@@ -214,4 +218,54 @@ fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
     let r = blendfit::fit::refit(&ring_fit.model, &sphere, &se_st()).unwrap();
     assert_eq!(r.report.genus, 0, "events {:?}", r.report.genus_events);
     assert!(r.report.genus_events.iter().any(|e| e.genus == 0));
+    let truth = by_name("sphere").unwrap();
+    let ch = surface_chamfer(&truth, &r.model) / truth.size();
+    assert!(
+        ch <= 0.02,
+        "genus 0 but a poor sphere: Chamfer {ch:.4} of the size"
+    );
+    let shut = r.trace.iter().filter_map(|t| t.event.as_deref());
+    assert!(
+        shut.clone().any(|e| e.starts_with("hole unsupported")),
+        "no shutting event in the trace: {:?}",
+        shut.collect::<Vec<_>>()
+    );
+}
+
+/// The unsupported-hole rule must not shut a hole that the data support: refitting a fitted ring
+/// to a fresh scan of the same ring (full, or one view 30° or 60° off the axis) keeps genus 1,
+/// with the hole.
+#[test]
+fn a_supported_hole_stays_open_on_refit() {
+    let truth = ring(1.0, 2.5, 2.5, 1.0, 2);
+    let ring_fit = fit(&scan(&truth, 1500, None, 0.005, 3), &se_st()).unwrap();
+    assert_eq!(ring_fit.report.genus, 1);
+    for view_deg in [None, Some(30.0f64), Some(60.0)] {
+        let view = view_deg.map(|d| {
+            let v = truth.pose.quaternion()
+                * Vector3::new(d.to_radians().sin(), 0.0, d.to_radians().cos());
+            [v.x, v.y, v.z]
+        });
+        let cloud = scan(&truth, 1500, view, 0.005, 5);
+        let r = blendfit::fit::refit(&ring_fit.model, &cloud, &se_st()).unwrap();
+        assert_eq!(
+            r.report.genus, 1,
+            "{view_deg:?}: {:?}",
+            r.report.genus_events
+        );
+        let shut: Vec<_> = r
+            .trace
+            .iter()
+            .filter_map(|t| t.event.as_deref())
+            .filter(|e| e.starts_with("hole unsupported"))
+            .collect();
+        assert!(shut.is_empty(), "{view_deg:?}: {shut:?}");
+        let (got, want) = (holes(&r.model), holes(&truth));
+        for k in 0..2 {
+            assert!(
+                (got[k] - want[k]).abs() <= 0.1 * want[k],
+                "{view_deg:?}: hole {got:?} vs {want:?}"
+            );
+        }
+    }
 }
