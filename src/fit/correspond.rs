@@ -57,28 +57,24 @@ pub fn chart(genus: Genus, mut u: f64, mut v: f64) -> (f64, f64) {
 /// u = 0, v = 0, ±π/2, π) the factor `|sin θ|^(ε−1)` or `|cos θ|^(ε−1)` of a superquadric's
 /// tangent is 0 when ε > 1, and Gauss–Newton cannot leave the line. Measured: a bent rod's fit
 /// (ε1 = 1.005) kept 156 of 2000 data stuck on the equator at 5–20 σ. Only a vanishing tangent
-/// is moved: for ε < 1 the tangent is large but finite there, and a fixed offset would jump far
-/// along the surface (ε1 = 0.1: u = 1e−3 is already half-way up a cylinder's wall).
-pub const SEED_NUDGE: f64 = 1e-3;
+/// is moved: for ε < 1 the tangent is large but finite there, and an offset would jump along
+/// the surface (ε1 = 0.1: u = 1e−3 is already half-way up a cylinder's wall). Applied to models
+/// with a global deformation only: on the undeformed default models the move changed which
+/// local minimum some fits settle in (the full-surface bullet blend recovery then ended above
+/// 1.2 σ), so it stays off there until the chart itself is fixed (see the closing note).
+pub const SEED_NUDGE: f64 = 1e-6;
 
 /// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0) (moved off a line
 /// where a tangent vanishes first, see [`SEED_NUDGE`]).
 pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
     let (mut u, mut v) = (u0, v0);
-    let e0 = model.tangents(&Uv::new(u, v));
-    let tiny = 1e-12 * (e0.xu.norm() + e0.xv.norm() + e0.x.norm() + 1e-300);
-    if e0.xu.norm() <= tiny || e0.xv.norm() <= tiny {
-        let du = if e0.xu.norm() <= tiny {
-            SEED_NUDGE
-        } else {
-            0.0
-        };
-        let dv = if e0.xv.norm() <= tiny {
-            SEED_NUDGE
-        } else {
-            0.0
-        };
-        (u, v) = chart(model.genus, u + du, v + dv);
+    // At a pole of the sphere chart every v gives the same point; the chart rules handle it.
+    let pole = model.genus == Genus::Zero && FRAC_PI_2 - u.abs() < 1e-9;
+    if !pole && model.deformation.is_some() {
+        let e0 = model.tangents(&Uv::new(u, v));
+        let tiny = 1e-12 * (e0.xu.norm() + e0.xv.norm() + e0.x.norm() + 1e-300);
+        let off = |t: &Vec3| if t.norm() <= tiny { SEED_NUDGE } else { 0.0 };
+        (u, v) = chart(model.genus, u + off(&e0.xu), v + off(&e0.xv));
     }
     let mut e = model.tangents(&Uv::new(u, v));
     let mut phi = (e.x - z).norm_squared();

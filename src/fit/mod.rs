@@ -43,18 +43,6 @@ use std::time::Instant;
 /// RMS drift.)
 pub const STALL_TOL: f64 = 1e-6;
 
-/// Graduated robustness (graduated non-convexity, Black & Rangarajan 1996): the Cauchy scale c
-/// is at least a floor that starts coarse and shrinks stage by stage — [`GNC_START`] in `rough`,
-/// `GNC_START / GNC_RATE` in `deform` and `blend`, `GNC_START / GNC_RATE²` in `shape`, none in
-/// `final` and `refit` — so the coarse stages see the data almost as the paper's plain springs
-/// do, and only the final fit rejects by the data's own scale k·1.4826·MAD. A MAD scale taken
-/// from a rough model's residuals lets the model choose the subset it fits (measured: a tapered
-/// cone's rough ellipsoid slid 8 radii away and laid one flank on the data, 13–23 σ; without the
-/// floors the full-surface bullet blend and the real-scan bounds fail).
-pub const GNC_RATE: f64 = 3.0;
-/// Floor of the Cauchy scale in the rough stage (normalised units: 0.3 of the data's RMS radius).
-pub const GNC_START: f64 = 0.3;
-
 /// The paper's integrator has converged when the model has come to rest: its last
 /// [`STALL_PATIENCE`] steps together moved no matched model point farther than this (normalised
 /// units: 1e−3 of the data's RMS radius).
@@ -246,9 +234,7 @@ fn fit_kind(
             f.run_stage("blend", &sub, StageSet::Blend);
         }
         f.run_stage("shape", &sub, StageSet::All);
-        let better = best
-            .as_ref()
-            .is_none_or(|b| f.last_trimmed < b.last_trimmed);
+        let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
         if better {
             best = Some(f);
         }
@@ -343,16 +329,11 @@ pub(crate) struct Fitter<'o> {
     pub(crate) events: Vec<GenusEvent>,
     pub(crate) stop: Option<StopReason>,
     pub(crate) last_rms: f64,
-    /// Robust-weighted RMS.
+    /// Robust-weighted RMS (what candidate starts are compared by: outliers do not decide).
     pub(crate) last_wrms: f64,
-    /// RMS of the closest [`TRIMMED_FRACTION`] of the data: what candidate starts are compared
-    /// by (see there).
-    pub(crate) last_trimmed: f64,
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
-    /// Lower bound on the Cauchy scale c of this stage (normalised units; see [`GNC_RATE`]).
-    pub(crate) robust_floor: f64,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
     data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
     pub(crate) genus_state: genus::GenusState,
@@ -375,9 +356,7 @@ impl<'o> Fitter<'o> {
             stop: None,
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
-            last_trimmed: f64::INFINITY,
             plain_springs: false,
-            robust_floor: GNC_START,
             data_index: None,
             genus_state: genus::GenusState::default(),
             start,
@@ -451,10 +430,9 @@ impl<'o> Fitter<'o> {
         } else {
             self.opts.robust
         };
-        let weights = robust_weights(&dists, robust, self.robust_floor);
+        let weights = robust_weights(&dists, robust);
         self.last_rms =
             (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
-        self.last_trimmed = trimmed_rms(&dists, TRIMMED_FRACTION);
         let wsum: f64 = weights.iter().sum();
         self.last_wrms = (dists
             .iter()
@@ -536,12 +514,24 @@ impl<'o> Fitter<'o> {
             Correspondence::Node => Residual::Full,
         };
         let lm = self.opts.solver == Solver::Lm;
-        self.robust_floor = match (set, name) {
-            (_, "final" | "refit") => 0.0,
-            (StageSet::Rough, _) => GNC_START,
-            (StageSet::Deform | StageSet::Blend, _) => GNC_START / GNC_RATE,
-            (StageSet::All, _) => GNC_START / (GNC_RATE * GNC_RATE),
+        // The trust radius guards the deformation fits, where it was measured to matter (see
+        // `solver::MAX_MOVE`); on the default models it only changed which local minimum real
+        // scans settle in, better for some and worse for others, and slowed the reverse genus
+        // change, so they step freely.
+        let trust = if self.opts.taper || self.opts.bend {
+            solver::MAX_MOVE
+        } else {
+            f64::INFINITY
         };
+        // The paper's integrator fits the coarse stages with plain springs and weights robustly
+        // only in `final`: its steps are small, and over its many iterations the MAD scale of
+        // the residuals shrinks faster than the model moves, so Cauchy weights starve the parts
+        // still far from the data (measured on an ε = 0.1 cylinder: the weighted RMS fell while
+        // the RMS rose, and 2 of 4 seeds ended at 5–11 σ with the flat ends unfitted).
+        let saved_plain = self.plain_springs;
+        if !lm && !matches!(name, "final" | "refit") {
+            self.plain_springs = true;
+        }
         let mut fails = 0;
         for _ in 0..max_it {
             if self.out_of_budget() {
@@ -563,6 +553,7 @@ impl<'o> Fitter<'o> {
                 &mut self.model,
                 &attached,
                 &probes,
+                trust,
                 &active,
                 kind,
                 lm,
@@ -602,6 +593,7 @@ impl<'o> Fitter<'o> {
                 break;
             }
         }
+        self.plain_springs = saved_plain;
         self.attach(data, true);
         self.stages.push((
             name.to_string(),
@@ -788,30 +780,12 @@ pub fn param_unit(name: &str) -> &'static str {
     }
 }
 
-/// Candidate starts are compared by the RMS of the closest 80 % of the data. Outliers (up to
-/// 20 %) do not decide, and neither can a candidate choose which data it fits: measured, the
-/// robust-weighted RMS (each candidate weighted by the MAD of its own residuals) chose, on a
-/// partial scan of a chain, a start that fitted half the points and ignored the rest (11 % of
-/// the diagonal against 0.7 %).
-pub const TRIMMED_FRACTION: f64 = 0.8;
-
-/// RMS of the smallest `fraction` of `d` (at least one value; 0 for none).
-fn trimmed_rms(d: &[f64], fraction: f64) -> f64 {
-    if d.is_empty() {
-        return 0.0;
-    }
-    let k = ((d.len() as f64 * fraction).ceil() as usize).clamp(1, d.len());
-    let mut v = d.to_vec();
-    v.select_nth_unstable_by(k - 1, f64::total_cmp);
-    (v[..k].iter().map(|x| x * x).sum::<f64>() / k as f64).sqrt()
-}
-
-/// Cauchy weights (or all ones); the scale is at least `floor` (graduated robustness).
-fn robust_weights(d: &[f64], r: Robust, floor: f64) -> Vec<f64> {
+/// Cauchy weights (or all ones).
+fn robust_weights(d: &[f64], r: Robust) -> Vec<f64> {
     match r {
         Robust::None => vec![1.0; d.len()],
         Robust::Cauchy { k } => {
-            let c = (k * 1.4826 * median(d)).max(floor).max(1e-9);
+            let c = (k * 1.4826 * median(d)).max(1e-9);
             d.iter().map(|x| 1.0 / (1.0 + (x / c).powi(2))).collect()
         }
     }

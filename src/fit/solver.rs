@@ -175,6 +175,7 @@ pub fn step(
     model: &mut Model,
     data: &[Attached],
     probes: &[Uv],
+    trust: f64,
     active: &[usize],
     kind: Residual,
     lm: bool,
@@ -204,14 +205,15 @@ pub fn step(
         };
         let mut trial = trial_model(model, &q0, active, &delta, 1.0, project);
         let mut moved = max_move(model, &trial, data, probes);
-        if moved > MAX_MOVE {
+        let mm = trust;
+        if moved > mm {
             // Clip the step to the trust radius (same direction, no change of damping).
-            let scale = 0.9 * MAX_MOVE / moved;
+            let scale = 0.9 * mm / moved;
             trial = trial_model(model, &q0, active, &delta, scale, project);
             moved = max_move(model, &trial, data, probes);
         }
         let e1 = energy(&trial, data, kind);
-        if e1.is_finite() && e1 <= e0 && moved <= MAX_MOVE {
+        if e1.is_finite() && e1 <= e0 && moved <= mm {
             *model = trial;
             if lm {
                 st.mu = (st.mu / 3.0).max(1e-12);
@@ -345,6 +347,7 @@ mod tests {
                     &mut mm,
                     &data,
                     &[],
+                    MAX_MOVE,
                     &active,
                     Residual::Projected,
                     lm,

@@ -69,41 +69,75 @@ fn bullet_blend_recovered_full_surface() {
     assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "bullet");
 }
 
+/// Measured before the trust radius and the `deform` stage: rms 13–23 σ (a taper step slid every
+/// datum along its tangent plane). Six random poses now recover it at ≈ 1.0 σ.
 #[test]
-#[ignore = "known failure (issue 3 open): the rough stage lands in a wrong-axis minimum, rms ≈ 15 σ"]
 fn tapered_shape_recovered_with_deformation() {
-    let truth = posed(by_name("tapered").unwrap(), 2);
-    let cloud = scan(&truth, 2000, None, 0.005, 2);
-    let r = fit(
-        &cloud,
-        &FitOptions::DEFAULT
-            .with_model(ModelKind::Se)
-            .with_deform(true, false),
-    )
-    .unwrap();
-    assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "tapered");
+    for seed in 0..6 {
+        let truth = posed(by_name("tapered").unwrap(), seed);
+        let cloud = scan(&truth, 2000, None, 0.005, seed);
+        let r = fit(
+            &cloud,
+            &FitOptions::DEFAULT
+                .with_model(ModelKind::Se)
+                .with_deform(true, false)
+                .with_seed(seed),
+        )
+        .unwrap();
+        assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "tapered");
+        // The truth: a = (0.6, 0.6, 1.3), ε1 = 0.5, |t1| = |t2| = 0.6 (the sign goes with the
+        // direction of the fitted z axis). 2000 points at 0.5 % noise fix them well within 5 %.
+        let p = |n: &str| {
+            r.report
+                .parameters
+                .iter()
+                .find(|p| p.name == n)
+                .unwrap()
+                .value
+        };
+        for (n, t) in [
+            ("s1.a1", 0.6),
+            ("s1.a2", 0.6),
+            ("s1.a3", 1.3),
+            ("s1.eps1", 0.5),
+        ] {
+            assert!(
+                (p(n) - t).abs() < 0.05 * t,
+                "seed {seed}: {n} {} vs {t}",
+                p(n)
+            );
+        }
+        for n in ["deform.taper_x", "deform.taper_y"] {
+            assert!((p(n).abs() - 0.6).abs() < 0.05, "seed {seed}: {n} {}", p(n));
+        }
+    }
 }
 
+/// Measured with the energy stall test and Cauchy weights in every stage: the integrator stopped
+/// at rms 5–11 σ on this ε = 0.1 cylinder for 2 of these 4 subset seeds; it now runs until the
+/// model is at rest, on plain springs until `final`.
 #[test]
-#[ignore = "known failure (issue 3 open): dynamics stalls at rms ≈ 10 σ on an ε = 0.1 cylinder"]
 fn dynamics_solver_also_converges() {
     let truth = posed(by_name("cylinder").unwrap(), 1);
     let cloud = scan(&truth, 1500, None, 0.005, 1);
-    let mut o = FitOptions::DEFAULT
-        .with_model(ModelKind::Se)
-        .with_solver(Solver::Dynamics);
-    o.max_stage_iterations = 600; // the explicit integrator needs more, smaller steps
-    let r = fit(&cloud, &o).unwrap();
-    eprintln!(
-        "dynamics: {} iterations, rms {:.5}",
-        r.report.iterations, r.report.rms
-    );
-    // The explicit integrator is slower to converge: allow 1.5 σ.
-    assert!(
-        r.report.rms < 1.5 * 0.005 * truth.size(),
-        "dynamics rms {}",
-        r.report.rms
-    );
+    for seed in 0..4 {
+        let mut o = FitOptions::DEFAULT
+            .with_model(ModelKind::Se)
+            .with_solver(Solver::Dynamics)
+            .with_seed(seed);
+        o.max_stage_iterations = 600; // the explicit integrator needs more, smaller steps
+        let r = fit(&cloud, &o).unwrap();
+        eprintln!(
+            "dynamics seed {seed}: {} iterations, rms {:.5}",
+            r.report.iterations, r.report.rms
+        );
+        // The explicit integrator is slower to converge: allow 1.5 σ.
+        assert!(
+            r.report.rms < 1.5 * 0.005 * truth.size(),
+            "seed {seed}: dynamics rms {}",
+            r.report.rms
+        );
+    }
 }
 
 #[test]
@@ -155,8 +189,9 @@ fn check_bent(truth: &Model, seed: u64) {
     );
 }
 
+/// Measured before the seed nudge of `closest_point`: 4 of 6 poses (data matched to the equator
+/// row of nodes stayed there, 4–6 σ).
 #[test]
-#[ignore = "known failure (issue 3 open): about 2 of 3 scans recover the bend (4 of 6 random poses; the unrotated rod fails for one sampling seed); the rest stay at the straight-rod fit (rms 4-6 σ)"]
 fn bent_shape_recovered_from_random_poses() {
     for seed in 0..6 {
         check_bent(&posed(by_name("bent").unwrap(), seed), seed);

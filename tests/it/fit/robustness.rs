@@ -104,19 +104,26 @@ fn outliers_do_not_ruin_the_fit() {
     // RMS on the inliers only: distance of the clean points to the fitted surface.
     let inl = blendfit::fit::surface_rms(&res.model, clean.points());
     eprintln!(
-        "outliers: inlier rms {inl:.5}, clean fit rms {:.5}",
+        "outliers: inlier rms {inl:.5}, clean fit rms {:.5}, {} sparse points set aside",
+        base.report.rms, res.report.sparse
+    );
+    // The reference must itself be right (measured at b67a8a0: the clean fit sat at 11 σ with
+    // the flat ends unfitted, and the ratio below passed against it).
+    let sigma = 0.005 * truth.size();
+    assert!(
+        base.report.rms < 1.2 * sigma,
+        "clean fit rms {} vs σ {sigma}",
         base.report.rms
     );
-    // The object's bottom rim lies within the plane tolerance and is set aside with the table,
-    // so the fit sees a little less of the object than the clean fit: allow 2.5× (measured
-    // 1.9×; without the support-plane step it was 22×).
+    // Measured 1.0× since stray points are set aside (`clutter::sparse_points`); before, with
+    // the Cauchy weights alone, 11×. Allow 1.5×.
     assert!(
-        inl < 2.5 * base.report.rms,
+        inl < 1.5 * base.report.rms,
         "inlier rms {inl} vs clean fit {}",
         base.report.rms
     );
     assert!(
-        res.report.outliers > n_out / 2,
+        res.report.outliers > n_out / 2 && res.report.sparse > n_out / 2,
         "outliers reported: {}",
         res.report.outliers
     );
@@ -179,39 +186,23 @@ fn stray_table_plane_does_not_ruin_the_fit() {
     let res = fit(&cloud(pts), &opts).unwrap();
     let inl = blendfit::fit::surface_rms(&res.model, clean.points());
     eprintln!(
-        "DBG rms {} sparse {} plane {} points {} model {:?}",
-        res.report.rms,
-        res.report.sparse,
-        res.report.support_plane,
-        res.report.points,
-        res.model.params()
-    );
-    eprintln!("DBG base {:?}", base.model.params());
-    for g in [17usize, 33, 65, 129, 257] {
-        let mut m = Vec::new();
-        blendfit::fit::correspond::correspond(
-            &res.model,
-            blendfit::mesh::NodeGrid::new(g, g, res.model.genus).unwrap(),
-            clean.points(),
-            blendfit::fit::Correspondence::Surface,
-            &mut m,
-            true,
-        );
-        let d: Vec<f64> = m.iter().map(|x| x.unwrap().dist).collect();
-        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
-        let big = d.iter().filter(|&&x| x > 0.05).count();
-        eprintln!("DBG grid {g}: rms {rms:.5} big {big}");
-    }
-    eprintln!(
         "table plane: clean fit rms {:.5}, inlier rms {inl:.5} ({:.2}x), outliers {} of {n_plane} plane points ({} points in all)",
         base.report.rms,
         inl / base.report.rms,
         res.report.outliers,
         clean.len() + n_plane
     );
+    // The reference must itself be right, or the ratio below means nothing (measured at
+    // b67a8a0: the clean single-view fit sat at 6 σ, and the ratio passed against it). One view
+    // of a sharp-edged cylinder: allow 1.5 σ.
+    assert!(
+        base.report.rms < 1.5 * sigma,
+        "clean fit rms {} vs σ {sigma}",
+        base.report.rms
+    );
     // The object's bottom rim lies within the plane tolerance and is set aside with the table,
     // so the fit sees a little less of the object than the clean fit: allow 2.5× (measured
-    // 1.9×; without the support-plane step it was 22×).
+    // 1.8×; without the support-plane step it was 22×).
     assert!(
         inl < 2.5 * base.report.rms,
         "inlier rms {inl} vs clean fit {}",
