@@ -71,59 +71,65 @@ pub fn normal_equations(
     kind: Residual,
 ) -> (DMatrix<f64>, DVector<f64>, f64) {
     let m = active.len();
-    let zero = || {
-        (
-            DMatrix::<f64>::zeros(m, m),
-            DVector::<f64>::zeros(m),
-            0.0,
-            Vec::new(),
-            vec![Vec3::zeros(); m],
-        )
-    };
     let parts: Vec<_> = data
         .par_chunks(CHUNK)
         .map(|chunk| {
-            chunk
-                .iter()
-                .fold(zero(), |(mut h, mut g, mut e, mut jac, mut rows), a| {
-                    let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
-                    let r = a.z - pe.x;
-                    for (k, &i) in active.iter().enumerate() {
-                        rows[k] = jac[i];
-                    }
-                    match kind {
-                        Residual::Projected => {
-                            let n = a.m.dir;
-                            let rn = n.dot(&r);
-                            e += 0.5 * a.w * rn * rn;
-                            for k in 0..m {
-                                let jk = n.dot(&rows[k]);
-                                g[k] += a.w * jk * rn;
-                                for l in 0..=k {
-                                    h[(k, l)] += a.w * jk * n.dot(&rows[l]);
-                                }
+            // Lower triangle of H, row-major; the same sums in the same order as a per-entry
+            // accumulation, with each datum's projected Jacobian row computed once.
+            let mut h = vec![0.0; m * m];
+            let mut g = vec![0.0; m];
+            let mut e = 0.0;
+            let mut jac = Vec::new();
+            let mut rows = vec![Vec3::zeros(); m];
+            let mut jn = vec![0.0; m];
+            for a in chunk {
+                let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
+                let r = a.z - pe.x;
+                for (row, &i) in rows.iter_mut().zip(active) {
+                    *row = jac[i];
+                }
+                match kind {
+                    Residual::Projected => {
+                        let n = a.m.dir;
+                        let rn = n.dot(&r);
+                        e += 0.5 * a.w * rn * rn;
+                        for (j, row) in jn.iter_mut().zip(&rows) {
+                            *j = n.dot(row);
+                        }
+                        for k in 0..m {
+                            let wk = a.w * jn[k];
+                            g[k] += wk * rn;
+                            for (hkl, jl) in h[k * m..=k * m + k].iter_mut().zip(&jn) {
+                                *hkl += wk * jl;
                             }
                         }
-                        Residual::Full => {
-                            e += 0.5 * a.w * r.norm_squared();
-                            for k in 0..m {
-                                g[k] += a.w * rows[k].dot(&r);
-                                for l in 0..=k {
-                                    h[(k, l)] += a.w * rows[k].dot(&rows[l]);
-                                }
+                    }
+                    Residual::Full => {
+                        e += 0.5 * a.w * r.norm_squared();
+                        for k in 0..m {
+                            g[k] += a.w * rows[k].dot(&r);
+                            for (hkl, rl) in h[k * m..=k * m + k].iter_mut().zip(&rows) {
+                                *hkl += a.w * rows[k].dot(rl);
                             }
                         }
                     }
-                    (h, g, e, jac, rows)
-                })
+                }
+            }
+            (h, g, e)
         })
         .collect();
-    let (h, g, e) = parts
-        .into_iter()
-        .fold((DMatrix::zeros(m, m), DVector::zeros(m), 0.0), |a, b| {
-            (a.0 + b.0, a.1 + b.1, a.2 + b.2)
-        });
-    let mut h = h;
+    let mut h = DMatrix::<f64>::zeros(m, m);
+    let mut g = DVector::<f64>::zeros(m);
+    let mut e = 0.0;
+    for (ph, pg, pe) in parts {
+        for k in 0..m {
+            for l in 0..=k {
+                h[(k, l)] += ph[k * m + l];
+            }
+            g[k] += pg[k];
+        }
+        e += pe;
+    }
     for k in 0..m {
         for l in 0..k {
             h[(l, k)] = h[(k, l)];
