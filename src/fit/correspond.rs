@@ -1,6 +1,7 @@
 //! Correspondences: which model point each datum pulls (spec §7).
 //!
-//! * [`Correspondence::Node`]: the nearest mesh node (k-d tree over the node positions).
+//! * [`Correspondence::Node`]: the nearest mesh node (k-d tree over the node positions, then a
+//!   mesh walk from each datum's previous node, [`crate::mesh::walk`]).
 //! * [`Correspondence::Surface`]: the closest surface point, found by damped Gauss–Newton on
 //!   (u, v) from the better of the previous iteration's (u, v) and the nearest node, with the
 //!   pole/seam chart rules of spec §7.3.
@@ -8,12 +9,13 @@
 use super::options::Correspondence;
 use crate::math::angle::wrap_pi;
 use crate::math::Vec3;
-use crate::mesh::NodeGrid;
+use crate::mesh::{NodeGraph, NodeGrid};
 use crate::model::{Genus, Model};
 use crate::primitive::Uv;
 use crate::spatial::PointIndex;
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::OnceLock;
 
 /// Where a datum attaches: material point and the unit direction its residual is measured along.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,34 +119,63 @@ fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
     Match { u, v, dist, dir }
 }
 
-/// Node positions and their index, rebuilt every iteration (a few hundred nodes: cheap).
+/// Node positions and their index, rebuilt every iteration (a few hundred nodes: cheap). The
+/// k-d tree is built on first use only (a mesh walk may answer every query).
 pub struct NodeSearch {
     grid: NodeGrid,
-    index: PointIndex,
+    pos: Vec<Vec3>,
+    index: OnceLock<PointIndex>,
 }
 
 impl NodeSearch {
     /// Builds the search over the model's nodes.
     pub fn new(model: &Model, grid: NodeGrid) -> Self {
-        let pos = grid.node_positions(model);
         Self {
             grid,
-            index: PointIndex::new(&pos),
+            pos: grid.node_positions(model),
+            index: OnceLock::new(),
         }
+    }
+
+    /// Id and distance of the node nearest to `z` (k-d tree).
+    pub fn nearest(&self, z: &Vec3) -> (usize, f64) {
+        let index = self.index.get_or_init(|| PointIndex::new(&self.pos));
+        let (id, d2) = index.nearest(z).unwrap_or((0, 0.0));
+        (id, d2.sqrt())
     }
 
     /// (u, v) of the node nearest to `z`, and its distance.
     pub fn nearest_uv(&self, z: &Vec3) -> (f64, f64, f64) {
-        let (id, d2) = self.index.nearest(z).unwrap_or((0, 0.0));
+        let (id, d) = self.nearest(z);
         let uv = self.grid.node_uv(id);
-        (uv.u.theta, uv.v.theta, d2.sqrt())
+        (uv.u.theta, uv.v.theta, d)
     }
+
+    /// The nearest node found by a mesh walk from the node at (u0, v0), or by the k-d tree when
+    /// the walk needs more than [`max_walk_steps`] moves. Returns (id, distance).
+    pub fn walk_or_nearest(&self, graph: &NodeGraph, z: &Vec3, u0: f64, v0: f64) -> (usize, f64) {
+        let start = self.grid.nearest_node(u0, v0);
+        match graph.walk(&self.pos, start, z, max_walk_steps(self.grid)) {
+            Some(end) => (end.node, end.d2.sqrt()),
+            None => self.nearest(z),
+        }
+    }
+}
+
+/// Moves a mesh walk may take before the k-d tree answers instead: `(N_u + N_v)/4`, a quarter of
+/// the way round the mesh (once the shape is rough a datum's node moves a step or two).
+pub fn max_walk_steps(grid: NodeGrid) -> usize {
+    (grid.nu() + grid.nv()) / 4
 }
 
 /// Updates every datum's match for `model`. `prev` holds the previous matches (warm start) and
 /// is overwritten. With `refresh`, every datum also restarts from its nearest node and keeps the
 /// closer result (a global re-anchoring); otherwise the nearest node is only the fallback when
 /// the warm result is farther than that node.
+///
+/// Node mode with `walk` (the graph of `grid`): a datum with a previous match finds its node by a
+/// mesh walk from the previous node ([`NodeSearch::walk_or_nearest`]), so an iteration costs
+/// O(n + nodes) once the shape is rough; data without one use the k-d tree.
 pub fn correspond(
     model: &Model,
     grid: NodeGrid,
@@ -152,14 +183,24 @@ pub fn correspond(
     mode: Correspondence,
     prev: &mut Vec<Option<Match>>,
     refresh: bool,
+    walk: Option<&NodeGraph>,
 ) {
     let search = NodeSearch::new(model, grid);
+    let walk = walk.filter(|g| g.grid() == grid);
     prev.resize(data.len(), None);
     prev.par_iter_mut().zip(data.par_iter()).for_each(|(m, z)| {
-        let (nu, nv, node_dist) = search.nearest_uv(z);
         *m = Some(match mode {
-            Correspondence::Node => finish(&model.tangents(&Uv::new(nu, nv)), z, nu, nv),
+            Correspondence::Node => {
+                let id = match (walk, *m) {
+                    (Some(g), Some(old)) => search.walk_or_nearest(g, z, old.u, old.v).0,
+                    _ => search.nearest(z).0,
+                };
+                let uv = grid.node_uv(id);
+                let (nu, nv) = (uv.u.theta, uv.v.theta);
+                finish(&model.tangents(&Uv::new(nu, nv)), z, nu, nv)
+            }
             Correspondence::Surface => {
+                let (nu, nv, node_dist) = search.nearest_uv(z);
                 // Warm start from the previous match; the nearest node is the fallback when the
                 // warm result is no better than that node (the model moved a lot).
                 let warm = m.map(|old| closest_point(model, z, old.u, old.v));
@@ -176,4 +217,67 @@ pub fn correspond(
             }
         });
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitive::{Primitive, Superellipsoid};
+    use rand::{Rng, SeedableRng};
+
+    /// Node mode on a convex shape that moves a little between iterations: matches found by mesh
+    /// walks from the previous nodes are at the k-d tree's nearest node (same distance), and
+    /// without previous matches the walk graph is not needed.
+    #[test]
+    fn node_walk_matches_equal_kd_matches_on_a_moving_convex_shape() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let se = Superellipsoid {
+            a1: 1.2,
+            a2: 0.8,
+            a3: 1.0,
+            eps1: 0.8,
+            eps2: 1.0,
+        };
+        let mut m = Model::single(Primitive::Superellipsoid(se));
+        let grid = NodeGrid::new(17, 17, m.genus).unwrap();
+        let graph = NodeGraph::new(grid);
+        let data: Vec<Vec3> = (0..400)
+            .map(|_| {
+                let uv = Uv::new(r.random_range(-1.5..1.5), r.random_range(-3.1..3.1));
+                m.position(&uv) * r.random_range(0.95..1.3)
+            })
+            .collect();
+        let mut walked = Vec::new();
+        correspond(
+            &m,
+            grid,
+            &data,
+            Correspondence::Node,
+            &mut walked,
+            true,
+            Some(&graph),
+        );
+        for step in 0..5 {
+            m.pose.center[0] += 0.03;
+            m.pose.center[2] -= 0.02 * step as f64;
+            let mut kd = Vec::new();
+            correspond(&m, grid, &data, Correspondence::Node, &mut kd, true, None);
+            correspond(
+                &m,
+                grid,
+                &data,
+                Correspondence::Node,
+                &mut walked,
+                true,
+                Some(&graph),
+            );
+            for (a, b) in walked.iter().zip(&kd) {
+                let (a, b) = (a.unwrap(), b.unwrap());
+                assert!(
+                    (a.dist - b.dist).abs() <= 1e-12,
+                    "step {step}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
 }

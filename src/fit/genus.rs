@@ -23,7 +23,6 @@ use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
 use crate::spatial::PointIndex;
-use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Weight of a node→datum pull relative to a datum's spring (1): weak, so that data dominate
 /// wherever they are and the pulls only act where no datum claims the surface.
@@ -335,13 +334,6 @@ pub(crate) fn maybe_open_hole(
     None
 }
 
-/// Grid index nearest to a material point.
-fn nearest_grid(grid: NodeGrid, u: f64, v: f64) -> usize {
-    let i = ((u + FRAC_PI_2) / PI * (grid.nu() - 1) as f64).round() as usize;
-    let j = ((v + PI) / (2.0 * PI) * (grid.nv() - 1) as f64).round() as usize;
-    grid.node_id(i.min(grid.nu() - 1), j.min(grid.nv() - 1))
-}
-
 /// Attachments pulling every node that no datum claims toward its nearest datum (beyond the paper).
 pub fn unclaimed_node_pulls(
     m: &Model,
@@ -352,7 +344,7 @@ pub fn unclaimed_node_pulls(
 ) -> Vec<Attached> {
     let mut claimed = vec![false; grid.n_nodes()];
     for mm in matches.iter().flatten() {
-        claimed[nearest_grid(grid, mm.u, mm.v)] = true;
+        claimed[grid.nearest_node(mm.u, mm.v)] = true;
     }
     let mut out = Vec::new();
     for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {

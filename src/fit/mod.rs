@@ -25,7 +25,7 @@ use crate::blend::{BlendFunction, Shape};
 use crate::cloud::PointCloud;
 use crate::deform::Deformation;
 use crate::math::Vec3;
-use crate::mesh::NodeGrid;
+use crate::mesh::{NodeGraph, NodeGrid};
 use crate::model::{Genus, Model};
 use crate::pose::Pose;
 use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
@@ -282,6 +282,8 @@ pub(crate) struct Fitter<'o> {
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
+    /// Node graph of `grid` for node-mode mesh walks (rebuilt after a refold).
+    graph: Option<NodeGraph>,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
     data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
     pub(crate) genus_state: genus::GenusState,
@@ -305,6 +307,7 @@ impl<'o> Fitter<'o> {
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
             plain_springs: false,
+            graph: None,
             data_index: None,
             genus_state: genus::GenusState::default(),
             start,
@@ -359,6 +362,16 @@ impl<'o> Fitter<'o> {
 
     /// Current matches with robust weights.
     pub(crate) fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
+        // Node mode walks from each datum's previous node; a new folding (or the first use)
+        // builds the graph and answers this iteration by the k-d tree.
+        let walk = self.opts.correspondence == Correspondence::Node
+            && match &self.graph {
+                Some(g) if g.grid() == self.grid => true,
+                _ => {
+                    self.graph = Some(NodeGraph::new(self.grid));
+                    false
+                }
+            };
         correspond::correspond(
             &self.model,
             self.grid,
@@ -366,6 +379,7 @@ impl<'o> Fitter<'o> {
             self.opts.correspondence,
             &mut self.matches,
             refresh,
+            self.graph.as_ref().filter(|_| walk),
         );
         let dists: Vec<f64> = self
             .matches
@@ -721,7 +735,15 @@ fn median(d: &[f64]) -> f64 {
 pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
     let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
     let mut m = Vec::new();
-    correspond::correspond(model, grid, points, Correspondence::Surface, &mut m, true);
+    correspond::correspond(
+        model,
+        grid,
+        points,
+        Correspondence::Surface,
+        &mut m,
+        true,
+        None,
+    );
     m.iter().map(|m| m.map_or(f64::NAN, |m| m.dist)).collect()
 }
 

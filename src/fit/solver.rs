@@ -264,7 +264,15 @@ mod tests {
             .collect();
         let mut matches = Vec::new();
         let grid = NodeGrid::new(17, 17, m.genus).unwrap();
-        correspond(m, grid, &pts, Correspondence::Surface, &mut matches, true);
+        correspond(
+            m,
+            grid,
+            &pts,
+            Correspondence::Surface,
+            &mut matches,
+            true,
+            None,
+        );
         pts.iter()
             .zip(matches)
             .map(|(z, mm)| Attached {

@@ -10,6 +10,7 @@ use super::TriMesh;
 use crate::math::{Angle, Vec3};
 use crate::model::{Genus, Model};
 use crate::primitive::Uv;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Smallest number of u rows: 4, so that a torus folding has three distinct rows.
 pub const MIN_NU: usize = 4;
@@ -117,6 +118,15 @@ impl NodeGrid {
             u: self.u(i),
             v: self.v(j),
         }
+    }
+
+    /// The node whose grid point is nearest to (u, v) in parameter space: indices
+    /// `i = round((u + π/2)(N_u−1)/π)`, `j = round((v + π)(N_v−1)/(2π))`, clamped to the grid,
+    /// then folded ([`Self::node_id`]).
+    pub fn nearest_node(&self, u: f64, v: f64) -> usize {
+        let i = ((u + FRAC_PI_2) / PI * (self.nu - 1) as f64).round() as usize;
+        let j = ((v + PI) / (2.0 * PI) * (self.nv - 1) as f64).round() as usize;
+        self.node_id(i.min(self.nu - 1), j.min(self.nv - 1))
     }
 
     /// Material point of a node (its representative).

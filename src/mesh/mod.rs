@@ -2,6 +2,8 @@
 
 pub mod grid;
 mod trimesh;
+pub mod walk;
 
 pub use grid::{vertex_normals, GridError, NodeGrid};
 pub use trimesh::TriMesh;
+pub use walk::{NodeGraph, WalkEnd};
