@@ -43,6 +43,9 @@ use std::time::Instant;
 /// the stages of a 20 %-outlier fit too early, because reweighting makes the RMS drift.)
 pub const STALL_TOL: f64 = 1e-6;
 
+/// How many candidate starts of a blend continue from the blend stage into the shape stage.
+pub const SHAPE_STARTS: usize = 2;
+
 /// Fewest valid points accepted by [`fit`].
 pub const MIN_POINTS: usize = 10;
 /// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
@@ -171,7 +174,12 @@ fn fit_kind(
     let subset = subset_indices(data.len(), opts.seed);
     let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
     let blended = kind != ModelKind::Se;
-    let mut best: Option<Fitter> = None;
+    // Every start runs the cheap stages (rough, blend). For blends only the SHAPE_STARTS with the
+    // lowest robust RMS after the blend stage run the long `shape` stage: the blend stage has
+    // seen which end is which. A single primitive keeps all: its rough stage fits an ellipsoid
+    // (ε = 1), which cannot tell which axis should carry ε1 (measured: pruning after `rough`
+    // failed a random-pose superellipsoid, rms 2.5 σ).
+    let mut starts: Vec<Fitter> = Vec::new();
     for (rot, a) in init::candidate_frames(&sub, blended, opts.bend) {
         let mut f = Fitter::new(initial_model(kind, opts, rot, a), opts, start);
         f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
@@ -183,6 +191,19 @@ fn fit_kind(
         if blended {
             f.run_stage("blend", &sub, StageSet::Blend);
         }
+        let out = f.stop.is_some();
+        starts.push(f);
+        if out {
+            break;
+        }
+    }
+    // Stable sort: ties keep the candidate order (deterministic).
+    if blended {
+        starts.sort_by(|a, b| a.last_wrms.total_cmp(&b.last_wrms));
+        starts.truncate(SHAPE_STARTS);
+    }
+    let mut best: Option<Fitter> = None;
+    for mut f in starts {
         f.run_stage("shape", &sub, StageSet::All);
         let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
         if better {
