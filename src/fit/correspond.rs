@@ -55,12 +55,20 @@ pub fn chart(genus: Genus, mut u: f64, mut v: f64) -> (f64, f64) {
     (u, wrap_pi(v))
 }
 
+/// Initial damping of the closest-point Gauss–Newton.
+const MU_START: f64 = 1e-3;
+
+/// Gauss–Newton stops, without evaluating it, when a step taken at no more than the initial
+/// damping is below this `|Δu| + |Δv|` (radians): the point would move by ~1e−9 model sizes.
+/// (A heavily damped step is small because of the damping, not convergence: it is tried.)
+pub const STEP_TOL: f64 = 1e-9;
+
 /// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0).
 pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
     let (mut u, mut v) = (u0, v0);
     let mut e = model.tangents(&Uv::new(u, v));
     let mut phi = (e.x - z).norm_squared();
-    let mut mu = 1e-3;
+    let mut mu = MU_START;
     for _ in 0..12 {
         let r = e.x - z;
         let (h11, h12, h22) = (e.xu.dot(&e.xu), e.xu.dot(&e.xv), e.xv.dot(&e.xv));
@@ -76,6 +84,9 @@ pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
         }
         let du = (-(d * g1) + h12 * g2) / det;
         let dv = (-(a * g2) + h12 * g1) / det;
+        if mu <= MU_START && du.abs() + dv.abs() < STEP_TOL {
+            break; // converged: a lightly damped step would not move the point measurably
+        }
         let (nu, nv) = chart(
             model.genus,
             u + du.clamp(-0.2, 0.2),
