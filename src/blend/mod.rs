@@ -11,7 +11,7 @@ pub use bspline::{AlphaEval, BlendError, BlendFunction};
 
 use crate::deform::{Deformation, DeformedEval};
 use crate::math::Vec3;
-use crate::primitive::{Primitive, Uv};
+use crate::primitive::{Primitive, Uv, UvLogs};
 use serde::{Deserialize, Serialize};
 
 /// The reference shape of a model: one primitive, or two blended along u.
@@ -45,8 +45,8 @@ pub struct ShapeEval {
     pub dv: Vec3,
 }
 
-fn deformed(p: &Primitive, uv: &Uv, t: Option<&Deformation>) -> DeformedEval {
-    let e = p.eval(uv);
+fn deformed(p: &Primitive, uv: &Uv, logs: &UvLogs, t: Option<&Deformation>) -> DeformedEval {
+    let e = p.eval_l(uv, logs);
     match t {
         Some(t) => t.deform_eval(p, &e),
         None => DeformedEval::identity(&e),
@@ -64,8 +64,9 @@ impl Shape {
 
     /// Position only (cheap path for meshes and sampling).
     pub fn position(&self, uv: &Uv, t: Option<&Deformation>) -> Vec3 {
+        let logs = UvLogs::of(uv);
         let pos = |p: &Primitive| {
-            let e = p.position(uv);
+            let e = p.position_l(uv, &logs);
             t.map_or(e, |t| t.apply(&e, p.a3()))
         };
         match self {
@@ -79,22 +80,27 @@ impl Shape {
 
     /// Position and material tangents only (no Jacobian; used by correspondence searches).
     pub fn tangents(&self, uv: &Uv, t: Option<&Deformation>) -> ShapeEval {
+        let logs = UvLogs::of(uv);
+        // Undeformed components need no Jacobian: the primitives' tangent-only path.
+        let comp = |p: &Primitive| match t {
+            None => p.tangents_l(uv, &logs),
+            Some(_) => {
+                let d = deformed(p, uv, &logs, t);
+                [d.pos, d.du, d.dv]
+            }
+        };
         match self {
             Shape::Single { s1 } => {
-                let d = deformed(s1, uv, t);
-                ShapeEval {
-                    pos: d.pos,
-                    du: d.du,
-                    dv: d.dv,
-                }
+                let [pos, du, dv] = comp(s1);
+                ShapeEval { pos, du, dv }
             }
             Shape::Blend { s1, s2, alpha } => {
-                let (d1, d2) = (deformed(s1, uv, t), deformed(s2, uv, t));
+                let ([p1, du1, dv1], [p2, du2, dv2]) = (comp(s1), comp(s2));
                 let (a, da) = alpha.value_du(uv.u.theta);
                 ShapeEval {
-                    pos: blend_vec(a, d1.pos, d2.pos),
-                    du: (d1.pos - d2.pos) * da + d1.du * a + d2.du * (1.0 - a),
-                    dv: d1.dv * a + d2.dv * (1.0 - a),
+                    pos: blend_vec(a, p1, p2),
+                    du: (p1 - p2) * da + du1 * a + du2 * (1.0 - a),
+                    dv: dv1 * a + dv2 * (1.0 - a),
                 }
             }
         }
@@ -102,9 +108,10 @@ impl Shape {
 
     /// Full evaluation; pushes the Jacobian columns (q_s1, q_s2, q_b, then q_T if `t` is set) to `cols`.
     pub fn eval(&self, uv: &Uv, t: Option<&Deformation>, cols: &mut Vec<Vec3>) -> ShapeEval {
+        let logs = UvLogs::of(uv);
         match self {
             Shape::Single { s1 } => {
-                let d = deformed(s1, uv, t);
+                let d = deformed(s1, uv, &logs, t);
                 cols.extend_from_slice(&d.dparams[..s1.n_params()]);
                 if t.is_some() {
                     cols.extend_from_slice(&d.ddeform);
@@ -116,7 +123,7 @@ impl Shape {
                 }
             }
             Shape::Blend { s1, s2, alpha } => {
-                let (d1, d2) = (deformed(s1, uv, t), deformed(s2, uv, t));
+                let (d1, d2) = (deformed(s1, uv, &logs, t), deformed(s2, uv, &logs, t));
                 let a = alpha.eval(uv.u.theta);
                 let (w1, w2) = (a.value, 1.0 - a.value);
                 cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));

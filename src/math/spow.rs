@@ -14,6 +14,16 @@ pub fn spow(x: f64, eps: f64) -> f64 {
     }
 }
 
+/// [`spow`] with `l = ln|x|` given (shared between the components of a blend; unused at x = 0).
+#[inline]
+pub fn spow_l(x: f64, l: f64, eps: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        (eps * l).exp().copysign(x)
+    }
+}
+
 /// `|x|^(ε−1)` for the angle derivatives, made finite: |x| is floored at [`TANGENT_FLOOR`] when
 /// ε < 1, so the result is at most `TANGENT_FLOOR^(ε−1)`. Returns 1 for ε = 1 and 0 at x = 0 for ε > 1.
 #[inline]
@@ -55,15 +65,14 @@ pub struct SignedPow {
     pub d_eps: f64,
 }
 
-/// Signed power of `x` with its derivatives, from one logarithm and one exponential:
+/// Signed power of `x` with its derivatives, from `l = ln|x|` and one exponential:
 /// `val = spow(x, ε)`, `d_x = ε|x|^(ε−1)` (floored as in [`pow_m1`]), `d_eps = val·ln|x|`.
 #[inline]
-fn spow_all(x: f64, eps: f64) -> (f64, f64, f64) {
+fn spow_all(x: f64, l: f64, eps: f64) -> (f64, f64, f64) {
     if x == 0.0 {
         return (0.0, eps * pow_m1(0.0, eps), 0.0);
     }
     let ax = x.abs();
-    let l = ax.ln();
     let mag = (eps * l).exp();
     let dpow = if eps < 1.0 && ax < TANGENT_FLOOR {
         pow_m1(ax, eps)
@@ -74,10 +83,26 @@ fn spow_all(x: f64, eps: f64) -> (f64, f64, f64) {
     (val, eps * dpow, val * l)
 }
 
+/// `ln|x|`, or 0 at x = 0 (where the signed powers never use it).
+#[inline]
+pub fn ln_abs(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x.abs().ln()
+    }
+}
+
 /// `C_θ^ε` and its derivatives from (cos θ, sin θ).
 #[inline]
 pub fn cpow(c: f64, s: f64, eps: f64) -> SignedPow {
-    let (val, dx, d_eps) = spow_all(c, eps);
+    cpow_l(c, s, ln_abs(c), eps)
+}
+
+/// [`cpow`] with `lc = ln|cos θ|` given.
+#[inline]
+pub fn cpow_l(c: f64, s: f64, lc: f64, eps: f64) -> SignedPow {
+    let (val, dx, d_eps) = spow_all(c, lc, eps);
     SignedPow {
         val,
         d_theta: -dx * s,
@@ -88,7 +113,13 @@ pub fn cpow(c: f64, s: f64, eps: f64) -> SignedPow {
 /// `S_θ^ε` and its derivatives from (cos θ, sin θ).
 #[inline]
 pub fn spow_sin(c: f64, s: f64, eps: f64) -> SignedPow {
-    let (val, dx, d_eps) = spow_all(s, eps);
+    spow_sin_l(c, s, ln_abs(s), eps)
+}
+
+/// [`spow_sin`] with `ls = ln|sin θ|` given.
+#[inline]
+pub fn spow_sin_l(c: f64, s: f64, ls: f64, eps: f64) -> SignedPow {
+    let (val, dx, d_eps) = spow_all(s, ls, eps);
     SignedPow {
         val,
         d_theta: dx * c,

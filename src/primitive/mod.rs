@@ -33,6 +33,34 @@ impl Uv {
     }
 }
 
+/// `ln|cos u|, ln|sin u|, ln|cos v|, ln|sin v|` of a material point (0 where the value is 0),
+/// computed once and shared by the components of a blend (same values as computing them in
+/// each component).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UvLogs {
+    /// ln|cos u|.
+    pub cu: f64,
+    /// ln|sin u|.
+    pub su: f64,
+    /// ln|cos v|.
+    pub cv: f64,
+    /// ln|sin v|.
+    pub sv: f64,
+}
+
+impl UvLogs {
+    /// The four logarithms of `uv`.
+    pub fn of(uv: &Uv) -> Self {
+        use crate::math::spow::ln_abs;
+        Self {
+            cu: ln_abs(uv.u.cos),
+            su: ln_abs(uv.u.sin),
+            cv: ln_abs(uv.v.cos),
+            sv: ln_abs(uv.v.sin),
+        }
+    }
+}
+
 /// Maximum number of parameters of one primitive (the supertoroid's 7).
 pub const MAX_PRIM_PARAMS: usize = 7;
 
@@ -96,17 +124,35 @@ impl Primitive {
 
     /// Full evaluation at (u, v).
     pub fn eval(&self, uv: &Uv) -> PrimEval {
+        self.eval_l(uv, &UvLogs::of(uv))
+    }
+
+    /// Full evaluation at (u, v) with its logarithms given.
+    pub fn eval_l(&self, uv: &Uv, logs: &UvLogs) -> PrimEval {
         match self {
-            Primitive::Superellipsoid(p) => p.eval(uv),
-            Primitive::Supertoroid(p) => p.eval(uv),
+            Primitive::Superellipsoid(p) => p.eval_l(uv, logs),
+            Primitive::Supertoroid(p) => p.eval_l(uv, logs),
+        }
+    }
+
+    /// Position and material derivatives `(e, e_u, e_v)` only (same values as [`Self::eval`]).
+    pub fn tangents_l(&self, uv: &Uv, logs: &UvLogs) -> [Vec3; 3] {
+        match self {
+            Primitive::Superellipsoid(p) => p.tangents_l(uv, logs),
+            Primitive::Supertoroid(p) => p.tangents_l(uv, logs),
         }
     }
 
     /// Position only.
     pub fn position(&self, uv: &Uv) -> Vec3 {
+        self.position_l(uv, &UvLogs::of(uv))
+    }
+
+    /// Position only, with the logarithms of `uv` given.
+    pub fn position_l(&self, uv: &Uv, logs: &UvLogs) -> Vec3 {
         match self {
-            Primitive::Superellipsoid(p) => p.position(uv),
-            Primitive::Supertoroid(p) => p.position(uv),
+            Primitive::Superellipsoid(p) => p.position_l(uv, logs),
+            Primitive::Supertoroid(p) => p.position_l(uv, logs),
         }
     }
 

@@ -5,8 +5,8 @@
 //! Domain: a1, a2, a3 > 0, ε1, ε2 > 0 (the fitter keeps ε ∈ [0.1, 2]). Poles at u = ±π/2 are
 //! single points (0, 0, ±a3), exact thanks to quadrant-exact trigonometry.
 
-use super::{PrimEval, Uv, MAX_PRIM_PARAMS};
-use crate::math::spow::{cpow, spow, spow_sin};
+use super::{PrimEval, Uv, UvLogs, MAX_PRIM_PARAMS};
+use crate::math::spow::{cpow_l, spow, spow_l, spow_sin_l, SignedPow};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -59,20 +59,53 @@ impl Superellipsoid {
 
     /// Position e(u, v).
     pub fn position(&self, uv: &Uv) -> Vec3 {
-        let cu = spow(uv.u.cos, self.eps1);
-        let su = spow(uv.u.sin, self.eps1);
-        let cv = spow(uv.v.cos, self.eps2);
-        let sv = spow(uv.v.sin, self.eps2);
+        self.position_l(uv, &UvLogs::of(uv))
+    }
+
+    /// Position e(u, v) with the logarithms of `uv` given.
+    pub fn position_l(&self, uv: &Uv, l: &UvLogs) -> Vec3 {
+        let cu = spow_l(uv.u.cos, l.cu, self.eps1);
+        let su = spow_l(uv.u.sin, l.su, self.eps1);
+        let cv = spow_l(uv.v.cos, l.cv, self.eps2);
+        let sv = spow_l(uv.v.sin, l.sv, self.eps2);
         Vec3::new(self.a1 * cu * cv, self.a2 * cu * sv, self.a3 * su)
+    }
+
+    /// The four signed powers at `uv` (C_u^ε1, S_u^ε1, C_v^ε2, S_v^ε2) with derivatives.
+    #[inline]
+    fn powers(&self, uv: &Uv, l: &UvLogs) -> [SignedPow; 4] {
+        [
+            cpow_l(uv.u.cos, uv.u.sin, l.cu, self.eps1),
+            spow_sin_l(uv.u.cos, uv.u.sin, l.su, self.eps1),
+            cpow_l(uv.v.cos, uv.v.sin, l.cv, self.eps2),
+            spow_sin_l(uv.v.cos, uv.v.sin, l.sv, self.eps2),
+        ]
+    }
+
+    /// Position and material derivatives `(e, e_u, e_v)` only (as in [`Self::eval`]).
+    pub fn tangents_l(&self, uv: &Uv, l: &UvLogs) -> [Vec3; 3] {
+        let (a1, a2, a3) = (self.a1, self.a2, self.a3);
+        let [cu, su, cv, sv] = self.powers(uv, l);
+        [
+            Vec3::new(a1 * cu.val * cv.val, a2 * cu.val * sv.val, a3 * su.val),
+            Vec3::new(
+                a1 * cu.d_theta * cv.val,
+                a2 * cu.d_theta * sv.val,
+                a3 * su.d_theta,
+            ),
+            Vec3::new(a1 * cu.val * cv.d_theta, a2 * cu.val * sv.d_theta, 0.0),
+        ]
     }
 
     /// Position, material derivatives and parameter Jacobian (spec §2.1).
     pub fn eval(&self, uv: &Uv) -> PrimEval {
+        self.eval_l(uv, &UvLogs::of(uv))
+    }
+
+    /// [`Self::eval`] with the logarithms of `uv` given.
+    pub fn eval_l(&self, uv: &Uv, l: &UvLogs) -> PrimEval {
         let (a1, a2, a3) = (self.a1, self.a2, self.a3);
-        let cu = cpow(uv.u.cos, uv.u.sin, self.eps1);
-        let su = spow_sin(uv.u.cos, uv.u.sin, self.eps1);
-        let cv = cpow(uv.v.cos, uv.v.sin, self.eps2);
-        let sv = spow_sin(uv.v.cos, uv.v.sin, self.eps2);
+        let [cu, su, cv, sv] = self.powers(uv, l);
         let pos = Vec3::new(a1 * cu.val * cv.val, a2 * cu.val * sv.val, a3 * su.val);
         let du = Vec3::new(
             a1 * cu.d_theta * cv.val,

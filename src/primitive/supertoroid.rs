@@ -8,8 +8,8 @@
 //! u = 0 is `(a1 C_v, a2 S_v, 0)` whatever the hole sizes; hole half-widths are
 //! `a1 (a4−1)/(a4+1)` and `a2 (a5−1)/(a5+1)`.
 
-use super::{PrimEval, Uv, MAX_PRIM_PARAMS};
-use crate::math::spow::{cpow, spow, spow_sin};
+use super::{PrimEval, Uv, UvLogs, MAX_PRIM_PARAMS};
+use crate::math::spow::{cpow, cpow_l, spow, spow_l, spow_sin, spow_sin_l, SignedPow};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -82,11 +82,16 @@ impl Supertoroid {
 
     /// Position t(u, v).
     pub fn position(&self, uv: &Uv) -> Vec3 {
+        self.position_l(uv, &UvLogs::of(uv))
+    }
+
+    /// Position t(u, v) with the logarithms of `uv` given (only the v ones are used: w = 2u).
+    pub fn position_l(&self, uv: &Uv, l: &UvLogs) -> Vec3 {
         let w = uv.u.doubled();
         let cw = spow(w.cos, self.eps1);
         let sw = spow(w.sin, self.eps1);
-        let cv = spow(uv.v.cos, self.eps2);
-        let sv = spow(uv.v.sin, self.eps2);
+        let cv = spow_l(uv.v.cos, l.cv, self.eps2);
+        let sv = spow_l(uv.v.sin, l.sv, self.eps2);
         let k1 = self.a1 / (self.a4 + 1.0);
         let k2 = self.a2 / (self.a5 + 1.0);
         Vec3::new(
@@ -96,14 +101,41 @@ impl Supertoroid {
         )
     }
 
+    /// The four signed powers at `uv` (C_w^ε1, S_w^ε1, C_v^ε2, S_v^ε2), w = 2u.
+    #[inline]
+    fn powers(&self, uv: &Uv, l: &UvLogs) -> [SignedPow; 4] {
+        let w = uv.u.doubled();
+        [
+            cpow(w.cos, w.sin, self.eps1),
+            spow_sin(w.cos, w.sin, self.eps1),
+            cpow_l(uv.v.cos, uv.v.sin, l.cv, self.eps2),
+            spow_sin_l(uv.v.cos, uv.v.sin, l.sv, self.eps2),
+        ]
+    }
+
+    /// Position and material derivatives `(t, t_u, t_v)` only (as in [`Self::eval`]).
+    pub fn tangents_l(&self, uv: &Uv, l: &UvLogs) -> [Vec3; 3] {
+        let (a1, a2, a3, a4, a5) = (self.a1, self.a2, self.a3, self.a4, self.a5);
+        let [cw, sw, cv, sv] = self.powers(uv, l);
+        let (k1, k2) = (a1 / (a4 + 1.0), a2 / (a5 + 1.0));
+        let (rx, ry) = (a4 + cw.val, a5 + cw.val);
+        let (dcw, dsw) = (2.0 * cw.d_theta, 2.0 * sw.d_theta);
+        [
+            Vec3::new(k1 * rx * cv.val, k2 * ry * sv.val, a3 * sw.val),
+            Vec3::new(k1 * dcw * cv.val, k2 * dcw * sv.val, a3 * dsw),
+            Vec3::new(k1 * rx * cv.d_theta, k2 * ry * sv.d_theta, 0.0),
+        ]
+    }
+
     /// Position, material derivatives (with the chain factor 2 of w = 2u) and the 3×7 Jacobian.
     pub fn eval(&self, uv: &Uv) -> PrimEval {
+        self.eval_l(uv, &UvLogs::of(uv))
+    }
+
+    /// [`Self::eval`] with the logarithms of `uv` given.
+    pub fn eval_l(&self, uv: &Uv, l: &UvLogs) -> PrimEval {
         let (a1, a2, a3, a4, a5) = (self.a1, self.a2, self.a3, self.a4, self.a5);
-        let w = uv.u.doubled();
-        let cw = cpow(w.cos, w.sin, self.eps1);
-        let sw = spow_sin(w.cos, w.sin, self.eps1);
-        let cv = cpow(uv.v.cos, uv.v.sin, self.eps2);
-        let sv = spow_sin(uv.v.cos, uv.v.sin, self.eps2);
+        let [cw, sw, cv, sv] = self.powers(uv, l);
         let (k1, k2) = (a1 / (a4 + 1.0), a2 / (a5 + 1.0));
         let (rx, ry) = (a4 + cw.val, a5 + cw.val);
         let pos = Vec3::new(k1 * rx * cv.val, k2 * ry * sv.val, a3 * sw.val);
