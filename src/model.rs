@@ -407,6 +407,11 @@ impl Model {
         self.pose.apply(&self.body_position(uv))
     }
 
+    /// [`Self::position`] with `r` = [`Pose::rotation_matrix`] given (computed once for many points).
+    pub fn position_in(&self, r: &crate::math::Mat3, uv: &Uv) -> Vec3 {
+        self.pose.c() + r * self.body_position(uv)
+    }
+
     /// Body-frame position `p(u, v) = s(u, v) + d(u, v)`.
     pub fn body_position(&self, uv: &Uv) -> Vec3 {
         let s = self.shape.position(uv, self.deformation.as_ref());
@@ -418,12 +423,17 @@ impl Model {
 
     /// Position and tangents `x_u = R (s_u + d_u)`, `x_v = R (s_v + d_v)` without the Jacobian.
     pub fn tangents(&self, uv: &Uv) -> PointEval {
+        self.tangents_in(&self.pose.rotation_matrix(), uv)
+    }
+
+    /// [`Self::tangents`] with `r` = [`Pose::rotation_matrix`] given (computed once for many points).
+    pub fn tangents_in(&self, r: &crate::math::Mat3, uv: &Uv) -> PointEval {
         let mut s = self.shape.tangents(uv, self.deformation.as_ref());
         if let Some(d) = &self.displacements {
             let e = d.eval(uv);
             (s.pos, s.du, s.dv) = (s.pos + e.d, s.du + e.du, s.dv + e.dv);
         }
-        self.world(&self.pose.rotation_matrix(), &s)
+        self.world(r, &s)
     }
 
     fn world(&self, r: &crate::math::Mat3, s: &crate::blend::ShapeEval) -> PointEval {

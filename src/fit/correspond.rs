@@ -66,7 +66,8 @@ pub const STEP_TOL: f64 = 1e-9;
 /// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0).
 pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
     let (mut u, mut v) = (u0, v0);
-    let mut e = model.tangents(&Uv::new(u, v));
+    let rot = model.pose.rotation_matrix();
+    let mut e = model.tangents_in(&rot, &Uv::new(u, v));
     let mut phi = (e.x - z).norm_squared();
     let mut mu = MU_START;
     for _ in 0..12 {
@@ -92,7 +93,7 @@ pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
             u + du.clamp(-0.2, 0.2),
             v + dv.clamp(-0.2, 0.2),
         );
-        let ne = model.tangents(&Uv::new(nu, nv));
+        let ne = model.tangents_in(&rot, &Uv::new(nu, nv));
         let nphi = (ne.x - z).norm_squared();
         if nphi < phi {
             let small = (nu - u).abs() + (wrap_pi(nv - v)).abs() < 1e-10;

@@ -11,7 +11,7 @@
 //! * Levenberg–Marquardt: `(H + μ diag(H) + λ I) δ = f_q`, μ ÷3 on acceptance, ×4 otherwise.
 
 use super::correspond::Match;
-use crate::math::Vec3;
+use crate::math::{Mat3, Vec3};
 use crate::model::Model;
 use crate::primitive::Uv;
 use nalgebra::{DMatrix, DVector};
@@ -40,8 +40,8 @@ pub enum Residual {
     Full,
 }
 
-fn residual_of(model: &Model, a: &Attached, kind: Residual) -> Vec3 {
-    let x = model.position(&Uv::new(a.m.u, a.m.v));
+fn residual_of(model: &Model, rot: &Mat3, a: &Attached, kind: Residual) -> Vec3 {
+    let x = model.position_in(rot, &Uv::new(a.m.u, a.m.v));
     let r = a.z - x;
     match kind {
         Residual::Projected => a.m.dir * a.m.dir.dot(&r),
@@ -52,11 +52,12 @@ fn residual_of(model: &Model, a: &Attached, kind: Residual) -> Vec3 {
 /// Frozen-correspondence energy ½ Σ w ‖P r‖².
 pub fn energy(model: &Model, data: &[Attached], kind: Residual) -> f64 {
     // Fixed-size chunks summed in order: bit-identical results whatever the thread count.
+    let rot = model.pose.rotation_matrix();
     let parts: Vec<f64> = data
         .par_chunks(CHUNK)
         .map(|c| {
             c.iter()
-                .map(|a| a.w * residual_of(model, a, kind).norm_squared())
+                .map(|a| a.w * residual_of(model, &rot, a, kind).norm_squared())
                 .sum::<f64>()
         })
         .collect();
