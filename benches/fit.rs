@@ -1,5 +1,7 @@
-//! Fit benchmarks on synthetic clouds: a 2k-point `se+se` fit (issue target ≤ 20 ms) and a
-//! 100k-point fit (time should grow linearly with the number of points).
+//! Fit benchmarks on synthetic clouds: a 2k-point `se+se` fit (issue target ≤ 20 ms), 10k and
+//! 100k points (time should grow linearly with the number of points). Select sizes with a
+//! filter, e.g. `cargo bench --bench fit -- "2000 points|10000 points"`; the 100k fit takes seconds per
+//! sample.
 
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{fit, FitOptions, ModelKind};
@@ -16,7 +18,7 @@ fn cloud(n: usize) -> PointCloud {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("fit");
     g.sample_size(10);
-    for n in [2_000usize, 100_000] {
+    for n in [2_000usize, 10_000, 100_000] {
         let data = cloud(n);
         let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
         g.bench_function(format!("se+se {n} points"), |b| {
