@@ -43,6 +43,9 @@ use std::time::Instant;
 /// the stages of a 20 %-outlier fit too early, because reweighting makes the RMS drift.)
 pub const STALL_TOL: f64 = 1e-6;
 
+/// Iterations of the `final` stage that re-anchor every datum at its nearest node.
+pub const FINAL_REFRESH: usize = 3;
+
 /// How many candidate starts of a blend continue from the blend stage into the shape stage.
 pub const SHAPE_STARTS: usize = 2;
 
@@ -494,14 +497,18 @@ impl<'o> Fitter<'o> {
         };
         let lm = self.opts.solver == Solver::Lm;
         let mut fails = 0;
-        for _ in 0..max_it {
+        for it in 0..max_it {
             if self.out_of_budget() {
                 break;
             }
             // Re-anchor every datum at its nearest node each iteration. Measured: a warm start
             // alone on every 2nd or 3rd iteration ruins the 20 %-outlier fit (inlier RMS 11×
-            // worse) and the hammer scan, for a 10–25 % saving.
-            let attached = self.attach(data, true);
+            // worse) and the hammer scan, for a 10–25 % saving. The `final` stage starts from a
+            // converged subset fit: after FINAL_REFRESH re-anchored iterations its data keep their
+            // warm matches (the nearest node stays the fallback when it is closer); measured on
+            // the suite and the real scans: same quality, 21 % fewer closest-point solves.
+            let refresh = name != "final" || it < FINAL_REFRESH;
+            let attached = self.attach(data, refresh);
             let active = self.active(set);
             let project = |m: &mut Model| {
                 m.project(A_MIN, A_MAX);
