@@ -288,6 +288,9 @@ pub(crate) enum StageSet {
     All,
 }
 
+/// Data slice (address, length), parameters, genus, grid, plain springs, node pulls.
+type AttachKey = ((usize, usize), Vec<f64>, Genus, NodeGrid, bool, bool);
+
 /// The stateful fitter (one model, one schedule).
 #[derive(Clone)]
 pub(crate) struct Fitter<'o> {
@@ -308,6 +311,9 @@ pub(crate) struct Fitter<'o> {
     pub(crate) plain_springs: bool,
     /// Node graph of `grid` for node-mode mesh walks (rebuilt after a refold).
     graph: Option<NodeGraph>,
+    /// The last [`Self::attach`] result with the state it was computed for (reused by the
+    /// report, which would otherwise redo the stage's last correspondence search).
+    last_attach: Option<(AttachKey, Vec<Attached>)>,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
     data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
     pub(crate) genus_state: genus::GenusState,
@@ -332,6 +338,7 @@ impl<'o> Fitter<'o> {
             last_wrms: f64::INFINITY,
             plain_springs: false,
             graph: None,
+            last_attach: None,
             data_index: None,
             genus_state: genus::GenusState::default(),
             start,
@@ -446,7 +453,32 @@ impl<'o> Fitter<'o> {
                 &self.matches,
             ));
         }
+        if refresh {
+            self.last_attach = Some((self.attach_key(data), out.clone()));
+        }
         out
+    }
+
+    /// What an attachment depends on besides the previous matches.
+    fn attach_key(&self, data: &[Vec3]) -> AttachKey {
+        (
+            (data.as_ptr() as usize, data.len()),
+            self.model.params(),
+            self.model.genus,
+            self.grid,
+            self.plain_springs,
+            self.genus_state.node_pull,
+        )
+    }
+
+    /// [`Self::attach`] with refresh, or its last result when nothing it depends on has changed
+    /// since (the model after a stage's closing attachment).
+    fn attach_current(&mut self, data: &[Vec3]) -> Vec<Attached> {
+        let key = self.attach_key(data);
+        match &self.last_attach {
+            Some((k, a)) if *k == key && self.matches.len() == data.len() => a.clone(),
+            _ => self.attach(data, true),
+        }
     }
 
     /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every
@@ -583,7 +615,7 @@ impl<'o> Fitter<'o> {
         kind: ModelKind,
         start: Instant,
     ) -> FitResult {
-        self.attach(data, true);
+        self.attach_current(data);
         let s = norm.scale;
         let d: Vec<f64> = self
             .matches
@@ -651,7 +683,7 @@ impl<'o> Fitter<'o> {
 
     /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
     fn parameter_report(&mut self, data: &[Vec3], norm: Normalization) -> Vec<ParamReport> {
-        let attached = self.attach(data, true);
+        let attached = self.attach_current(data);
         let active = self.active(StageSet::All);
         let (h, _, e) =
             solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
