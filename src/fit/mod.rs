@@ -3,8 +3,10 @@
 //! [`fit`] is the one-shot entry point. Pipeline:
 //! 1. normalise the data (unit RMS radius, spec §6.7);
 //! 2. for each candidate start ([`init::candidate_frames`]): `rough` (pose + s2 sizes) →
-//!    `blend` (+ blending function) → `shape` (everything) on a seeded 1/10 subset;
-//! 3. keep the candidate with the lowest subset RMS and run `final` with all data;
+//!    `blend` (+ blending function) on a seeded 1/10 subset (at most [`SUBSET_MAX`] points);
+//!    then `shape` (everything) for all starts of a single primitive, or for the
+//!    [`SHAPE_STARTS`] blend starts with the lowest robust subset RMS;
+//! 3. keep the candidate with the lowest robust subset RMS and run `final` with all data;
 //! 4. map back to user units, compute error figures and standard errors.
 //!
 //! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
@@ -223,9 +225,16 @@ fn fit_kind(
     f.finish(cloud, &data, norm, kind, start)
 }
 
-/// A seeded random 1/10 of the indices (at least min(n, 200)), sorted.
+/// Most points in the candidate subset (beyond the paper, which uses 1/10 of any cloud): the
+/// subset only picks the start and shapes the model roughly for `final`, and 2000 points pin a
+/// model of ≤ 31 parameters well; beyond 20 000 points the search then costs the same for any n
+/// and only `final` grows with n (measured on the 100k bench: 24.5 s → 4.1 s, rms 1.11e-2 →
+/// 1.05e-2 for noise σ = 1e-2). Clouds of ≤ 20 000 points are unaffected.
+pub const SUBSET_MAX: usize = 2000;
+
+/// A seeded random 1/10 of the indices (at least min(n, 200), at most [`SUBSET_MAX`]), sorted.
 fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
-    let k = (n / 10).max(n.min(200));
+    let k = (n / 10).max(n.min(200)).min(SUBSET_MAX);
     let mut idx: Vec<usize> = (0..n).collect();
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     idx.shuffle(&mut r);
