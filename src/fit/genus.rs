@@ -16,7 +16,7 @@
 //! data the model does not explain yet ([`GenusState::only_unexplained`]).
 //!
 //! Beyond the paper, the mirror of the pole test: a genus-1 hole must be supported by the data
-//! ([`hole_unsupported`]): its passage (the hole's cross-section swept along the axis over the
+//! (`hole_unsupported`): its passage (the hole's cross-section swept along the axis over the
 //! model's height) holds no more than [`PASSAGE_DATA`] of the data, and some node of its rim lies
 //! within [`POLE_GAP`] × size of a datum. After the dwell, an unsupported hole is shut by
 //! shrinking bounds on a4, a5 ([`HOLE_SHRINK`] per iteration), after which the reverse rule fires.
@@ -35,7 +35,6 @@ use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
 use crate::spatial::PointIndex;
-use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Weight of a node→datum pull relative to a datum's spring (1): weak, so that data dominate
 /// wherever they are and the pulls only act where no datum claims the surface.
@@ -54,7 +53,7 @@ pub const TRIAL_C: f64 = 0.35;
 pub const TRIAL_GAIN: f64 = 0.8;
 
 /// The opened model is also kept when it brings the mean squared datum distance alone below this
-/// fraction of the closed one's ([`TwoSided::beats`]).
+/// fraction of the closed one's (`TwoSided::beats`).
 pub const DATA_GAIN: f64 = 0.5;
 
 /// The data must have pulled the hole open to at least this half-width (relative to the model
@@ -106,7 +105,7 @@ pub struct GenusState {
     next_trial: f64,
     /// Whether unclaimed nodes pull toward the data (se+st coarse stages).
     pub node_pull: bool,
-    /// Upper bounds on (a4, a5) while an unsupported hole is being shut ([`hole_unsupported`]).
+    /// Upper bounds on (a4, a5) while an unsupported hole is being shut (`hole_unsupported`).
     hole_cap: Option<(f64, f64)>,
     /// The torus was accepted by the hole trial ([`maybe_open_hole`])
     /// ([`GenusState::only_unexplained`]).
@@ -328,7 +327,7 @@ impl TwoSided {
 /// (in a stage moving every parameter) both poles span empty space ([`POLE_GAP`]), try the
 /// switch — pinch, refold as a torus, let the data pull the hole open with plain springs until
 /// the stage converges — against staying genus 0 as long, and keep the torus only if the hole
-/// opened (≥ [`HOLE_MIN`]) and [`TwoSided::beats`] holds. Returns the event text on a switch.
+/// opened (≥ [`HOLE_MIN`]) and `TwoSided::beats` holds. Returns the event text on a switch.
 pub(crate) fn maybe_open_hole(
     f: &mut Fitter,
     stage: &str,
@@ -398,13 +397,6 @@ pub(crate) fn maybe_open_hole(
     None
 }
 
-/// Grid index nearest to a material point.
-fn nearest_grid(grid: NodeGrid, u: f64, v: f64) -> usize {
-    let i = ((u + FRAC_PI_2) / PI * (grid.nu() - 1) as f64).round() as usize;
-    let j = ((v + PI) / (2.0 * PI) * (grid.nv() - 1) as f64).round() as usize;
-    grid.node_id(i.min(grid.nu() - 1), j.min(grid.nv() - 1))
-}
-
 /// A datum farther from the model than this many robust standard deviations (1.4826 × median
 /// distance) is not yet explained by it.
 pub const UNEXPLAINED_K: f64 = 3.0;
@@ -423,7 +415,7 @@ fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
 
 /// Attachments pulling every node that no datum claims toward its nearest datum (beyond the
 /// paper); with `only_unexplained`, only toward a datum farther from the model than
-/// [`unexplained_threshold`].
+/// `unexplained_threshold`.
 pub fn unclaimed_node_pulls(
     m: &Model,
     grid: NodeGrid,
@@ -434,7 +426,7 @@ pub fn unclaimed_node_pulls(
 ) -> Vec<Attached> {
     let mut claimed = vec![false; grid.n_nodes()];
     for mm in matches.iter().flatten() {
-        claimed[nearest_grid(grid, mm.u, mm.v)] = true;
+        claimed[grid.nearest_node(mm.u, mm.v)] = true;
     }
     let thr = unexplained_threshold(matches);
     let mut out = Vec::new();
@@ -540,7 +532,7 @@ fn shrink_bound(a: f64) -> f64 {
     }
 }
 
-/// Beyond the paper: after the dwell in genus 1, while [`hole_unsupported`] holds, shrinks the
+/// Beyond the paper: after the dwell in genus 1, while `hole_unsupported` holds, shrinks the
 /// bounds on a4, a5 (from their current values, [`shrink_bound`]) and clamps them, so that the
 /// hole shuts and the reverse rule of [`check`] fires; the bounds are released as soon as the
 /// hole is supported again. Returns a trace text when the shutting starts.

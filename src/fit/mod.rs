@@ -3,8 +3,10 @@
 //! [`fit`] is the one-shot entry point. Pipeline:
 //! 1. normalise the data (unit RMS radius, spec §6.7);
 //! 2. for each candidate start ([`init::candidate_frames`]): `rough` (pose + s2 sizes) →
-//!    `blend` (+ blending function) → `shape` (everything) on a seeded 1/10 subset;
-//! 3. keep the candidate with the lowest subset RMS and run `final` with all data;
+//!    `blend` (+ blending function) on a seeded 1/10 subset (at most [`SUBSET_MAX`] points);
+//!    then `shape` (everything) for all starts of `se` and `se+st`, or for the
+//!    [`SHAPE_STARTS`] `se+se` starts with the lowest robust subset RMS;
+//! 3. keep the candidate with the lowest robust subset RMS and run `final` with all data;
 //! 4. map back to user units, compute error figures and standard errors.
 //!
 //! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
@@ -25,7 +27,7 @@ use crate::blend::{BlendFunction, Shape};
 use crate::cloud::PointCloud;
 use crate::deform::Deformation;
 use crate::math::Vec3;
-use crate::mesh::NodeGrid;
+use crate::mesh::{NodeGraph, NodeGrid};
 use crate::model::{Genus, Model};
 use crate::pose::Pose;
 use crate::primitive::{Primitive, Superellipsoid, Supertoroid, Uv};
@@ -38,7 +40,7 @@ use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
 use std::time::Instant;
 
-/// Relative energy decrease that counts as progress in [`stalled`]. (Measured: a best-RMS-with-
+/// Relative energy decrease that counts as progress in `stalled`. (Measured: a best-RMS-with-
 /// patience rule ends the stages of a 20 %-outlier fit too early, because reweighting makes the
 /// RMS drift.)
 pub const STALL_TOL: f64 = 1e-6;
@@ -49,7 +51,7 @@ pub const STALL_TOL: f64 = 1e-6;
 pub const REST_MOVE: f64 = 1e-3;
 
 /// Whether the model is at rest (the dynamics' convergence test, see [`REST_MOVE`]). The energy
-/// test of [`stalled`] does not fit the explicit integrator: its steps are small, and re-matching
+/// test of `stalled` does not fit the explicit integrator: its steps are small, and re-matching
 /// and re-weighting change the energy of one iteration more than a step does (measured: it ended
 /// an ε = 0.1 cylinder at 10 σ, where the model was still moving towards the flat ends).
 fn at_rest(moves: &[f64]) -> bool {
@@ -57,7 +59,7 @@ fn at_rest(moves: &[f64]) -> bool {
     n > STALL_PATIENCE && moves[n - STALL_PATIENCE..].iter().sum::<f64>() < REST_MOVE
 }
 
-/// Iterations over which [`stalled`] and [`at_rest`] look back.
+/// Iterations over which `stalled` and `at_rest` look back.
 pub const STALL_PATIENCE: usize = 5;
 
 /// Whether a stage's energies (one per iteration) have stopped falling (the LM test): the last
@@ -70,6 +72,12 @@ fn stalled(history: &[f64]) -> bool {
         then - history[n - 1] <= STALL_TOL * then.abs()
     }
 }
+
+/// Iterations of the `final` stage that re-anchor every datum at its nearest node.
+pub const FINAL_REFRESH: usize = 3;
+
+/// How many candidate starts of a blend continue from the blend stage into the shape stage.
+pub const SHAPE_STARTS: usize = 2;
 
 /// Fewest valid points accepted by [`fit`].
 pub const MIN_POINTS: usize = 10;
@@ -218,7 +226,12 @@ fn fit_kind(
     let subset = subset_indices(data.len(), opts.seed);
     let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
     let blended = kind != ModelKind::Se;
-    let mut best: Option<Fitter> = None;
+    // Every start runs the cheap stages (rough, blend). For se+se only the SHAPE_STARTS with the
+    // lowest robust RMS after the blend stage run the long `shape` stage: the blend stage has
+    // seen which end is which. A single primitive keeps all: its rough stage fits an ellipsoid
+    // (ε = 1), which cannot tell which axis should carry ε1 (measured: pruning after `rough`
+    // failed a random-pose superellipsoid, rms 2.5 σ).
+    let mut starts: Vec<Fitter> = Vec::new();
     for (rot, a) in init::candidate_frames(&sub, blended, opts.bend) {
         let mut f = Fitter::new(initial_model(kind, opts, rot, a), opts, start);
         f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
@@ -233,6 +246,22 @@ fn fit_kind(
         if blended {
             f.run_stage("blend", &sub, StageSet::Blend);
         }
+        let out = f.stop.is_some();
+        starts.push(f);
+        if out {
+            break;
+        }
+    }
+    // Stable sort: ties keep the candidate order (deterministic). Not for se+st: its hole trial
+    // runs in the shape stage, so after `blend` a start that will open the hole looks no better
+    // than one that will not (measured: pruning to 2 starts took the single-view ring grid from
+    // 5 of 8 to 1 of 8).
+    if blended && kind != ModelKind::SeSt {
+        starts.sort_by(|a, b| a.last_wrms.total_cmp(&b.last_wrms));
+        starts.truncate(SHAPE_STARTS);
+    }
+    let mut best: Option<Fitter> = None;
+    for mut f in starts {
         f.run_stage("shape", &sub, StageSet::All);
         let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
         if better {
@@ -249,9 +278,16 @@ fn fit_kind(
     f.finish(cloud, &data, norm, kind, start)
 }
 
-/// A seeded random 1/10 of the indices (at least min(n, 200)), sorted.
+/// Most points in the candidate subset (beyond the paper, which uses 1/10 of any cloud): the
+/// subset only picks the start and shapes the model roughly for `final`, and 2000 points pin a
+/// model of ≤ 31 parameters well; beyond 20 000 points the search then costs the same for any n
+/// and only `final` grows with n (measured on the 100k bench: 24.5 s → 4.1 s, rms 1.11e-2 →
+/// 1.05e-2 for noise σ = 1e-2). Clouds of ≤ 20 000 points are unaffected.
+pub const SUBSET_MAX: usize = 2000;
+
+/// A seeded random 1/10 of the indices (at least min(n, 200), at most [`SUBSET_MAX`]), sorted.
 fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
-    let k = (n / 10).max(n.min(200));
+    let k = (n / 10).max(n.min(200)).min(SUBSET_MAX);
     let mut idx: Vec<usize> = (0..n).collect();
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     idx.shuffle(&mut r);
@@ -316,6 +352,9 @@ pub(crate) enum StageSet {
     All,
 }
 
+/// Data slice (address, length), parameters, genus, grid, plain springs, node pulls.
+type AttachKey = ((usize, usize), Vec<f64>, Genus, NodeGrid, bool, bool);
+
 /// The stateful fitter (one model, one schedule).
 #[derive(Clone)]
 pub(crate) struct Fitter<'o> {
@@ -334,6 +373,11 @@ pub(crate) struct Fitter<'o> {
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
+    /// Node graph of `grid` for node-mode mesh walks (rebuilt after a refold).
+    graph: Option<NodeGraph>,
+    /// The last [`Self::attach`] result with the state it was computed for (reused by the
+    /// report, which would otherwise redo the stage's last correspondence search).
+    last_attach: Option<(AttachKey, Vec<Attached>)>,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
     data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
     pub(crate) genus_state: genus::GenusState,
@@ -357,6 +401,8 @@ impl<'o> Fitter<'o> {
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
             plain_springs: false,
+            graph: None,
+            last_attach: None,
             data_index: None,
             genus_state: genus::GenusState::default(),
             start,
@@ -412,6 +458,16 @@ impl<'o> Fitter<'o> {
 
     /// Current matches with robust weights.
     pub(crate) fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
+        // Node mode walks from each datum's previous node; a new folding (or the first use)
+        // builds the graph and answers this iteration by the k-d tree.
+        let walk = self.opts.correspondence == Correspondence::Node
+            && match &self.graph {
+                Some(g) if g.grid() == self.grid => true,
+                _ => {
+                    self.graph = Some(NodeGraph::new(self.grid));
+                    false
+                }
+            };
         correspond::correspond(
             &self.model,
             self.grid,
@@ -419,6 +475,7 @@ impl<'o> Fitter<'o> {
             self.opts.correspondence,
             &mut self.matches,
             refresh,
+            self.graph.as_ref().filter(|_| walk),
         );
         let dists: Vec<f64> = self
             .matches
@@ -463,7 +520,32 @@ impl<'o> Fitter<'o> {
                 only_unexplained,
             ));
         }
+        if refresh {
+            self.last_attach = Some((self.attach_key(data), out.clone()));
+        }
         out
+    }
+
+    /// What an attachment depends on besides the previous matches.
+    fn attach_key(&self, data: &[Vec3]) -> AttachKey {
+        (
+            (data.as_ptr() as usize, data.len()),
+            self.model.params(),
+            self.model.genus,
+            self.grid,
+            self.plain_springs,
+            self.genus_state.node_pull,
+        )
+    }
+
+    /// [`Self::attach`] with refresh, or its last result when nothing it depends on has changed
+    /// since (the model after a stage's closing attachment).
+    fn attach_current(&mut self, data: &[Vec3]) -> Vec<Attached> {
+        let key = self.attach_key(data);
+        match &self.last_attach {
+            Some((k, a)) if *k == key && self.matches.len() == data.len() => a.clone(),
+            _ => self.attach(data, true),
+        }
     }
 
     /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every
@@ -533,14 +615,18 @@ impl<'o> Fitter<'o> {
             self.plain_springs = true;
         }
         let mut fails = 0;
-        for _ in 0..max_it {
+        for it in 0..max_it {
             if self.out_of_budget() {
                 break;
             }
             // Re-anchor every datum at its nearest node each iteration. Measured: a warm start
             // alone on every 2nd or 3rd iteration ruins the 20 %-outlier fit (inlier RMS 11×
-            // worse) and the hammer scan, for a 10–25 % saving.
-            let attached = self.attach(data, true);
+            // worse) and the hammer scan, for a 10–25 % saving. The `final` stage starts from a
+            // converged subset fit: after FINAL_REFRESH re-anchored iterations its data keep their
+            // warm matches (the nearest node stays the fallback when it is closer); measured on
+            // the suite and the real scans: same quality, 21 % fewer closest-point solves.
+            let refresh = name != "final" || it < FINAL_REFRESH;
+            let attached = self.attach(data, refresh);
             let active = self.active(set);
             let project = |m: &mut Model| {
                 m.project(A_MIN, A_MAX);
@@ -625,7 +711,7 @@ impl<'o> Fitter<'o> {
         kind: ModelKind,
         start: Instant,
     ) -> FitResult {
-        self.attach(data, true);
+        self.attach_current(data);
         let s = norm.scale;
         let d: Vec<f64> = self
             .matches
@@ -694,7 +780,7 @@ impl<'o> Fitter<'o> {
 
     /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
     fn parameter_report(&mut self, data: &[Vec3], norm: Normalization) -> Vec<ParamReport> {
-        let attached = self.attach(data, true);
+        let attached = self.attach_current(data);
         let active = self.active(StageSet::All);
         let (h, _, e) =
             solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
@@ -806,7 +892,15 @@ fn median(d: &[f64]) -> f64 {
 pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
     let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
     let mut m = Vec::new();
-    correspond::correspond(model, grid, points, Correspondence::Surface, &mut m, true);
+    correspond::correspond(
+        model,
+        grid,
+        points,
+        Correspondence::Surface,
+        &mut m,
+        true,
+        None,
+    );
     m.iter().map(|m| m.map_or(f64::NAN, |m| m.dist)).collect()
 }
 

@@ -159,12 +159,11 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
 }
 
 /// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today:
-/// measured 4 of 8 pass (the four 30° views; 5 and 5 of 8 with scan seeds 12 and 13). Of the
-/// 60° views, two stay genus 0 with a poor fit (the candidate starts already miss the visible
-/// data), one becomes genus 1 with the hidden half wrong (Chamfer 0.083), one stays genus 0 at
-/// Chamfer 0.071.
+/// measured 5 of 8 pass at scan seed 11. Failing: hole 1.8 ε1 1 at 30° (genus 1, hidden half
+/// wrong: Chamfer 0.135), hole 1.8 ε1 0.3 at 60° (genus 0, Chamfer 0.067), hole 3 ε1 1 at 30°
+/// (genus 0, Chamfer 0.032).
 #[test]
-#[ignore = "known failure (issue 4 open): measured 4 of 8 single-view cases pass"]
+#[ignore = "known failure (issue 4 open): measured 5 of 8 single-view cases pass (scan seed 11)"]
 fn single_view_rings_become_genus_one() {
     let cases: Vec<Case> = grid_cases()
         .into_iter()
@@ -224,11 +223,12 @@ fn a_closing_hole_turns_the_torus_back_into_a_sphere() {
         ch <= 0.02,
         "genus 0 but a poor sphere: Chamfer {ch:.4} of the size"
     );
-    let shut = r.trace.iter().filter_map(|t| t.event.as_deref());
+    // The hole may close under the data forces alone or be shut by the unsupported-hole rule
+    // (both measured, depending on the trajectory); either way the trace records the switch.
+    let events: Vec<&str> = r.trace.iter().filter_map(|t| t.event.as_deref()).collect();
     assert!(
-        shut.clone().any(|e| e.starts_with("hole unsupported")),
-        "no shutting event in the trace: {:?}",
-        shut.collect::<Vec<_>>()
+        events.iter().any(|e| e.starts_with("genus 1 -> 0")),
+        "no genus 1 -> 0 event in the trace: {events:?}"
     );
 }
 
