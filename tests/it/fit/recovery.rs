@@ -197,3 +197,45 @@ fn bent_shape_recovered_from_random_poses() {
         check_bent(&posed(by_name("bent").unwrap(), seed), seed);
     }
 }
+
+/// One-view scans (the scanner's first hits from a random direction) of a superellipsoid and of
+/// the bullet blend, random poses, 0.5 % noise: the visible data are fitted to the noise level
+/// (1.2 σ) and the hidden half is not flattened (Chamfer to the full true surface below 10 % of
+/// the model size, as for the box above; a flat shell misses it by about the depth, ≥ 30 %).
+/// Known to fail today (measured rms/σ and Chamfer/size: se 3.71/2.02, 1.00/0.001, 0.98/0.001;
+/// bullet 1.09/0.108, 4.86/0.057, 1.05/0.099): one se start grows its unseen side without
+/// bound, and the bullet blend's unseen half is only loosely determined.
+#[test]
+#[ignore = "known failure (issue 3 open): single-view se 2 of 3, bullet se+se 1 of 3 (rms 3.7 σ and 4.9 σ, Chamfer up to 2.0 of the size)"]
+fn single_view_scans_recovered_from_random_poses() {
+    let se = Model::single(Primitive::Superellipsoid(Superellipsoid {
+        a1: 1.0,
+        a2: 0.6,
+        a3: 1.6,
+        eps1: 0.5,
+        eps2: 0.8,
+    }));
+    for (name, shape, kind) in [
+        ("se", se, ModelKind::Se),
+        ("bullet", by_name("bullet").unwrap(), ModelKind::SeSe),
+    ] {
+        for seed in 0..3 {
+            let truth = posed(shape.clone(), seed);
+            let s = seed as f64;
+            let view = [(s * 2.1).cos(), (s * 1.3).sin(), 0.6];
+            let cloud = scan(&truth, 2000, Some(view), 0.005, seed);
+            let r = fit(
+                &cloud,
+                &FitOptions::DEFAULT.with_model(kind).with_seed(seed),
+            )
+            .unwrap();
+            let c = surface_chamfer(&truth, &r.model) / truth.size();
+            eprintln!(
+                "single-view {name} seed {seed}: rms/σ {:.2}, chamfer {c:.4} of size",
+                r.report.rms / (0.005 * truth.size())
+            );
+            assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), name);
+            assert!(c < 0.1, "{name} seed {seed}: chamfer {c:.4} of the size");
+        }
+    }
+}
