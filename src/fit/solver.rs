@@ -20,8 +20,9 @@ use crate::primitive::Uv;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
-/// Trust radius of one step: no matched model point may move farther than this (normalised
-/// units, where the data's RMS radius is 1). The frozen-match energy is only a model of the true
+/// Trust radius of one step: no matched model point or mesh node may move farther than this
+/// (normalised units, where the data's RMS radius is 1); the fitter passes it for fits with
+/// global deformations and no bound (∞) otherwise (see `Fitter::run_stage_n`). The frozen-match energy is only a model of the true
 /// energy while points move little compared with the shape: measured, without the bound a taper
 /// step slid every datum along its tangent plane, lowered the frozen energy 3× and sent the
 /// tapered fit to a 13 σ minimum.
@@ -272,8 +273,9 @@ fn trial_model(
 
 /// The largest distance a matched model point or a probe point moves from `a` to `b`. The probes
 /// matter where no datum is matched: a component's sizes where the blend gives it little weight
-/// move no matched point, and unwatched they drifted to the size bound (measured on a
-/// partial scan of a chain: a1 = 10 RMS radii, a spike the final stage could not undo).
+/// move no matched point, and unwatched they drifted to the size bound (measured with the trust
+/// radius on for every model, on a partial scan of a chain: a1 = 10 RMS radii, a spike the
+/// final stage could not undo; the fitter now keeps the radius for `--deform` fits only).
 pub fn max_move(a: &Model, b: &Model, data: &[Attached], probes: &[Uv]) -> f64 {
     let shift = |uv: &Uv| (a.position(uv) - b.position(uv)).norm();
     let matched = data
