@@ -149,10 +149,7 @@ pub fn sparse_points(points: &[Vec3]) -> Vec<bool> {
             nn.iter().skip(1).map(|(_, d2)| d2.sqrt()).sum::<f64>() / SPARSE_K as f64
         })
         .collect();
-    let mut sorted = spread.clone();
-    let mid = n / 2;
-    let (_, med, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
-    let limit = SPARSE_FACTOR * *med;
+    let limit = SPARSE_FACTOR * super::median(&spread);
     spread.iter().map(|&s| s > limit).collect()
 }
 

@@ -127,48 +127,21 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
     let start = Instant::now();
     // Set a support plane (a table) aside first: it is structure, not noise (see `clutter`);
     // then the isolated points (stray returns) of what is left.
-    let mut mask = if opts.remove_support_plane {
-        clutter::support_plane(cloud.points(), opts.seed)
+    let mut pts = cloud.points().to_vec();
+    let n_plane = if opts.remove_support_plane {
+        let mask = clutter::support_plane(&pts, opts.seed);
+        set_aside(&mut pts, mask)
     } else {
-        None
+        0
     };
-    let mut n_plane = mask
-        .as_ref()
-        .map_or(0, |m| m.iter().filter(|x| **x).count());
-    if cloud.len() - n_plane < MIN_POINTS {
-        mask = None;
-        n_plane = 0;
-    }
-    let mut n_sparse = 0;
-    if opts.remove_sparse_points {
-        let m = mask.get_or_insert_with(|| vec![false; cloud.len()]);
-        let rest: Vec<usize> = (0..cloud.len()).filter(|&i| !m[i]).collect();
-        let pts: Vec<Vec3> = rest.iter().map(|&i| cloud.points()[i]).collect();
-        let sparse = clutter::sparse_points(&pts);
-        n_sparse = sparse.iter().filter(|x| **x).count();
-        if rest.len() - n_sparse >= MIN_POINTS {
-            for (&i, s) in rest.iter().zip(&sparse) {
-                m[i] |= *s;
-            }
-        } else {
-            n_sparse = 0;
-        }
-    }
-    let kept;
-    let cloud = match &mask {
-        Some(m) if m.iter().any(|x| *x) => {
-            let pts = cloud
-                .points()
-                .iter()
-                .zip(m)
-                .filter(|(_, c)| !**c)
-                .map(|(p, _)| *p)
-                .collect();
-            kept = PointCloud::from_points_dropping_nonfinite(pts).0;
-            &kept
-        }
-        _ => cloud,
+    let n_sparse = if opts.remove_sparse_points {
+        let mask = clutter::sparse_points(&pts);
+        set_aside(&mut pts, Some(mask))
+    } else {
+        0
     };
+    let kept = PointCloud::from_points_dropping_nonfinite(pts).0;
+    let cloud = &kept;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let mut r = if opts.model == ModelKind::Auto {
         select::auto(cloud, opts, norm, start)
@@ -179,6 +152,19 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
     r.report.sparse = n_sparse;
     r.report.outliers += n_plane + n_sparse;
     Ok(r)
+}
+
+/// Removes the points that `mask` marks, unless fewer than [`MIN_POINTS`] would remain; returns
+/// how many were removed.
+fn set_aside(points: &mut Vec<Vec3>, mask: Option<Vec<bool>>) -> usize {
+    let Some(mask) = mask else { return 0 };
+    let n = mask.iter().filter(|x| **x).count();
+    if n == 0 || points.len() - n < MIN_POINTS {
+        return 0;
+    }
+    let mut marked = mask.iter();
+    points.retain(|_| !marked.next().copied().unwrap_or(false));
+    n
 }
 
 /// Continues fitting from a given model (user units) on new data: one `refit` stage with every
@@ -600,10 +586,13 @@ impl<'o> Fitter<'o> {
         // `solver::MAX_MOVE`); on the default models it only changed which local minimum real
         // scans settle in, better for some and worse for others, and slowed the reverse genus
         // change, so they step freely.
+        // The dynamics' rest test reads how far each step moved: watched without a bound.
         let trust = if self.opts.taper || self.opts.bend {
-            solver::MAX_MOVE
+            Some(solver::MAX_MOVE)
+        } else if !lm {
+            Some(f64::INFINITY)
         } else {
-            f64::INFINITY
+            None
         };
         // The paper's integrator fits the coarse stages with plain springs and weights robustly
         // only in `final`: its steps are small, and over its many iterations the MAD scale of
@@ -632,14 +621,21 @@ impl<'o> Fitter<'o> {
                 m.project(A_MIN, A_MAX);
                 genus::apply_fixed(m);
             };
-            let probes: Vec<Uv> = (0..self.grid.n_nodes())
-                .map(|k| self.grid.node_uv(k))
-                .collect();
+            // The node mesh is watched too (it can refold within a stage: built per step).
+            let probes: Vec<Uv> = match trust {
+                Some(_) => (0..self.grid.n_nodes())
+                    .map(|k| self.grid.node_uv(k))
+                    .collect(),
+                None => Vec::new(),
+            };
+            let watch = trust.map(|radius| solver::Watch {
+                radius,
+                probes: &probes,
+            });
             let out = solver::step(
                 &mut self.model,
                 &attached,
-                &probes,
-                trust,
+                watch,
                 &active,
                 kind,
                 lm,
@@ -877,7 +873,8 @@ fn robust_weights(d: &[f64], r: Robust) -> Vec<f64> {
     }
 }
 
-fn median(d: &[f64]) -> f64 {
+/// The median of `d` (the upper one for an even count; 0 for none).
+pub(crate) fn median(d: &[f64]) -> f64 {
     if d.is_empty() {
         return 0.0;
     }

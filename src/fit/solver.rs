@@ -10,8 +10,8 @@
 //!   Euler `q ← Π(q + Δt q̇)`, Δt grown ×1.2 on acceptance (E did not increase), halved otherwise.
 //! * Levenberg–Marquardt: `(H + μ diag(H) + λ I) δ = f_q`, μ ÷3 on acceptance, ×4 otherwise.
 //!
-//! Both keep a trust radius: a step that would move a matched model point farther than
-//! [`MAX_MOVE`] is shortened to it (same direction) before the energy test.
+//! A step may be watched ([`Watch`]): one that would move a matched model point or a probe
+//! farther than the radius is shortened to it (same direction) before the energy test.
 
 use super::correspond::Match;
 use crate::math::{Mat3, Vec3};
@@ -21,11 +21,11 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 /// Trust radius of one step: no matched model point or mesh node may move farther than this
-/// (normalised units, where the data's RMS radius is 1); the fitter passes it for fits with
-/// global deformations and no bound (∞) otherwise (see `Fitter::run_stage_n`). The frozen-match energy is only a model of the true
-/// energy while points move little compared with the shape: measured, without the bound a taper
-/// step slid every datum along its tangent plane, lowered the frozen energy 3× and sent the
-/// tapered fit to a 13 σ minimum.
+/// (normalised units, where the data's RMS radius is 1). The fitter uses it for fits with global
+/// deformations only (see `Fitter::run_stage_n`). The frozen-match energy is only a model of the
+/// true energy while points move little compared with the shape: measured, without the bound a
+/// taper step slid every datum along its tangent plane, lowered the frozen energy 3× and sent
+/// the tapered fit to a 13 σ minimum.
 pub const MAX_MOVE: f64 = 0.1;
 
 /// Data per parallel work item; sums run over chunks in a fixed order (determinism).
@@ -172,18 +172,29 @@ pub struct StepOutcome {
     pub e_after: f64,
     /// Whether a step was accepted.
     pub accepted: bool,
-    /// How far the accepted step moved the farthest matched model point (0 if none).
+    /// How far the accepted step moved the farthest watched point ([`max_move`]); 0 when no
+    /// step was accepted or the step was not watched.
     pub moved: f64,
 }
 
-/// One accepted (or failed) step of the chosen solver; `project` enforces the constraints, and
-/// `probes` (the node mesh's (u, v)) are watched by the trust radius along with the matches.
+/// What a step watches: the matched points and `probes` (the node mesh's (u, v)) may move at most
+/// `radius` ([`MAX_MOVE`] for a trust region; ∞ only measures the motion, e.g. for a rest test).
+#[derive(Debug, Clone, Copy)]
+pub struct Watch<'a> {
+    /// Largest allowed move (normalised units).
+    pub radius: f64,
+    /// Material points watched besides the matches.
+    pub probes: &'a [Uv],
+}
+
+/// One accepted (or failed) step of the chosen solver; `project` enforces the constraints.
+/// With `watch`, the step's motion is measured and longer steps are clipped to its radius;
+/// without, nothing is measured (an unwatched step costs no extra surface evaluations).
 #[allow(clippy::too_many_arguments)]
 pub fn step(
     model: &mut Model,
     data: &[Attached],
-    probes: &[Uv],
-    trust: f64,
+    watch: Option<Watch>,
     active: &[usize],
     kind: Residual,
     lm: bool,
@@ -212,16 +223,19 @@ pub fn step(
             DVector::from_fn(m, |k, _| st.dt * g[k] / (h[(k, k)] + lambda))
         };
         let mut trial = trial_model(model, &q0, active, &delta, 1.0, project);
-        let mut moved = max_move(model, &trial, data, probes);
-        let mm = trust;
-        if moved > mm {
-            // Clip the step to the trust radius (same direction, no change of damping).
-            let scale = 0.9 * mm / moved;
-            trial = trial_model(model, &q0, active, &delta, scale, project);
-            moved = max_move(model, &trial, data, probes);
+        let mut moved = 0.0;
+        if let Some(w) = watch {
+            moved = max_move(model, &trial, data, w.probes);
+            if moved > w.radius {
+                // Clip the step to the trust radius (same direction, no change of damping).
+                let scale = 0.9 * w.radius / moved;
+                trial = trial_model(model, &q0, active, &delta, scale, project);
+                moved = max_move(model, &trial, data, w.probes);
+            }
         }
+        let within = watch.is_none_or(|w| moved <= w.radius);
         let e1 = energy(&trial, data, kind);
-        if e1.is_finite() && e1 <= e0 && moved <= mm {
+        if e1.is_finite() && e1 <= e0 && within {
             *model = trial;
             if lm {
                 st.mu = (st.mu / 3.0).max(1e-12);
@@ -363,8 +377,10 @@ mod tests {
                 let out = step(
                     &mut mm,
                     &data,
-                    &[],
-                    MAX_MOVE,
+                    Some(Watch {
+                        radius: MAX_MOVE,
+                        probes: &[],
+                    }),
                     &active,
                     Residual::Projected,
                     lm,
