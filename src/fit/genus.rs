@@ -404,13 +404,8 @@ pub const UNEXPLAINED_K: f64 = 3.0;
 /// Distance beyond which a datum is not explained by the model: [`UNEXPLAINED_K`] × 1.4826 ×
 /// the median datum distance (0 without data).
 fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
-    let mut d: Vec<f64> = matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
-    if d.is_empty() {
-        return 0.0;
-    }
-    let mid = d.len() / 2;
-    let (_, med, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
-    UNEXPLAINED_K * 1.4826 * *med
+    let d: Vec<f64> = matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
+    UNEXPLAINED_K * 1.4826 * super::median(&d)
 }
 
 /// Attachments pulling every node that no datum claims toward its nearest datum (beyond the
@@ -572,6 +567,56 @@ fn shut_unsupported_hole(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rule that shuts a hole (both of its reasons), on the gallery torus: its own surface
+    /// supports the hole; a ball of data filling the hole, or data only on the outer half of
+    /// the ring far from its rim, do not.
+    #[test]
+    fn a_hole_is_unsupported_with_data_in_its_passage_or_none_near_its_rim() {
+        let ring = crate::gallery::by_name("torus").unwrap();
+        let own: Vec<Vec3> = crate::synth::sample_surface(&ring, 1500, 0.0, 1)
+            .unwrap()
+            .into_iter()
+            .map(|s| s.point)
+            .collect();
+        let opts = crate::fit::FitOptions::DEFAULT;
+        let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
+        assert_eq!(hole_unsupported(&mut f, &own), None, "a ring's own data");
+
+        // A ball of radius 0.3 of the hole's half-width at the centre, 10 % of the data.
+        let Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        } = &ring.shape
+        else {
+            unreachable!("the gallery torus is a blend with a supertoroid")
+        };
+        let (hx, _) = t.hole_half_widths();
+        let mut filled = own.clone();
+        filled.extend((0..150).map(|k| {
+            let (t, p) = (k as f64 * 2.399_963, (k as f64 + 0.5) / 150.0);
+            let (z, r) = (1.0 - 2.0 * p, (1.0 - (1.0 - 2.0 * p).powi(2)).sqrt());
+            ring.pose
+                .apply(&(0.3 * hx * Vec3::new(r * t.cos(), r * t.sin(), z)))
+        }));
+        let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
+        let why = hole_unsupported(&mut f, &filled).expect("data fill the hole");
+        assert!(why.starts_with("data in the passage"), "{why}");
+
+        // Only the data farther from the axis than the ring's centre line.
+        let mid = 0.5 * (hx + t.a1);
+        let outer: Vec<Vec3> = own
+            .iter()
+            .filter(|z| {
+                let b = ring.pose.inverse_apply(z);
+                (b.x * b.x + b.y * b.y).sqrt() > mid
+            })
+            .copied()
+            .collect();
+        let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
+        let why = hole_unsupported(&mut f, &outer).expect("no data near the rim");
+        assert!(why.starts_with("rim spans empty space"), "{why}");
+    }
 
     #[test]
     fn the_shrinking_bound_halves_the_hole_and_snaps_shut() {

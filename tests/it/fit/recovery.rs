@@ -1,7 +1,7 @@
 //! Recovery tests: data from `synth` (sampler), noise 0.5 % of the model size, random poses.
 
 use super::{scan, surface_chamfer};
-use blendfit::fit::{fit, FitOptions, ModelKind, Solver};
+use blendfit::fit::{fit, FitOptions, FitResult, ModelKind, Solver};
 use blendfit::gallery::by_name;
 use blendfit::model::Model;
 use blendfit::pose::Pose;
@@ -16,6 +16,16 @@ fn posed(mut m: Model, seed: u64) -> Model {
         UnitQuaternion::from_scaled_axis(axis * 1.3),
     );
     m
+}
+
+/// The reported value of the named parameter (user units).
+fn param(r: &FitResult, name: &str) -> f64 {
+    r.report
+        .parameters
+        .iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("no parameter {name}"))
+        .value
 }
 
 /// Noise σ per coordinate gives a point-to-surface RMS of about σ (the normal component), so a
@@ -87,14 +97,7 @@ fn tapered_shape_recovered_with_deformation() {
         assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "tapered");
         // The truth: a = (0.6, 0.6, 1.3), ε1 = 0.5, |t1| = |t2| = 0.6 (the sign goes with the
         // direction of the fitted z axis). 2000 points at 0.5 % noise fix them well within 5 %.
-        let p = |n: &str| {
-            r.report
-                .parameters
-                .iter()
-                .find(|p| p.name == n)
-                .unwrap()
-                .value
-        };
+        let p = |n: &str| param(&r, n);
         for (n, t) in [
             ("s1.a1", 0.6),
             ("s1.a2", 0.6),
@@ -169,14 +172,7 @@ fn check_bent(truth: &Model, seed: u64) {
     .unwrap();
     assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "bent");
     // Bend magnitude |b1| = 0.4 (its sign goes with the rotation about z), extent b3 = 0.5.
-    let p = |n: &str| {
-        r.report
-            .parameters
-            .iter()
-            .find(|p| p.name == n)
-            .unwrap()
-            .value
-    };
+    let p = |n: &str| param(&r, n);
     assert!(
         (p("deform.bend_amount").abs() - 0.4).abs() < 0.04,
         "b1 {}",
