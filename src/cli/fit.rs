@@ -50,6 +50,10 @@ pub struct FitArgs {
     /// Keep isolated points (stray returns far from every other point) instead of setting them aside.
     #[arg(long)]
     keep_sparse: bool,
+    /// Do not pull unseen model surface back toward the data on one-view scans (free-space
+    /// pulls and the data leash, see the README).
+    #[arg(long)]
+    no_visibility: bool,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
     #[arg(long)]
     mesh: Option<PathBuf>,
@@ -151,6 +155,7 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
         .with_genus_change(!a.no_genus_change)
         .with_support_plane_removal(!a.keep_planes)
         .with_sparse_point_removal(!a.keep_sparse)
+        .with_visibility(!a.no_visibility)
         .with_knots(a.knots)?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {

@@ -403,7 +403,7 @@ pub const UNEXPLAINED_K: f64 = 3.0;
 
 /// Distance beyond which a datum is not explained by the model: [`UNEXPLAINED_K`] × 1.4826 ×
 /// the median datum distance (0 without data).
-fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
+pub(crate) fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
     let d: Vec<f64> = matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
     UNEXPLAINED_K * 1.4826 * super::median(&d)
 }

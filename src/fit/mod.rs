@@ -19,6 +19,7 @@ pub mod init;
 pub mod options;
 pub mod report;
 pub mod solver;
+pub mod view;
 
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver};
 pub use report::{FitReport, StopReason, TraceRecord};
@@ -366,6 +367,8 @@ pub(crate) struct Fitter<'o> {
     last_attach: Option<(AttachKey, Vec<Attached>)>,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
     data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
+    /// Cached median data spacing ([`view::data_spacing`]), keyed as `data_index`.
+    data_spacing: Option<((usize, usize), f64)>,
     pub(crate) genus_state: genus::GenusState,
     start: Instant,
 }
@@ -390,6 +393,7 @@ impl<'o> Fitter<'o> {
             graph: None,
             last_attach: None,
             data_index: None,
+            data_spacing: None,
             genus_state: genus::GenusState::default(),
             start,
         }
@@ -506,6 +510,9 @@ impl<'o> Fitter<'o> {
                 only_unexplained,
             ));
         }
+        if self.opts.visibility {
+            out.extend(self.visibility_pulls(data));
+        }
         if refresh {
             self.last_attach = Some((self.attach_key(data), out.clone()));
         }
@@ -532,6 +539,41 @@ impl<'o> Fitter<'o> {
             Some((k, a)) if *k == key && self.matches.len() == data.len() => a.clone(),
             _ => self.attach(data, true),
         }
+    }
+
+    /// The pulls of the visibility rules ([`view`]): every node farther than [`view::LEASH`]
+    /// from the data, and on a one-view scan every node the sensor would have seen without a
+    /// datum near it.
+    fn visibility_pulls(&mut self, data: &[Vec3]) -> Vec<Attached> {
+        let mesh = self.grid.to_trimesh(&self.model);
+        let index = self.data_index(data);
+        let mut out = view::far_node_pulls(&mesh.vertices, self.grid, data, &index, view::LEASH);
+        let Some(v) = view::estimate(self.grid, &mesh.normals, &self.matches) else {
+            return out;
+        };
+        let key = (data.as_ptr() as usize, data.len());
+        let spacing = match self.data_spacing {
+            Some((k, s)) if k == key => s,
+            _ => {
+                let s = view::data_spacing(data, &index);
+                self.data_spacing = Some((key, s));
+                s
+            }
+        };
+        let reach = view::SPACING_K * spacing + genus::unexplained_threshold(&self.matches);
+        out.extend(view::unseen_front_pulls(
+            &v,
+            &view::NodeMesh {
+                nodes: &mesh.vertices,
+                normals: &mesh.normals,
+                faces: &mesh.faces,
+                grid: self.grid,
+            },
+            data,
+            &index,
+            reach,
+        ));
+        out
     }
 
     /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every

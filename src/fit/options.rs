@@ -121,6 +121,9 @@ pub struct FitOptions {
     /// Set isolated points aside before fitting ([`crate::fit::clutter::sparse_points`]).
     /// Default value: true.
     pub remove_sparse_points: bool,
+    /// On one-view scans, pull model surface that faces the sensor but has no data toward the
+    /// data ([`crate::fit::view`]). Default value: true.
+    pub visibility: bool,
 }
 
 impl FitOptions {
@@ -141,6 +144,7 @@ impl FitOptions {
         genus_change: true,
         remove_support_plane: true,
         remove_sparse_points: true,
+        visibility: true,
     };
 
     /// Sets the model family.
@@ -231,6 +235,12 @@ impl FitOptions {
     /// Enables or disables setting isolated points aside.
     pub fn with_sparse_point_removal(mut self, on: bool) -> Self {
         self.remove_sparse_points = on;
+        self
+    }
+
+    /// Enables or disables the free-space pulls of one-view scans.
+    pub fn with_visibility(mut self, on: bool) -> Self {
+        self.visibility = on;
         self
     }
 
