@@ -66,3 +66,82 @@ fn real_scans_fit_within_class_bounds() {
         );
     }
 }
+
+/// Symmetric mean nearest-neighbour distance between two point sets (the measure of
+/// `../shared/tools/score_mesh.py`, which the team's evaluation uses).
+fn mean_chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
+    let one = |x: &[nalgebra::Vector3<f64>], y: &[nalgebra::Vector3<f64>]| {
+        let idx = blendfit::spatial::PointIndex::new(y);
+        x.iter()
+            .map(|p| idx.nearest(p).unwrap().1.sqrt())
+            .sum::<f64>()
+            / x.len() as f64
+    };
+    0.5 * (one(a, b) + one(b, a))
+}
+
+/// The YCB objects come with their full true surface (`*_full_50k.ply`), so a fit of either of
+/// their 2k scans (full, or one simulated view) can be scored against the whole object: the
+/// hidden side of a one-view fit counts. Chamfer distance of 20 000 area-uniform samples of the
+/// fitted surface to the 50 000 true points, % of the truth's bounding-box diagonal. Bounds: a
+/// single convex part (ball, can, bottle) is one blend: 5 %; bent or multi-part objects (banana,
+/// mug with handle, screwdriver, hammer, chain, airplane) are only roughly one: 10 %. Measured
+/// before the visibility rules of `fit::view`: 0.4–91 %, above 25 % for 11 of the 18 scans
+/// (models that ballooned where no data were), full scans included.
+#[test]
+fn ycb_fits_are_close_to_the_full_true_surface() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
+    if !dir.is_dir() {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI=true but {} is missing",
+            dir.display()
+        );
+        eprintln!("SKIPPED: {} not found", dir.display());
+        return;
+    }
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy();
+            n.starts_with("ycb_") && n.ends_with("_2k.ply")
+        })
+        .collect();
+    files.sort();
+    assert!(files.len() >= 2);
+    let mut failures = Vec::new();
+    for f in files {
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        let object = name
+            .split("_full")
+            .next()
+            .unwrap()
+            .split("_partial")
+            .next()
+            .unwrap();
+        let truth = read_cloud(&dir.join(format!("{object}_full_50k.ply")))
+            .unwrap()
+            .cloud
+            .points()
+            .to_vec();
+        let diag = blendfit::fit::bbox_diagonal(&truth);
+        let c = read_cloud(&f).unwrap();
+        let r = fit(&c.cloud, &FitOptions::DEFAULT.with_model(ModelKind::SeSe)).unwrap();
+        let fitted: Vec<_> = blendfit::synth::sample_surface(&r.model, 20_000, 0.0, 1)
+            .unwrap()
+            .into_iter()
+            .map(|s| s.point)
+            .collect();
+        let pct = 100.0 * mean_chamfer(&fitted, &truth) / diag;
+        let single = ["tennis_ball", "soup_can", "mustard"]
+            .iter()
+            .any(|k| name.contains(k));
+        let bound = if single { 5.0 } else { 10.0 };
+        eprintln!("{name}: Chamfer to the full truth {pct:.2} % of the diagonal (bound {bound} %)");
+        if pct.is_nan() || pct >= bound {
+            failures.push(format!("{name}: {pct:.2} % ≥ {bound} %"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
