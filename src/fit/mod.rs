@@ -18,6 +18,7 @@ pub mod genus;
 pub mod init;
 pub mod options;
 pub mod report;
+pub mod restart;
 pub mod solver;
 pub mod view;
 
@@ -220,19 +221,7 @@ fn fit_kind(
     // failed a random-pose superellipsoid, rms 2.5 σ).
     let mut starts: Vec<Fitter> = Vec::new();
     for (rot, a) in init::candidate_frames(&sub, blended, opts.bend) {
-        let mut f = Fitter::new(initial_model(kind, opts, rot, a), opts, start);
-        f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
-        f.record_initial(&sub);
-        f.run_stage("rough", &sub, StageSet::Rough);
-        if opts.taper || opts.bend {
-            f.run_stage("deform", &sub, StageSet::Deform);
-        }
-        if kind == ModelKind::SeSt {
-            f.copy_sizes_to_torus();
-        }
-        if blended {
-            f.run_stage("blend", &sub, StageSet::Blend);
-        }
+        let f = opening_stages(initial_model(kind, opts, rot, a), kind, opts, &sub, start);
         let out = f.stop.is_some();
         starts.push(f);
         if out {
@@ -247,10 +236,75 @@ fn fit_kind(
         starts.sort_by(|a, b| a.last_wrms.total_cmp(&b.last_wrms));
         starts.truncate(SHAPE_STARTS);
     }
+    // Starts are compared on the data's own noise scale (`restart::score`); se+st keeps the
+    // robust RMS, which its genus rules were measured with.
+    let floor = match starts.first_mut() {
+        Some(f) if kind != ModelKind::SeSt => restart::noise_floor(&data, &f.data_index(&data)),
+        _ => None,
+    };
+    let mut best = best_after_shape(starts, &sub, floor);
+    // A poor best is restarted from turned frames (`restart`). Not for se+st: a restart of a
+    // torus would have to repeat the genus change.
+    if opts.restarts
+        && kind != ModelKind::SeSt
+        && best.stop.is_none()
+        && restart::is_poor(&best.distances(), floor)
+    {
+        let mut tries = Vec::new();
+        for m in restart::tilted(&best.model) {
+            let f = opening_stages(m, kind, opts, &sub, start);
+            let out = f.stop.is_some();
+            tries.push(f);
+            if out {
+                break;
+            }
+        }
+        let again = best_after_shape(tries, &sub, floor);
+        if again.score(floor) < restart::GAIN * best.score(floor) {
+            best = again;
+        }
+    }
+    let mut f = best;
+    f.matches.clear();
+    f.genus_state.node_pull = false;
+    f.run_stage("final", &data, StageSet::All);
+    f.finish(cloud, &data, norm, kind, start)
+}
+
+/// The cheap stages of one start on the subset: `rough`, then `deform` (with `--deform`), then
+/// `blend` (for blends; se+st first gives the torus the rough spheroid's extents).
+fn opening_stages<'o>(
+    model: Model,
+    kind: ModelKind,
+    opts: &'o FitOptions,
+    sub: &[Vec3],
+    start: Instant,
+) -> Fitter<'o> {
+    let mut f = Fitter::new(model, opts, start);
+    f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
+    f.record_initial(sub);
+    f.run_stage("rough", sub, StageSet::Rough);
+    if opts.taper || opts.bend {
+        f.run_stage("deform", sub, StageSet::Deform);
+    }
+    if kind == ModelKind::SeSt {
+        f.copy_sizes_to_torus();
+    }
+    if kind != ModelKind::Se {
+        f.run_stage("blend", sub, StageSet::Blend);
+    }
+    f
+}
+
+/// Runs the `shape` stage on each start in turn and keeps the one with the lowest
+/// [`restart::score`] (the first on ties), stopping early when a global limit ends the fit.
+fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64>) -> Fitter<'o> {
     let mut best: Option<Fitter> = None;
     for mut f in starts {
-        f.run_stage("shape", &sub, StageSet::All);
-        let better = best.as_ref().is_none_or(|b| f.last_wrms < b.last_wrms);
+        f.run_stage("shape", sub, StageSet::All);
+        let better = best
+            .as_ref()
+            .is_none_or(|b| f.score(floor) < b.score(floor));
         if better {
             best = Some(f);
         }
@@ -258,11 +312,7 @@ fn fit_kind(
             break;
         }
     }
-    let mut f = best.expect("at least one candidate");
-    f.matches.clear();
-    f.genus_state.node_pull = false;
-    f.run_stage("final", &data, StageSet::All);
-    f.finish(cloud, &data, norm, kind, start)
+    best.expect("at least one candidate")
 }
 
 /// Most points in the candidate subset (beyond the paper, which uses 1/10 of any cloud): the
@@ -574,6 +624,23 @@ impl<'o> Fitter<'o> {
             reach,
         ));
         out
+    }
+
+    /// Distances of the data from their current matches.
+    fn distances(&self) -> Vec<f64> {
+        self.matches
+            .iter()
+            .map(|m| m.map_or(0.0, |m| m.dist))
+            .collect()
+    }
+
+    /// How starts are ranked: the [`restart::score`] of the current matches on the noise
+    /// floor, or without one the robust RMS.
+    fn score(&self, floor: Option<f64>) -> f64 {
+        match floor {
+            Some(_) => restart::score(&self.distances(), floor),
+            None => self.last_wrms,
+        }
     }
 
     /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every

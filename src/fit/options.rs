@@ -124,6 +124,9 @@ pub struct FitOptions {
     /// On one-view scans, pull model surface that faces the sensor but has no data toward the
     /// data ([`crate::fit::view`]). Default value: true.
     pub visibility: bool,
+    /// Restart a poor best start from turned frames ([`crate::fit::restart`]). Default value:
+    /// true.
+    pub restarts: bool,
 }
 
 impl FitOptions {
@@ -145,6 +148,7 @@ impl FitOptions {
         remove_support_plane: true,
         remove_sparse_points: true,
         visibility: true,
+        restarts: true,
     };
 
     /// Sets the model family.
@@ -241,6 +245,12 @@ impl FitOptions {
     /// Enables or disables the free-space pulls of one-view scans.
     pub fn with_visibility(mut self, on: bool) -> Self {
         self.visibility = on;
+        self
+    }
+
+    /// Enables or disables the restarts of a poor fit.
+    pub fn with_restarts(mut self, on: bool) -> Self {
+        self.restarts = on;
         self
     }
 

@@ -1,0 +1,171 @@
+//! Restarts when the best start is poor (beyond the paper).
+//!
+//! The candidate starts (principal axes, [`super::init::candidate_frames`]) are built from the
+//! data's second moments. On a one-view scan those describe the visible cap, not the object: the
+//! object's axes may be tilted out of the image plane by any angle, and every start can settle
+//! in a wrong basin (measured: one-view scans of tapered and bent shapes from random poses ended
+//! at 3–5 σ in 5 of 24 cases, while the same fits started from the true model reach 1 σ).
+//!
+//! Whether a fit is poor is read off the data themselves: their noise floor ([`noise_floor`]) is
+//! what a correct model leaves. When the best start's robust RMS is above [`POOR`] times that
+//! floor, the best model is restarted with its frame turned by [`TILT`] about each of its axes,
+//! both ways ([`tilted`]), through the same stages, and the best of all is kept. Fits at the
+//! noise floor cost nothing more.
+
+use crate::math::Vec3;
+use crate::model::Model;
+use crate::spatial::PointIndex;
+use nalgebra::UnitQuaternion;
+use rayon::prelude::*;
+
+/// Neighbours of a datum in its local plane fit.
+pub const FLOOR_K: usize = 12;
+
+/// At most this many data are probed for the noise floor (evenly spread over the cloud).
+pub const FLOOR_PROBES: usize = 1000;
+
+/// A fit is poor when its robust RMS exceeds this many noise floors: a correct fit leaves about
+/// one (the floor measures the scatter normal to the surface, which is what the RMS measures).
+pub const POOR: f64 = 1.5;
+
+/// A restart replaces the best start only when its score is below this fraction of the best's:
+/// on the subset, scores within a few per cent are a tie, and a tie goes to the start (measured:
+/// on a full cylinder scan whose subset fits all missed the flat ends, a restart won by 0.1 %
+/// and its final fit ended at 11 σ where the start's reaches 1 σ).
+pub const GAIN: f64 = 0.9;
+
+/// The angle of the restarts' turns (radians): half of a right angle, so that an axis that
+/// should have been one of its neighbours is within reach of one restart.
+pub const TILT: f64 = std::f64::consts::FRAC_PI_4;
+
+/// The data's noise floor: the median, over up to [`FLOOR_PROBES`] data, of the RMS distance of
+/// a datum's [`FLOOR_K`] nearest neighbours from their least-squares plane (√ of the least
+/// eigenvalue of their covariance). On a smooth surface sampled densely this is the noise normal
+/// to the surface (curvature adds `κ h²/8` for spacing h); `None` for fewer than FLOOR_K + 1 data.
+pub fn noise_floor(data: &[Vec3], index: &PointIndex) -> Option<f64> {
+    if data.len() <= FLOOR_K {
+        return None;
+    }
+    let stride = data.len().div_ceil(FLOOR_PROBES);
+    let spread: Vec<f64> = data
+        .par_iter()
+        .step_by(stride)
+        .map(|p| {
+            let nn = index.k_nearest(p, FLOOR_K + 1);
+            let pts: Vec<Vec3> = nn.iter().map(|&(i, _)| data[i]).collect();
+            let c = pts.iter().fold(Vec3::zeros(), |a, q| a + q) / pts.len() as f64;
+            let cov = pts.iter().fold(crate::math::Mat3::zeros(), |a, q| {
+                let d = q - c;
+                a + d * d.transpose()
+            }) / pts.len() as f64;
+            let least = cov.symmetric_eigenvalues().min();
+            least.max(0.0).sqrt()
+        })
+        .collect();
+    let m = super::median(&spread);
+    (m.is_finite() && m > 0.0).then_some(m)
+}
+
+/// A datum farther from the model than this many noise floors costs the same in [`score`] as
+/// one this far: it is left unexplained, whether it is an outlier or data the model misses.
+pub const CAP: f64 = 3.0;
+
+/// How well a model explains data at distances `d`, on the data's own scale: the root mean of
+/// `min(d², (CAP·floor)²)`. Unlike the fit's robust RMS, whose Cauchy scale follows the fit's
+/// own median residual, it does not reward a model for leaving part of the data unexplained
+/// (measured: a one-view bullet whose blend missed a quarter of its data had a robust RMS of
+/// 0.9 σ and an RMS of 3.8 σ, and won the start comparison). Outliers cost every candidate
+/// the same. Without a floor (too few data) it is the plain RMS.
+pub fn score(d: &[f64], floor: Option<f64>) -> f64 {
+    let cap = floor.map_or(f64::INFINITY, |f| (CAP * f).powi(2));
+    let n = d.len().max(1) as f64;
+    (d.iter().map(|x| (x * x).min(cap)).sum::<f64>() / n).sqrt()
+}
+
+/// A datum farther than this many noise floors from the model is unexplained: Gaussian noise
+/// puts a residual there with odds below 1e-6 (the floor underestimates σ by ≈ 13 %).
+pub const UNEXPLAINED_AT: f64 = 6.0;
+
+/// A fit also counts as poor when more than this fraction of the data are unexplained
+/// ([`UNEXPLAINED_AT`]): a model that misses a part of the object leaves that part there,
+/// however small it is (measured: a one-view bullet fit missing a spike, 1.5 % of its data at
+/// 30–40 σ, had a score of 1.16 floors, as correct fits have, 1.0–1.3).
+pub const UNEXPLAINED: f64 = 0.01;
+
+/// Whether a fit whose data lie at distances `d` is poor against the noise floor: its
+/// [`score`] is above [`POOR`] floors, or more than [`UNEXPLAINED`] of the data are unexplained
+/// (always false without a floor).
+pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
+    floor.is_some_and(|f| {
+        let far = d.iter().filter(|&&x| x > UNEXPLAINED_AT * f).count();
+        score(d, floor) > POOR * f || far as f64 > UNEXPLAINED * d.len() as f64
+    })
+}
+
+/// The restarts of `best`: its pose turned by ±[`TILT`] about each of its own axes (6 models).
+pub fn tilted(best: &Model) -> Vec<Model> {
+    let mut out = Vec::new();
+    for axis in [Vec3::x_axis(), Vec3::y_axis(), Vec3::z_axis()] {
+        for sign in [1.0, -1.0] {
+            let mut m = best.clone();
+            let turn = UnitQuaternion::from_axis_angle(&axis, sign * TILT);
+            m.pose = crate::pose::Pose::new(m.pose.c(), m.pose.quaternion() * turn);
+            out.push(m);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitive::{Primitive, Superellipsoid};
+    use crate::synth;
+
+    /// Closed form: a plane with Gaussian noise σ normal to it has a noise floor of about σ
+    /// (the least-eigenvalue estimate of k = 12 points is biased low by ~ (k−3)/k; within 25 %).
+    #[test]
+    fn the_noise_floor_of_a_noisy_sphere_is_its_noise() {
+        let m = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
+        for sigma in [0.005, 0.02] {
+            let pts: Vec<Vec3> = synth::sample_surface(&m, 4000, sigma, 7)
+                .unwrap()
+                .into_iter()
+                .map(|s| s.point)
+                .collect();
+            let idx = PointIndex::new(&pts);
+            let f = noise_floor(&pts, &idx).unwrap();
+            assert!(f > 0.6 * sigma && f < 1.25 * sigma, "σ {sigma}: floor {f}");
+        }
+    }
+
+    #[test]
+    fn restarts_turn_the_frame_and_keep_the_rest() {
+        let mut m = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
+        m.pose = crate::pose::Pose::new(Vec3::new(1.0, 2.0, 3.0), UnitQuaternion::identity());
+        let t = tilted(&m);
+        assert_eq!(t.len(), 6);
+        for r in &t {
+            assert_eq!(r.pose.c(), m.pose.c());
+            assert_eq!(r.shape, m.shape);
+            let angle = r.pose.quaternion().angle_to(&m.pose.quaternion());
+            assert!((angle - TILT).abs() < 1e-12, "{angle}");
+        }
+        let at = |x: f64| vec![x; 100];
+        assert!(!is_poor(&at(1.6), None));
+        assert!(is_poor(&at(1.6), Some(1.0)) && !is_poor(&at(1.4), Some(1.0)));
+        let mut few_far = at(1.0);
+        few_far[..2].fill(10.0);
+        assert!(is_poor(&few_far, Some(1.0)));
+        few_far[1] = 1.0;
+        assert!(!is_poor(&few_far, Some(1.0)));
+    }
+
+    #[test]
+    fn the_score_caps_each_datum_at_cap_floors() {
+        let d = [0.0, 1.0, 100.0];
+        assert!((score(&d, None) - (10001.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        let want = ((1.0 + CAP * CAP) / 3.0).sqrt();
+        assert!((score(&d, Some(1.0)) - want).abs() < 1e-12);
+    }
+}
