@@ -194,44 +194,76 @@ fn bent_shape_recovered_from_random_poses() {
     }
 }
 
-/// One-view scans (the scanner's first hits from a random direction) of a superellipsoid and of
-/// the bullet blend, random poses, 0.5 % noise: the visible data are fitted to the noise level
-/// (1.2 σ) and the hidden half is not flattened (Chamfer to the full true surface below 10 % of
-/// the model size, as for the box above; a flat shell misses it by about the depth, ≥ 30 %).
-/// Known to fail today (measured rms/σ and Chamfer/size: se 3.71/2.02, 1.00/0.001, 0.98/0.001;
-/// bullet 1.09/0.108, 4.86/0.057, 1.05/0.099): one se start grows its unseen side without
-/// bound, and the bullet blend's unseen half is only loosely determined.
-#[test]
-#[ignore = "known failure (issue 3 open): single-view se 2 of 3, bullet se+se 1 of 3 (rms 3.7 σ and 4.9 σ, Chamfer up to 2.0 of the size)"]
-fn single_view_scans_recovered_from_random_poses() {
-    let se = Model::single(Primitive::Superellipsoid(Superellipsoid {
+/// The recovery checks of a one-view scan: the visible data fitted to the noise level (1.2 σ),
+/// and the hidden half not flattened (Chamfer to the full true surface below 10 % of the model
+/// size, as for the box above; a flat shell misses it by about the depth, ≥ 30 %). The view is a
+/// different direction for each pose. Returns why it failed, if it did.
+fn one_view_failure(name: &str, shape: &Model, opts: &FitOptions, seed: u64) -> Option<String> {
+    let truth = posed(shape.clone(), seed);
+    let s = seed as f64;
+    let view = [(s * 2.1).cos(), (s * 1.3).sin(), 0.6];
+    let cloud = scan(&truth, 2000, Some(view), 0.005, seed);
+    let r = fit(&cloud, &opts.clone().with_seed(seed)).unwrap();
+    let c = surface_chamfer(&truth, &r.model) / truth.size();
+    let rms = r.report.rms / (0.005 * truth.size());
+    eprintln!("one-view {name} pose {seed}: rms/σ {rms:.2}, chamfer {c:.4} of the size");
+    (rms >= 1.2 || c >= 0.1).then(|| format!("{name} pose {seed}: rms/σ {rms:.2}, chamfer {c:.4}"))
+}
+
+fn one_view_se() -> Model {
+    Model::single(Primitive::Superellipsoid(Superellipsoid {
         a1: 1.0,
         a2: 0.6,
         a3: 1.6,
         eps1: 0.5,
         eps2: 0.8,
-    }));
-    for (name, shape, kind) in [
-        ("se", se, ModelKind::Se),
-        ("bullet", by_name("bullet").unwrap(), ModelKind::SeSe),
-    ] {
-        for seed in 0..3 {
-            let truth = posed(shape.clone(), seed);
-            let s = seed as f64;
-            let view = [(s * 2.1).cos(), (s * 1.3).sin(), 0.6];
-            let cloud = scan(&truth, 2000, Some(view), 0.005, seed);
-            let r = fit(
-                &cloud,
-                &FitOptions::DEFAULT.with_model(kind).with_seed(seed),
-            )
-            .unwrap();
-            let c = surface_chamfer(&truth, &r.model) / truth.size();
-            eprintln!(
-                "single-view {name} seed {seed}: rms/σ {:.2}, chamfer {c:.4} of size",
-                r.report.rms / (0.005 * truth.size())
-            );
-            assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), name);
-            assert!(c < 0.1, "{name} seed {seed}: chamfer {c:.4} of the size");
-        }
+    }))
+}
+
+/// One-view scans of a superellipsoid from 6 random poses and views. Measured before the
+/// visibility pulls and restarts (`fit::view`, `fit::restart`): 5 of 6 (one ran away to the
+/// size bound, Chamfer 2.0 of the size); now 6 of 6 at ≤ 1.03 σ, Chamfer ≤ 0.005.
+#[test]
+fn single_view_superellipsoid_recovered_from_random_poses() {
+    let opts = FitOptions::DEFAULT.with_model(ModelKind::Se);
+    let failures: Vec<String> = (0..6)
+        .filter_map(|seed| one_view_failure("se", &one_view_se(), &opts, seed))
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// One-view scans of the bullet blend and of the tapered and bent shapes, 6 random poses and
+/// views each. Known to fail today: 13 of 18 pass (measured: bullet 3 of 6, tapered 5 of 6,
+/// bent 5 of 6; before the visibility pulls and restarts 4 of 18). The misses settle in a wrong
+/// basin on the visible data (1.8–4.3 σ) or fit them with the bullet's hidden half wrong
+/// (Chamfer 0.115); started from the true model, every one of them reaches 0.97–1.04 σ.
+#[test]
+#[ignore = "known failure (issue 3 open): one-view bullet 3/6, tapered 5/6, bent 5/6 (rms up to 4.3 σ, Chamfer up to 0.26 of the size)"]
+fn single_view_blends_and_deformed_shapes_recovered_from_random_poses() {
+    let cases = [
+        (
+            "bullet",
+            by_name("bullet").unwrap(),
+            FitOptions::DEFAULT.with_model(ModelKind::SeSe),
+        ),
+        (
+            "tapered",
+            by_name("tapered").unwrap(),
+            FitOptions::DEFAULT
+                .with_model(ModelKind::Se)
+                .with_deform(true, false),
+        ),
+        (
+            "bent",
+            by_name("bent").unwrap(),
+            FitOptions::DEFAULT
+                .with_model(ModelKind::Se)
+                .with_deform(false, true),
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (name, shape, opts) in &cases {
+        failures.extend((0..6).filter_map(|seed| one_view_failure(name, shape, opts, seed)));
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
