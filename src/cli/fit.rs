@@ -54,6 +54,9 @@ pub struct FitArgs {
     /// pulls and the data leash, see the README).
     #[arg(long)]
     no_visibility: bool,
+    /// Do not restart a poor fit from turned frames (see the README).
+    #[arg(long)]
+    no_restarts: bool,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
     #[arg(long)]
     mesh: Option<PathBuf>,
@@ -156,6 +159,7 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
         .with_support_plane_removal(!a.keep_planes)
         .with_sparse_point_removal(!a.keep_sparse)
         .with_visibility(!a.no_visibility)
+        .with_restarts(!a.no_restarts)
         .with_knots(a.knots)?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {
