@@ -393,3 +393,43 @@ fn time_and_iteration_limits_end_a_fit_and_are_reported() {
     assert!(v["iterations"].as_u64().unwrap() <= 3, "{v}");
     blendfit::io::model_file::ModelFile::read(Path::new(&save)).unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// The switches of the beyond-the-paper rules (`--no-visibility`, `--no-restarts`) are accepted
+/// and the fit still reports (their effect is measured by the library's tests: `fit::view`,
+/// `fit::restart`, the recovery and real-scan tests); an unknown switch is refused.
+#[test]
+fn visibility_and_restart_switches_are_accepted() {
+    let d = scratch("switches");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let pts = format!("{ds}/box.ply");
+    assert!(run(&[
+        "sample",
+        &format!("{ds}/box.json"),
+        "-o",
+        &pts,
+        "--points",
+        "800",
+        "--view",
+        "1,0.5,0.8",
+        "--noise",
+        "0.01"
+    ])
+    .status
+    .success());
+    for extra in [&[][..], &["--no-visibility", "--no-restarts"][..]] {
+        let mut args = vec!["fit", pts.as_str(), "--model", "se", "--json"];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+        assert!(v["rms"].as_f64().is_some_and(f64::is_finite), "{extra:?}");
+    }
+    let out = run(&["fit", &pts, "--no-such-switch"]);
+    assert!(!out.status.success());
+}
