@@ -25,8 +25,8 @@ pub(crate) fn scan(
     PointCloud::from_points_dropping_nonfinite(s.into_iter().map(|s| s.point).collect()).0
 }
 
-/// Symmetric mean nearest-neighbour (Chamfer) distance between two point sets.
-#[allow(dead_code)]
+/// Symmetric mean nearest-neighbour (Chamfer) distance between two point sets (the measure of
+/// `../shared/tools/score_mesh.py`, which the team's evaluation uses).
 pub(crate) fn chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
     let one = |x: &[nalgebra::Vector3<f64>], y: &[nalgebra::Vector3<f64>]| {
         let idx = blendfit::spatial::PointIndex::new(y);

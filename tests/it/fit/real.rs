@@ -5,8 +5,9 @@ use blendfit::fit::{fit, FitOptions, ModelKind};
 use blendfit::io::read_cloud;
 use std::path::Path;
 
-#[test]
-fn real_scans_fit_within_class_bounds() {
+/// The real-data folder, or `None` (skip) when it is missing outside CI; under CI=true a missing
+/// folder fails the test.
+fn real_dir() -> Option<std::path::PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
     if !dir.is_dir() {
         assert!(
@@ -15,8 +16,16 @@ fn real_scans_fit_within_class_bounds() {
             dir.display()
         );
         eprintln!("SKIPPED: {} not found", dir.display());
-        return;
+        return None;
     }
+    Some(dir)
+}
+
+#[test]
+fn real_scans_fit_within_class_bounds() {
+    let Some(dir) = real_dir() else {
+        return;
+    };
     // RMS bounds in % of the bounding-box diagonal. Single convex parts (ball, can, carton,
     // bottle, bowl) are modelled well by one blend; mugs with handles, hammer, chain and airplane
     // are multi-part and only roughly approximated by one model.
@@ -67,19 +76,6 @@ fn real_scans_fit_within_class_bounds() {
     }
 }
 
-/// Symmetric mean nearest-neighbour distance between two point sets (the measure of
-/// `../shared/tools/score_mesh.py`, which the team's evaluation uses).
-fn mean_chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
-    let one = |x: &[nalgebra::Vector3<f64>], y: &[nalgebra::Vector3<f64>]| {
-        let idx = blendfit::spatial::PointIndex::new(y);
-        x.iter()
-            .map(|p| idx.nearest(p).unwrap().1.sqrt())
-            .sum::<f64>()
-            / x.len() as f64
-    };
-    0.5 * (one(a, b) + one(b, a))
-}
-
 /// The YCB objects come with their full true surface (`*_full_50k.ply`), so a fit of either of
 /// their 2k scans (full, or one simulated view) can be scored against the whole object: the
 /// hidden side of a one-view fit counts. Chamfer distance of 20 000 area-uniform samples of the
@@ -90,16 +86,9 @@ fn mean_chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f
 /// (models that ballooned where no data were), full scans included.
 #[test]
 fn ycb_fits_are_close_to_the_full_true_surface() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
-    if !dir.is_dir() {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI=true but {} is missing",
-            dir.display()
-        );
-        eprintln!("SKIPPED: {} not found", dir.display());
+    let Some(dir) = real_dir() else {
         return;
-    }
+    };
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -133,7 +122,7 @@ fn ycb_fits_are_close_to_the_full_true_surface() {
             .into_iter()
             .map(|s| s.point)
             .collect();
-        let pct = 100.0 * mean_chamfer(&fitted, &truth) / diag;
+        let pct = 100.0 * super::chamfer(&fitted, &truth) / diag;
         let single = ["tennis_ball", "soup_can", "mustard"]
             .iter()
             .any(|k| name.contains(k));
