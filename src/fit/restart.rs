@@ -8,8 +8,8 @@
 //!
 //! Whether a fit is poor is read off the data themselves: their noise floor ([`noise_floor`]) is
 //! what a correct model leaves. When the best start's robust RMS is above [`POOR`] times that
-//! floor, the best model is restarted with its frame turned by [`TILT`] about each of its axes,
-//! both ways ([`tilted`]), through the same stages, and the best of all is kept. Fits at the
+//! floor, the best model is restarted with its frame turned about each of its axes by ±[`TILT`]
+//! and by twice that ([`tilted`]), through the same stages, and the best of all is kept. Fits at the
 //! noise floor cost nothing more.
 
 use crate::math::Vec3;
@@ -34,8 +34,10 @@ pub const POOR: f64 = 1.5;
 /// and its final fit ended at 11 σ where the start's reaches 1 σ).
 pub const GAIN: f64 = 0.9;
 
-/// The angle of the restarts' turns (radians): half of a right angle, so that an axis that
-/// should have been one of its neighbours is within reach of one restart.
+/// The angle of the restarts' turns (radians): half of a right angle. Each axis is turned by
+/// ±TILT (an axis tilted out of the image plane) and by 2·TILT (two axes swapped; measured: a
+/// one-view bent rod fitted with its long axis on the wrong model axis, 4 σ, is recovered only
+/// by the quarter turn).
 pub const TILT: f64 = std::f64::consts::FRAC_PI_4;
 
 /// The data's noise floor: the median, over up to [`FLOOR_PROBES`] data, of the RMS distance of
@@ -102,13 +104,14 @@ pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
     })
 }
 
-/// The restarts of `best`: its pose turned by ±[`TILT`] about each of its own axes (6 models).
+/// The restarts of `best`: its pose turned by ±[`TILT`] and by 2·TILT about each of its own axes
+/// (9 models).
 pub fn tilted(best: &Model) -> Vec<Model> {
     let mut out = Vec::new();
     for axis in [Vec3::x_axis(), Vec3::y_axis(), Vec3::z_axis()] {
-        for sign in [1.0, -1.0] {
+        for angle in [TILT, -TILT, 2.0 * TILT] {
             let mut m = best.clone();
-            let turn = UnitQuaternion::from_axis_angle(&axis, sign * TILT);
+            let turn = UnitQuaternion::from_axis_angle(&axis, angle);
             m.pose = crate::pose::Pose::new(m.pose.c(), m.pose.quaternion() * turn);
             out.push(m);
         }
@@ -144,12 +147,13 @@ mod tests {
         let mut m = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
         m.pose = crate::pose::Pose::new(Vec3::new(1.0, 2.0, 3.0), UnitQuaternion::identity());
         let t = tilted(&m);
-        assert_eq!(t.len(), 6);
-        for r in &t {
+        assert_eq!(t.len(), 9);
+        for (k, r) in t.iter().enumerate() {
             assert_eq!(r.pose.c(), m.pose.c());
             assert_eq!(r.shape, m.shape);
             let angle = r.pose.quaternion().angle_to(&m.pose.quaternion());
-            assert!((angle - TILT).abs() < 1e-12, "{angle}");
+            let want = if k % 3 == 2 { 2.0 * TILT } else { TILT };
+            assert!((angle - want).abs() < 1e-12, "{angle}");
         }
         let at = |x: f64| vec![x; 100];
         assert!(!is_poor(&at(1.6), None));

@@ -210,6 +210,15 @@ fn one_view_failure(name: &str, shape: &Model, opts: &FitOptions, seed: u64) -> 
     (rms >= 1.2 || c >= 0.1).then(|| format!("{name} pose {seed}: rms/σ {rms:.2}, chamfer {c:.4}"))
 }
 
+/// Asserts [`one_view_failure`] finds nothing over 6 poses of each case.
+fn assert_one_view_recovered(cases: &[(&str, Model, FitOptions)]) {
+    let mut failures = Vec::new();
+    for (name, shape, opts) in cases {
+        failures.extend((0..6).filter_map(|seed| one_view_failure(name, shape, opts, seed)));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 fn one_view_se() -> Model {
     Model::single(Primitive::Superellipsoid(Superellipsoid {
         a1: 1.0,
@@ -220,26 +229,37 @@ fn one_view_se() -> Model {
     }))
 }
 
-/// One-view scans of a superellipsoid from 6 random poses and views. Measured before the
-/// visibility pulls and restarts (`fit::view`, `fit::restart`): 5 of 6 (one ran away to the
-/// size bound, Chamfer 2.0 of the size); now 6 of 6 at ≤ 1.03 σ, Chamfer ≤ 0.005.
+/// One-view scans of a superellipsoid and of the bent shape from 6 random poses and views each.
+/// Measured before the visibility pulls and restarts (`fit::view`, `fit::restart`): se 5 of 6
+/// (one ran away to the size bound, Chamfer 2.0 of the size), bent 1 of 6; now 12 of 12 at
+/// ≤ 1.04 σ, Chamfer ≤ 0.008 of the size.
 #[test]
-fn single_view_superellipsoid_recovered_from_random_poses() {
-    let opts = FitOptions::DEFAULT.with_model(ModelKind::Se);
-    let failures: Vec<String> = (0..6)
-        .filter_map(|seed| one_view_failure("se", &one_view_se(), &opts, seed))
-        .collect();
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+fn single_view_superellipsoid_and_bent_shape_recovered_from_random_poses() {
+    let cases = [
+        (
+            "se",
+            one_view_se(),
+            FitOptions::DEFAULT.with_model(ModelKind::Se),
+        ),
+        (
+            "bent",
+            by_name("bent").unwrap(),
+            FitOptions::DEFAULT
+                .with_model(ModelKind::Se)
+                .with_deform(false, true),
+        ),
+    ];
+    assert_one_view_recovered(&cases);
 }
 
-/// One-view scans of the bullet blend and of the tapered and bent shapes, 6 random poses and
-/// views each. Known to fail today: 13 of 18 pass (measured: bullet 3 of 6, tapered 5 of 6,
-/// bent 5 of 6; before the visibility pulls and restarts 4 of 18). The misses settle in a wrong
-/// basin on the visible data (1.8–4.3 σ) or fit them with the bullet's hidden half wrong
-/// (Chamfer 0.115); started from the true model, every one of them reaches 0.97–1.04 σ.
+/// One-view scans of the bullet blend and of the tapered shape, 6 random poses and views each.
+/// Known to fail today: 8 of 12 pass (measured: bullet 3 of 6, tapered 5 of 6; before the
+/// visibility pulls and restarts 3 of 12). The misses settle in a wrong basin on the visible
+/// data (1.6–3.8 σ) or fit them with the bullet's hidden half wrong (Chamfer 0.115); started
+/// from the true model, each of them reaches 0.97–1.01 σ.
 #[test]
-#[ignore = "known failure (issue 3 open): one-view bullet 3/6, tapered 5/6, bent 5/6 (rms up to 4.3 σ, Chamfer up to 0.26 of the size)"]
-fn single_view_blends_and_deformed_shapes_recovered_from_random_poses() {
+#[ignore = "known failure (issue 3 open): one-view bullet 3/6, tapered 5/6 (rms up to 3.8 σ, Chamfer up to 0.47 of the size)"]
+fn single_view_blend_and_tapered_shape_recovered_from_random_poses() {
     let cases = [
         (
             "bullet",
@@ -253,17 +273,6 @@ fn single_view_blends_and_deformed_shapes_recovered_from_random_poses() {
                 .with_model(ModelKind::Se)
                 .with_deform(true, false),
         ),
-        (
-            "bent",
-            by_name("bent").unwrap(),
-            FitOptions::DEFAULT
-                .with_model(ModelKind::Se)
-                .with_deform(false, true),
-        ),
     ];
-    let mut failures = Vec::new();
-    for (name, shape, opts) in &cases {
-        failures.extend((0..6).filter_map(|seed| one_view_failure(name, shape, opts, seed)));
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert_one_view_recovered(&cases);
 }
