@@ -107,7 +107,7 @@ pub struct GenusState {
     pub node_pull: bool,
     /// Upper bounds on (a4, a5) while an unsupported hole is being shut (`hole_unsupported`).
     hole_cap: Option<(f64, f64)>,
-    /// The torus was accepted by the hole trial ([`maybe_open_hole`])
+    /// The torus was accepted by the hole trial, or is the trial's own ([`maybe_open_hole`])
     /// ([`GenusState::only_unexplained`]).
     hole_accepted: bool,
     /// The pinch test is disarmed after an unsupported hole was shut, until the poles separate
@@ -122,7 +122,8 @@ pub const REARM_C: f64 = 1.0 - 100.0 * PINCH_TOL;
 
 impl GenusState {
     /// Whether node pulls go only toward data the model does not explain yet
-    /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial. Its unclaimed nodes are
+    /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial, and on the trial's
+    /// own torus while it is fitted ([`maybe_open_hole`]). Its unclaimed nodes are
     /// mostly unseen surface (the hidden half of a one-view scan); pulling them onto the nearest
     /// seen datum, which the seen half already fits, flattened the hidden half (measured over
     /// the 8 single-view rings × 3 scan seeds: 4 of 24 passed with every pull, 10 with this rule;
@@ -328,6 +329,16 @@ impl TwoSided {
 /// switch — pinch, refold as a torus, let the data pull the hole open with plain springs until
 /// the stage converges — against staying genus 0 as long, and keep the torus only if the hole
 /// opened (≥ [`HOLE_MIN`]) and `TwoSided::beats` holds. Returns the event text on a switch.
+///
+/// The trial torus is fitted as it would be once accepted, with node pulls only toward
+/// unexplained data ([`GenusState::only_unexplained`]); pulling its unseen half onto the seen
+/// data flattened it before the comparison was made. A trial started in a stage that moves every
+/// parameter first runs the paper's hole stage (spec §6.6 S3: the `blend` set, which holds a4 and
+/// a5, with s1's sizes and every ε fixed) and only then the full set: opening the hole with
+/// everything free let the step drive ε and the sizes to their bounds and the hole to a slit
+/// (measured on one-view rings: a5 ≈ 9 with a4 ≈ 1.1, ε at 0.1 and 2). Measured over the 8
+/// single-view rings × scan seeds 1–5 and 11: 26 of 48 passed before, 32 with the pulls rule
+/// alone, 26 with the hole stage alone, 41 with both.
 pub(crate) fn maybe_open_hole(
     f: &mut Fitter,
     stage: &str,
@@ -369,7 +380,17 @@ pub(crate) fn maybe_open_hole(
     let mut open = f.clone();
     switch(&mut open, Genus::One, stage, &text);
     open.genus_state.node_pull = true;
+    // The trial torus is fitted as an accepted one is (`GenusState::only_unexplained`).
+    open.genus_state.hole_accepted = true;
     open.plain_springs = true;
+    if set == super::StageSet::All {
+        open.run_stage_n(
+            "hole",
+            data,
+            super::StageSet::Blend,
+            f.opts.max_stage_iterations,
+        );
+    }
     open.run_stage_n("hole", data, set, f.opts.max_stage_iterations);
     open.plain_springs = false;
     let mut closed = f.clone();

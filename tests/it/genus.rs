@@ -159,11 +159,11 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
 }
 
 /// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today:
-/// measured 5 of 8 pass at scan seed 11. Failing: hole 1.8 ε1 1 at 30° (genus 1, hidden half
-/// wrong: Chamfer 0.135), hole 1.8 ε1 0.3 at 60° (genus 0, Chamfer 0.067), hole 3 ε1 1 at 30°
-/// (genus 0, Chamfer 0.032).
+/// measured 7 of 8 pass at scan seed 11 (5 of 8 before the hole trial fitted its torus like an
+/// accepted one, in the paper's hole stage first). Failing: hole 1.8 ε1 0.3 at 60° (genus 0,
+/// Chamfer 0.067: the trial's torus opened a slit, a4 ≈ 100 with a5 ≈ 1, too narrow to keep).
 #[test]
-#[ignore = "known failure (issue 4 open): measured 5 of 8 single-view cases pass (scan seed 11)"]
+#[ignore = "known failure (issue 4 open): measured 7 of 8 single-view cases pass (scan seed 11)"]
 fn single_view_rings_become_genus_one() {
     let cases: Vec<Case> = grid_cases()
         .into_iter()
