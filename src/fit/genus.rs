@@ -60,6 +60,19 @@ pub const DATA_GAIN: f64 = 0.5;
 /// size) during the trial: a hole that stays shut is no hole.
 pub const HOLE_MIN: f64 = 0.05;
 
+/// Most unsupported-poles trials per fit. The first runs as soon as both poles span empty space;
+/// a second runs [`DWELL`] iterations later only if the first one's torus beat the closed model
+/// (`TwoSided::beats`) while its hole stayed narrower than [`HOLE_MIN`]: the data favour a torus,
+/// but the closed model it was opened from was still too far from them (measured on the
+/// one-view ring hole 1.8, ε1 0.3, 60°: a slit a4 ≈ 110, a5 ≈ 1.04 on the first trial; a round
+/// hole on the second, 50 iterations later, fitted to 0.303 against the true 0.286). Measured
+/// over the 8 single-view rings × scan seeds 1–11 (88 fits): 73 passed with one trial, 79 with
+/// this retry (on seeds 1–5 and 11 alone: 41, 44, and 43 of 48 with up to 3 trials). On the
+/// gallery sphere, bullet, light bulb and box (scan seeds 3–10, a full scan and two one-view
+/// scans each: 96 fits) 5 fits ended genus 1 with one trial and 6 with the retry, all one-view
+/// scans but one (a full box scan, seed 7, with one trial).
+pub const POLE_TRIALS: usize = 2;
+
 /// The smaller hole half-width of the supertoroid component (body units; 0 without one).
 pub fn open_hole_width(m: &Model) -> f64 {
     match &m.shape {
@@ -95,8 +108,13 @@ fn poles_unsupported(f: &mut Fitter, data: &[Vec3]) -> bool {
 /// Bookkeeping of the genus test.
 #[derive(Debug, Clone, Default)]
 pub struct GenusState {
-    /// Whether the unsupported-poles trial has run (it runs once per fit).
-    pole_trial_done: bool,
+    /// How many unsupported-poles trials have run (at most [`POLE_TRIALS`] per fit).
+    pole_trials: usize,
+    /// Iteration at which the last unsupported-poles trial ran.
+    pole_trial_at: usize,
+    /// The last rejected trial's torus beat the closed model but its hole stayed narrower than
+    /// [`HOLE_MIN`] (the unsupported-poles trial may run again, [`POLE_TRIALS`]).
+    narrow_hole: bool,
     /// A genus-1 hole is closed and waits for the dwell to pass.
     waiting: bool,
     held: usize,
@@ -324,8 +342,9 @@ impl TwoSided {
     }
 }
 
-/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), or once
-/// (in a stage moving every parameter) both poles span empty space ([`POLE_GAP`]), try the
+/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), or
+/// (in a stage moving every parameter, at most [`POLE_TRIALS`] times) both poles span empty space
+/// ([`POLE_GAP`]), try the
 /// switch — pinch, refold as a torus, let the data pull the hole open with plain springs until
 /// the stage converges — against staying genus 0 as long, and keep the torus only if the hole
 /// opened (≥ [`HOLE_MIN`]) and `TwoSided::beats` holds. Returns the event text on a switch.
@@ -359,13 +378,18 @@ pub(crate) fn maybe_open_hole(
         return None;
     }
     let dimpled = lo >= TRIAL_C.max(f.genus_state.next_trial);
-    let unsupported =
-        set == super::StageSet::All && !f.genus_state.pole_trial_done && poles_unsupported(f, data);
+    let g = &f.genus_state;
+    let pole_trial = g.pole_trials == 0
+        || (g.pole_trials < POLE_TRIALS
+            && g.narrow_hole
+            && f.iterations >= g.pole_trial_at + DWELL);
+    let unsupported = set == super::StageSet::All && pole_trial && poles_unsupported(f, data);
     if !dimpled && !unsupported {
         return None;
     }
     if unsupported {
-        f.genus_state.pole_trial_done = true;
+        f.genus_state.pole_trials += 1;
+        f.genus_state.pole_trial_at = f.iterations;
     }
     let why = if dimpled {
         "both poles dimpled"
@@ -412,6 +436,7 @@ pub(crate) fn maybe_open_hole(
         }
         return Some(text);
     }
+    f.genus_state.narrow_hole = eo.beats(&ec);
     f.genus_state.next_trial = lo + 0.15;
     // A rejected trial still cost its iterations: count both sides.
     f.iterations += (open.iterations - f.iterations) + (closed.iterations - f.iterations);

@@ -158,12 +158,14 @@ fn round_and_asymmetric_rings_become_genus_one_with_the_right_hole() {
     assert!(failures.is_empty(), "failures:\n{}", failures.join("\n"));
 }
 
-/// The one-view half of issue 4's grid (view within 60° of the ring axis). Known to fail today:
-/// measured 7 of 8 pass at scan seed 11 (5 of 8 before the hole trial fitted its torus like an
-/// accepted one, in the paper's hole stage first). Failing: hole 1.8 ε1 0.3 at 60° (genus 0,
-/// Chamfer 0.067: the trial's torus opened a slit, a4 ≈ 100 with a5 ≈ 1, too narrow to keep).
+/// The one-view half of issue 4's grid (view within 60° of the ring axis), at scan seed 11.
+/// Measured 5 of 8 before the hole trial fitted its torus like an accepted one (pulls only toward
+/// unexplained data, the paper's hole stage first), 7 of 8 after, and 8 of 8 with the second
+/// unsupported-poles trial (`genus::POLE_TRIALS`); the worst case then has Chamfer 0.035 of the
+/// size against the 0.05 bound. Over scan seeds 1–11 the grid passes 79 of 88 (not asserted);
+/// of the 9 failures 7 stay genus 0 (6 of them 60° views, 4 of those hole 1.8 ε1 1) and 2 are
+/// genus 1 with a wrong hidden half (Chamfer 0.053 and 0.154).
 #[test]
-#[ignore = "known failure (issue 4 open): measured 7 of 8 single-view cases pass (scan seed 11)"]
 fn single_view_rings_become_genus_one() {
     let cases: Vec<Case> = grid_cases()
         .into_iter()
