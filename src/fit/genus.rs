@@ -12,8 +12,9 @@
 //!
 //! Beyond the paper (spec §7.6, marked as such): nodes that no datum claims are pulled toward their
 //! nearest datum ([`unclaimed_node_pulls`]) while the se+st model is coarse; that is what draws the
-//! poles into the empty hole of a ring. On a torus the trial has accepted they pull only toward
-//! data the model does not explain yet ([`GenusState::only_unexplained`]).
+//! poles into the empty hole of a ring. On a torus the trial has accepted, and on the trial's own
+//! torus, they pull only toward data the model does not explain yet
+//! ([`GenusState::only_unexplained`]).
 //!
 //! Beyond the paper, the mirror of the pole test: a genus-1 hole must be supported by the data
 //! (`hole_unsupported`): its passage (the hole's cross-section swept along the axis over the
