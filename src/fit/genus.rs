@@ -142,7 +142,7 @@ pub const REARM_C: f64 = 1.0 - 100.0 * PINCH_TOL;
 impl GenusState {
     /// Whether node pulls go only toward data the model does not explain yet
     /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial, and on the trial's
-    /// own torus while it is fitted ([`maybe_open_hole`]). Its unclaimed nodes are
+    /// own torus while it is fitted (`maybe_open_hole`). Its unclaimed nodes are
     /// mostly unseen surface (the hidden half of a one-view scan); pulling them onto the nearest
     /// seen datum, which the seen half already fits, flattened the hidden half (measured over
     /// the 8 single-view rings × 3 scan seeds: 4 of 24 passed with every pull, 10 with this rule;
