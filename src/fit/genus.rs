@@ -61,10 +61,11 @@ pub const DATA_GAIN: f64 = 0.5;
 /// size) during the trial: a hole that stays shut is no hole.
 pub const HOLE_MIN: f64 = 0.05;
 
-/// Most unsupported-poles trials per fit. The first runs as soon as both poles span empty space;
-/// a second runs [`DWELL`] iterations later only if the first one's torus beat the closed model
-/// (`TwoSided::beats`) while its hole stayed narrower than [`HOLE_MIN`]: the data favour a torus,
-/// but the closed model it was opened from was still too far from them (measured on the
+/// Most unsupported-poles trials per fit (beyond the paper, like the trial itself). The first
+/// runs as soon as both poles span empty space; a second runs [`DWELL`] iterations later only if
+/// the first one's torus beat the closed model (`TwoSided::beats`) while its hole stayed narrower
+/// than [`HOLE_MIN`]: the data favour a torus, but the closed model it was opened from was still
+/// too far from them (measured on the
 /// one-view ring hole 1.8, ε1 0.3, 60°: a slit a4 ≈ 110, a5 ≈ 1.04 on the first trial; a round
 /// hole on the second, 50 iterations later, fitted to 0.303 against the true 0.286). Measured
 /// over the 8 single-view rings × scan seeds 1–11 (88 fits): 73 passed with one trial, 79 with
