@@ -12,8 +12,9 @@
 //!
 //! Beyond the paper (spec §7.6, marked as such): nodes that no datum claims are pulled toward their
 //! nearest datum ([`unclaimed_node_pulls`]) while the se+st model is coarse; that is what draws the
-//! poles into the empty hole of a ring. On a torus the trial has accepted they pull only toward
-//! data the model does not explain yet ([`GenusState::only_unexplained`]).
+//! poles into the empty hole of a ring. On a torus the trial has accepted, and on the trial's own
+//! torus, they pull only toward data the model does not explain yet
+//! ([`GenusState::only_unexplained`]).
 //!
 //! Beyond the paper, the mirror of the pole test: a genus-1 hole must be supported by the data
 //! (`hole_unsupported`): its passage (the hole's cross-section swept along the axis over the
@@ -60,6 +61,20 @@ pub const DATA_GAIN: f64 = 0.5;
 /// size) during the trial: a hole that stays shut is no hole.
 pub const HOLE_MIN: f64 = 0.05;
 
+/// Most unsupported-poles trials per fit (beyond the paper, like the trial itself). The first
+/// runs as soon as both poles span empty space; a second runs [`DWELL`] iterations later only if
+/// the first one's torus beat the closed model (`TwoSided::beats`) while its hole stayed narrower
+/// than [`HOLE_MIN`]: the data favour a torus, but the closed model it was opened from was still
+/// too far from them (measured on the
+/// one-view ring hole 1.8, ε1 0.3, 60°: a slit a4 ≈ 110, a5 ≈ 1.04 on the first trial; a round
+/// hole on the second, 50 iterations later, fitted to 0.303 against the true 0.286). Measured
+/// over the 8 single-view rings × scan seeds 1–11 (88 fits): 73 passed with one trial, 79 with
+/// this retry (on seeds 1–5 and 11 alone: 41, 44, and 43 of 48 with up to 3 trials). On the
+/// gallery sphere, bullet, light bulb and box (scan seeds 3–10, a full scan and two one-view
+/// scans each: 96 fits) 5 fits ended genus 1 with one trial and 6 with the retry, all one-view
+/// scans but one (a full box scan, seed 7, with one trial).
+pub const POLE_TRIALS: usize = 2;
+
 /// The smaller hole half-width of the supertoroid component (body units; 0 without one).
 pub fn open_hole_width(m: &Model) -> f64 {
     match &m.shape {
@@ -95,8 +110,13 @@ fn poles_unsupported(f: &mut Fitter, data: &[Vec3]) -> bool {
 /// Bookkeeping of the genus test.
 #[derive(Debug, Clone, Default)]
 pub struct GenusState {
-    /// Whether the unsupported-poles trial has run (it runs once per fit).
-    pole_trial_done: bool,
+    /// How many unsupported-poles trials have run (at most [`POLE_TRIALS`] per fit).
+    pole_trials: usize,
+    /// Iteration at which the last unsupported-poles trial ran.
+    pole_trial_at: usize,
+    /// The last rejected trial's torus beat the closed model but its hole stayed narrower than
+    /// [`HOLE_MIN`] (the unsupported-poles trial may run again, [`POLE_TRIALS`]).
+    narrow_hole: bool,
     /// A genus-1 hole is closed and waits for the dwell to pass.
     waiting: bool,
     held: usize,
@@ -107,7 +127,7 @@ pub struct GenusState {
     pub node_pull: bool,
     /// Upper bounds on (a4, a5) while an unsupported hole is being shut (`hole_unsupported`).
     hole_cap: Option<(f64, f64)>,
-    /// The torus was accepted by the hole trial ([`maybe_open_hole`])
+    /// The torus was accepted by the hole trial, or is the trial's own ([`maybe_open_hole`])
     /// ([`GenusState::only_unexplained`]).
     hole_accepted: bool,
     /// The pinch test is disarmed after an unsupported hole was shut, until the poles separate
@@ -122,7 +142,8 @@ pub const REARM_C: f64 = 1.0 - 100.0 * PINCH_TOL;
 
 impl GenusState {
     /// Whether node pulls go only toward data the model does not explain yet
-    /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial. Its unclaimed nodes are
+    /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial, and on the trial's
+    /// own torus while it is fitted (`maybe_open_hole`). Its unclaimed nodes are
     /// mostly unseen surface (the hidden half of a one-view scan); pulling them onto the nearest
     /// seen datum, which the seen half already fits, flattened the hidden half (measured over
     /// the 8 single-view rings × 3 scan seeds: 4 of 24 passed with every pull, 10 with this rule;
@@ -323,11 +344,22 @@ impl TwoSided {
     }
 }
 
-/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), or once
-/// (in a stage moving every parameter) both poles span empty space ([`POLE_GAP`]), try the
+/// Beyond the paper: once both ends of α are well on their way to 1 (≥ [`TRIAL_C`]), or
+/// (in a stage moving every parameter, at most [`POLE_TRIALS`] times) both poles span empty space
+/// ([`POLE_GAP`]), try the
 /// switch — pinch, refold as a torus, let the data pull the hole open with plain springs until
 /// the stage converges — against staying genus 0 as long, and keep the torus only if the hole
 /// opened (≥ [`HOLE_MIN`]) and `TwoSided::beats` holds. Returns the event text on a switch.
+///
+/// The trial torus is fitted as it would be once accepted, with node pulls only toward
+/// unexplained data ([`GenusState::only_unexplained`]); pulling its unseen half onto the seen
+/// data flattened it before the comparison was made. A trial started in a stage that moves every
+/// parameter first runs the paper's hole stage (spec §6.6 S3: the `blend` set, which holds a4 and
+/// a5, with s1's sizes and every ε fixed) and only then the full set: opening the hole with
+/// everything free let the step drive ε and the sizes to their bounds and the hole to a slit
+/// (measured on one-view rings: a5 ≈ 9 with a4 ≈ 1.1, ε at 0.1 and 2). Measured over the 8
+/// single-view rings × scan seeds 1–5 and 11: 26 of 48 passed before, 32 with the pulls rule
+/// alone, 26 with the hole stage alone, 41 with both.
 pub(crate) fn maybe_open_hole(
     f: &mut Fitter,
     stage: &str,
@@ -348,13 +380,18 @@ pub(crate) fn maybe_open_hole(
         return None;
     }
     let dimpled = lo >= TRIAL_C.max(f.genus_state.next_trial);
-    let unsupported =
-        set == super::StageSet::All && !f.genus_state.pole_trial_done && poles_unsupported(f, data);
+    let g = &f.genus_state;
+    let pole_trial = g.pole_trials == 0
+        || (g.pole_trials < POLE_TRIALS
+            && g.narrow_hole
+            && f.iterations >= g.pole_trial_at + DWELL);
+    let unsupported = set == super::StageSet::All && pole_trial && poles_unsupported(f, data);
     if !dimpled && !unsupported {
         return None;
     }
     if unsupported {
-        f.genus_state.pole_trial_done = true;
+        f.genus_state.pole_trials += 1;
+        f.genus_state.pole_trial_at = f.iterations;
     }
     let why = if dimpled {
         "both poles dimpled"
@@ -369,7 +406,17 @@ pub(crate) fn maybe_open_hole(
     let mut open = f.clone();
     switch(&mut open, Genus::One, stage, &text);
     open.genus_state.node_pull = true;
+    // The trial torus is fitted as an accepted one is (`GenusState::only_unexplained`).
+    open.genus_state.hole_accepted = true;
     open.plain_springs = true;
+    if set == super::StageSet::All {
+        open.run_stage_n(
+            "hole",
+            data,
+            super::StageSet::Blend,
+            f.opts.max_stage_iterations,
+        );
+    }
     open.run_stage_n("hole", data, set, f.opts.max_stage_iterations);
     open.plain_springs = false;
     let mut closed = f.clone();
@@ -391,6 +438,7 @@ pub(crate) fn maybe_open_hole(
         }
         return Some(text);
     }
+    f.genus_state.narrow_hole = eo.beats(&ec);
     f.genus_state.next_trial = lo + 0.15;
     // A rejected trial still cost its iterations: count both sides.
     f.iterations += (open.iterations - f.iterations) + (closed.iterations - f.iterations);
