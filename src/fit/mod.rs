@@ -560,7 +560,17 @@ impl<'o> Fitter<'o> {
                 only_unexplained,
             ));
         }
-        if self.opts.visibility {
+        // Not for se+st: its node pulls are the genus module's (`genus::unclaimed_node_pulls`),
+        // measured with the genus rules; adding these took the one-view ring grid from 8 of 8
+        // to 7 of 8 (one hidden half pulled off: Chamfer 0.083).
+        let torus_part = matches!(
+            &self.model.shape,
+            Shape::Blend {
+                s1: Primitive::Supertoroid(_),
+                ..
+            }
+        );
+        if self.opts.visibility && !torus_part {
             out.extend(self.visibility_pulls(data));
         }
         if refresh {

@@ -20,6 +20,9 @@
 //!   unless something hides it. Model surface that faces the sensor, is not hidden by the model
 //!   itself, and has no datum near it is surface the sensor would have seen and did not.
 //!
+//! Not for se+st models: their node pulls are the genus module's, with which its rules were
+//! measured.
+//!
 //! The sensor's direction is not in the data files; it is read off the model ([`estimate`]): the
 //! mean outward normal at the data's matches. On a closed surface sampled all round it is close
 //! to 0 (∮ n dA = 0); on one view it points at the sensor, with length 2/3 for a sphere seen
