@@ -23,9 +23,14 @@
 //! shrinking bounds on a4, a5 ([`HOLE_SHRINK`] per iteration), after which the reverse rule fires.
 //! Data forces alone do not do it: a ring refitted to a sphere's data opened its hole to
 //! a4 ≈ 400 and covered the sphere with a degenerate blend (data→model distance is small there).
-//! The same rule shuts the occasional hole a trial wrongly opens on a genus-0 object (measured:
-//! box, bullet and light bulb over scan seeds 3–6, full and one-view: a few transient tori, all
-//! shut again, every fit ends genus 0).
+//! The same rule shuts the occasional hole a trial wrongly opens on a genus-0 object.
+//!
+//! Beyond the paper (issue 4): a trial torus whose tube is an open shell ([`open_shell`]: a band
+//! of no thickness, a4 or a5 in the hundreds) is not accepted, and one the trial opened is shut
+//! as unsupported. Without this, on the gallery sphere, bullet, light bulb and box (scan seeds
+//! 3–10, a full scan and two one-view scans each: 96 fits) 6 fits ended genus 1, every one such
+//! a band accepted by the data-only clause of `TwoSided::beats` on a one-view scan; with it none
+//! does (96 of 96 genus 0), and the one-view rings over scan seeds 1–11 still pass 79 of 88.
 
 use super::correspond::Match;
 use super::solver::Attached;
@@ -72,7 +77,8 @@ pub const HOLE_MIN: f64 = 0.05;
 /// this retry (on seeds 1–5 and 11 alone: 41, 44, and 43 of 48 with up to 3 trials). On the
 /// gallery sphere, bullet, light bulb and box (scan seeds 3–10, a full scan and two one-view
 /// scans each: 96 fits) 5 fits ended genus 1 with one trial and 6 with the retry, all one-view
-/// scans but one (a full box scan, seed 7, with one trial).
+/// scans but one (a full box scan, seed 7, with one trial); all 6 were open shells, which are
+/// now refused ([`open_shell`]: none of the 96 ends genus 1).
 pub const POLE_TRIALS: usize = 2;
 
 /// The smaller hole half-width of the supertoroid component (body units; 0 without one).
@@ -86,6 +92,36 @@ pub fn open_hole_width(m: &Model) -> f64 {
             x.min(y)
         }
         _ => 0.0,
+    }
+}
+
+/// Beyond the paper: the thinnest radial half-width of a hole's tube, `a1/(a4+1)` or
+/// `a2/(a5+1)`, must be at least this fraction of its half-height a3 (`open_shell`).
+pub const SHELL_ASPECT: f64 = 0.1;
+
+/// Whether the supertoroid is an open shell rather than a ring (beyond the paper). A hole is a
+/// passage through a solid: the tube around it has a thickness. A tube whose radial half-width
+/// is below [`SHELL_ASPECT`] of its half-height is a wall more than ten times taller than thick,
+/// in the limit a4 or a5 → ∞ a zero-thickness band. Seen from one side, such a band fits any
+/// patch of a convex surface with its seen face alone (the far face of the wall, which would
+/// contradict it, is unseen), so the data-only clause of `TwoSided::beats` accepts it. Measured
+/// (gallery sphere, bullet, light bulb, box; scan seeds 3–10; a full scan and two one-view scans
+/// each): every fit that ended genus 1 was such a band (a4 or a5 = 16–384, thinnest radial
+/// half-width 0.004–0.024 of a3), while a fitted ring's tube is round (ratio ≈ 1). Thin-walled
+/// genus-1 objects (a pipe) are therefore not modelled as tori.
+pub fn open_shell(t: &crate::primitive::Supertoroid) -> bool {
+    let k = (t.a1 / (t.a4 + 1.0)).min(t.a2 / (t.a5 + 1.0));
+    k < SHELL_ASPECT * t.a3
+}
+
+/// Whether the supertoroid component of `m` is an [`open_shell`] (false without one).
+fn model_is_shell(m: &Model) -> bool {
+    match &m.shape {
+        Shape::Blend {
+            s1: Primitive::Supertoroid(t),
+            ..
+        } => open_shell(t),
+        _ => false,
     }
 }
 
@@ -424,7 +460,7 @@ pub(crate) fn maybe_open_hole(
     closed.run_stage_n(stage, data, set, f.opts.max_stage_iterations);
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
     let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
-    if eo.beats(&ec) && hole >= HOLE_MIN {
+    if eo.beats(&ec) && hole >= HOLE_MIN && !model_is_shell(&open.model) {
         let node_pull = f.genus_state.node_pull;
         *f = open;
         f.genus_state.node_pull = node_pull;
@@ -520,6 +556,13 @@ pub const HOLE_SNAP: f64 = 1e-3;
 ///   e.g. a ring whose hole opened wide and whose blend covers a sphere's data.
 /// * "rim spans empty space": every node of the hole's rim (the merged row u = ±π/2) is farther
 ///   than [`POLE_GAP`] × size from every datum; e.g. a small hole inside a solid's data.
+/// * "the tube is an open shell" ([`open_shell`]), on a torus the hole trial opened (its own
+///   trial torus, or one it accepted): a band of no thickness, which one view of a solid cannot
+///   refute. Shutting such a trial torus lets the trial reopen a round hole (measured on the
+///   one-view rings × scan seeds 1–11: 79 of 88 pass with it, 76 with the open-shell test only
+///   at acceptance). A refit's initial torus is the caller's and is left to the data (applied
+///   there, the reverse-transition test's ring was shut at the dwell's end and its sphere ended
+///   at Chamfer 0.0210 of the size, over that test's 0.02).
 fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
@@ -528,6 +571,7 @@ fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
     else {
         return None;
     };
+    let shell = open_shell(t);
     let (hx, hy) = t.hole_half_widths();
     let (hx, hy) = (PASSAGE_SCALE * hx, PASSAGE_SCALE * hy);
     let grid = f.grid;
@@ -555,8 +599,13 @@ fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
         .iter()
         .map(|x| index.nearest(x).map_or(f64::INFINITY, |(_, d2)| d2.sqrt()))
         .fold(f64::INFINITY, f64::min);
-    (gap > POLE_GAP * size)
-        .then(|| format!("rim spans empty space: gap {:.3} of the size", gap / size))
+    if gap > POLE_GAP * size {
+        return Some(format!(
+            "rim spans empty space: gap {:.3} of the size",
+            gap / size
+        ));
+    }
+    (shell && f.genus_state.hole_accepted).then(|| "the tube is an open shell".to_string())
 }
 
 /// Whether a body-frame point lies in the elliptic prism |x/hx|² + |y/hy|² < 1, |z| ≤ height.
