@@ -108,7 +108,9 @@ pub const SHELL_ASPECT: f64 = 0.1;
 /// (gallery sphere, bullet, light bulb, box; scan seeds 3–10; a full scan and two one-view scans
 /// each): every fit that ended genus 1 was such a band (a4 or a5 = 16–384, thinnest radial
 /// half-width 0.004–0.024 of a3), while a fitted ring's tube is round (ratio ≈ 1). Thin-walled
-/// genus-1 objects (a pipe) are therefore not modelled as tori.
+/// genus-1 objects (a pipe) are therefore not modelled as tori. Not caught: a torus flat in
+/// both senses (a3 and the radial half-width both ≈ 0; measured on the box at a 60° view, scan
+/// seeds 6 and 8 of 3–10: a3 ≈ 0.001 and 0.02 with a5 ≈ 470 and 90, ending genus 1).
 pub fn open_shell(t: &crate::primitive::Supertoroid) -> bool {
     let k = (t.a1 / (t.a4 + 1.0)).min(t.a2 / (t.a5 + 1.0));
     k < SHELL_ASPECT * t.a3
