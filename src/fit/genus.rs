@@ -99,6 +99,11 @@ pub fn open_hole_width(m: &Model) -> f64 {
 /// `a2/(a5+1)`, must be at least this fraction of its half-height a3 (`open_shell`).
 pub const SHELL_ASPECT: f64 = 0.1;
 
+/// Beyond the paper: the tube's thinner dimension (radial half-width or half-height) must be at
+/// least this fraction of the torus's outer radius max(a1, a2) (`open_shell`): a thinner tube is
+/// a wire or a flat band, not a solid ring (the rings of the test grid have ≥ 0.25).
+pub const WIRE_RATIO: f64 = 0.02;
+
 /// Whether the supertoroid is an open shell rather than a ring (beyond the paper). A hole is a
 /// passage through a solid: the tube around it has a thickness. A tube whose radial half-width
 /// is below [`SHELL_ASPECT`] of its half-height is a wall more than ten times taller than thick,
@@ -108,12 +113,15 @@ pub const SHELL_ASPECT: f64 = 0.1;
 /// (gallery sphere, bullet, light bulb, box; scan seeds 3–10; a full scan and two one-view scans
 /// each): every fit that ended genus 1 was such a band (a4 or a5 = 16–384, thinnest radial
 /// half-width 0.004–0.024 of a3), while a fitted ring's tube is round (ratio ≈ 1). Thin-walled
-/// genus-1 objects (a pipe) are therefore not modelled as tori. Not caught: a torus flat in
-/// both senses (a3 and the radial half-width both ≈ 0; measured on the box at a 60° view, scan
-/// seeds 6 and 8 of 3–10: a3 ≈ 0.001 and 0.02 with a5 ≈ 470 and 90, ending genus 1).
+/// genus-1 objects (a pipe) are therefore not modelled as tori. A torus flat in both senses (a3
+/// and the radial half-width both ≈ 0) is a shell too: its thinner dimension is below
+/// [`WIRE_RATIO`] of its outer radius (measured on the box at a 60° view, scan seeds 6 and 8 of
+/// 3–10: a3 ≈ 0.001 and 0.02 with a5 ≈ 470 and 90 ended genus 1 with the aspect test alone;
+/// with both, 32 of 32 at that view end genus 0, the 96-fit genus-0 grid stays 96 of 96 and the
+/// one-view ring grid over scan seeds 1–11 stays 79 of 88 with the same misses).
 pub fn open_shell(t: &crate::primitive::Supertoroid) -> bool {
     let k = (t.a1 / (t.a4 + 1.0)).min(t.a2 / (t.a5 + 1.0));
-    k < SHELL_ASPECT * t.a3
+    k < SHELL_ASPECT * t.a3 || k.min(t.a3) < WIRE_RATIO * t.a1.max(t.a2)
 }
 
 /// Whether the supertoroid component of `m` is an [`open_shell`] (false without one).

@@ -278,9 +278,9 @@ fn a_supported_hole_stays_open_on_refit() {
 /// thickness accepted by the hole trial's data-only clause). Measured at the 37° view over scan
 /// seeds 3–10 (32 fits): 4 ended genus 1 before (bullet 3, 6, 7; box 3), none with the rule;
 /// over the whole 96-fit genus-0 grid (full scan, 37° and 84° views): 6 before, none after. At
-/// the 60° view [0.85, 0.1, 0.5] over scan seeds 3–10 (32 fits, after the rule) 30 end genus 0:
-/// the box at seeds 6 and 8 ends as a flat degenerate torus (a3 ≈ 0.001 and 0.02, a5 ≈ 470 and
-/// 90), which the open-shell test misses (tube height and thickness both vanish); not fixed.
+/// the 60° view [0.85, 0.1, 0.5] over scan seeds 3–10 (32 fits) 30 ended genus 0 with the aspect
+/// test alone: the box at seeds 6 and 8 became a flat degenerate torus (a3 ≈ 0.001 and 0.02, a5 ≈
+/// 470 and 90); with the wire test (`genus::WIRE_RATIO`) 32 of 32. Both boxes are in the cases.
 #[test]
 fn one_view_genus_zero_objects_stay_genus_zero() {
     let near = [0.3, -0.5, 0.8]; // 37° off the axis
@@ -290,6 +290,8 @@ fn one_view_genus_zero_objects_stay_genus_zero() {
         ("box", near, 3),
         ("sphere", oblique, 4),
         ("light_bulb", oblique, 7),
+        ("box", oblique, 6),
+        ("box", oblique, 8),
     ];
     let mut failures = Vec::new();
     for (name, view, seed) in cases {
