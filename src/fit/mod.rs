@@ -219,15 +219,11 @@ fn fit_kind(
     // seen which end is which. A single primitive keeps all: its rough stage fits an ellipsoid
     // (ε = 1), which cannot tell which axis should carry ε1 (measured: pruning after `rough`
     // failed a random-pose superellipsoid, rms 2.5 σ).
-    let mut starts: Vec<Fitter> = Vec::new();
-    for (rot, a) in init::candidate_frames(&sub, blended, opts.bend) {
-        let f = opening_stages(initial_model(kind, opts, rot, a), kind, opts, &sub, start);
-        let out = f.stop.is_some();
-        starts.push(f);
-        if out {
-            break;
-        }
-    }
+    let frames = init::candidate_frames(&sub, blended, opts.bend);
+    let models = frames
+        .into_iter()
+        .map(|(rot, a)| initial_model(kind, opts, rot, a));
+    let mut starts = opening_stages_all(models, kind, opts, &sub, start);
     // Stable sort: ties keep the candidate order (deterministic). Not for se+st: its hole trial
     // runs in the shape stage, so after `blend` a start that will open the hole looks no better
     // than one that will not (measured: pruning to 2 starts took the single-view ring grid from
@@ -237,11 +233,12 @@ fn fit_kind(
         starts.truncate(SHAPE_STARTS);
     }
     // Starts are compared on the data's own noise scale (`restart::score`); se+st keeps the
-    // robust RMS, which its genus rules were measured with.
-    let floor = match starts.first_mut() {
-        Some(f) if kind != ModelKind::SeSt => restart::noise_floor(&data, &f.data_index(&data)),
-        _ => None,
-    };
+    // robust RMS, which its genus rules were measured with. The k-d tree over all the data is
+    // built once here and handed to the fitter that runs `final`.
+    let full_index = (kind != ModelKind::SeSt).then(|| std::sync::Arc::new(PointIndex::new(&data)));
+    let floor = full_index
+        .as_ref()
+        .and_then(|idx| restart::noise_floor(&data, idx));
     let mut best = best_after_shape(starts, &sub, floor);
     // A poor best is restarted from turned frames (`restart`). Not for se+st: a restart of a
     // torus would have to repeat the genus change.
@@ -250,21 +247,16 @@ fn fit_kind(
         && best.stop.is_none()
         && restart::is_poor(&best.distances(), floor)
     {
-        let mut tries = Vec::new();
-        for m in restart::tilted(&best.model) {
-            let f = opening_stages(m, kind, opts, &sub, start);
-            let out = f.stop.is_some();
-            tries.push(f);
-            if out {
-                break;
-            }
-        }
+        let tries = opening_stages_all(restart::tilted(&best.model), kind, opts, &sub, start);
         let again = best_after_shape(tries, &sub, floor);
         if again.score(floor) < restart::GAIN * best.score(floor) {
             best = again;
         }
     }
     let mut f = best;
+    if let Some(idx) = full_index {
+        f.adopt_data_index(&data, idx);
+    }
     f.matches.clear();
     f.genus_state.node_pull = false;
     f.run_stage("final", &data, StageSet::All);
@@ -296,23 +288,47 @@ fn opening_stages<'o>(
     f
 }
 
-/// Runs the `shape` stage on each start in turn and keeps the one with the lowest
-/// [`restart::score`] (the first on ties), stopping early when a global limit ends the fit.
-fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64>) -> Fitter<'o> {
-    let mut best: Option<Fitter> = None;
-    for mut f in starts {
-        f.run_stage("shape", sub, StageSet::All);
-        let better = best
-            .as_ref()
-            .is_none_or(|b| f.score(floor) < b.score(floor));
-        if better {
-            best = Some(f);
-        }
-        if best.as_ref().is_some_and(|b| b.stop.is_some()) {
+/// [`opening_stages`] for each model in turn, stopping after the one a global limit ends.
+fn opening_stages_all<'o>(
+    models: impl IntoIterator<Item = Model>,
+    kind: ModelKind,
+    opts: &'o FitOptions,
+    sub: &[Vec3],
+    start: Instant,
+) -> Vec<Fitter<'o>> {
+    let mut out = Vec::new();
+    for m in models {
+        let f = opening_stages(m, kind, opts, sub, start);
+        let stop = f.stop.is_some();
+        out.push(f);
+        if stop {
             break;
         }
     }
-    best.expect("at least one candidate")
+    out
+}
+
+/// Runs the `shape` stage on each start in turn and keeps the one with the lowest
+/// [`Fitter::score`] (the first on ties), stopping early when a global limit ends the fit.
+fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64>) -> Fitter<'o> {
+    let mut best: Option<(f64, Fitter)> = None;
+    for mut f in starts {
+        f.run_stage("shape", sub, StageSet::All);
+        let score = f.score(floor);
+        if best.as_ref().is_none_or(|(b, _)| score < *b) {
+            best = Some((score, f));
+        }
+        if best.as_ref().is_some_and(|(_, b)| b.stop.is_some()) {
+            break;
+        }
+    }
+    best.expect("at least one candidate").1
+}
+
+/// What the caches over a data set are keyed by: the slice's address and length (the data of a
+/// fit do not move or change while it runs).
+fn data_key(data: &[Vec3]) -> (usize, usize) {
+    (data.as_ptr() as usize, data.len())
 }
 
 /// Most points in the candidate subset (beyond the paper, which uses 1/10 of any cloud): the
@@ -582,7 +598,7 @@ impl<'o> Fitter<'o> {
     /// What an attachment depends on besides the previous matches.
     fn attach_key(&self, data: &[Vec3]) -> AttachKey {
         (
-            (data.as_ptr() as usize, data.len()),
+            data_key(data),
             self.model.params(),
             self.model.genus,
             self.grid,
@@ -611,7 +627,7 @@ impl<'o> Fitter<'o> {
         let Some(v) = view::estimate(self.grid, &mesh.normals, &self.matches) else {
             return out;
         };
-        let key = (data.as_ptr() as usize, data.len());
+        let key = data_key(data);
         let spacing = match self.data_spacing {
             Some((k, s)) if k == key => s,
             _ => {
@@ -648,15 +664,20 @@ impl<'o> Fitter<'o> {
     /// floor, or without one the robust RMS.
     fn score(&self, floor: Option<f64>) -> f64 {
         match floor {
-            Some(_) => restart::score(&self.distances(), floor),
+            Some(f) => restart::score(&self.distances(), f),
             None => self.last_wrms,
         }
+    }
+
+    /// Takes `index`, built over `data`, as the cached k-d tree of `data`.
+    fn adopt_data_index(&mut self, data: &[Vec3], index: std::sync::Arc<PointIndex>) {
+        self.data_index = Some((data_key(data), index));
     }
 
     /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every
     /// iteration was the node pulls' main cost).
     pub(crate) fn data_index(&mut self, data: &[Vec3]) -> std::sync::Arc<PointIndex> {
-        let key = (data.as_ptr() as usize, data.len());
+        let key = data_key(data);
         match &self.data_index {
             Some((k, idx)) if *k == key => idx.clone(),
             _ => {

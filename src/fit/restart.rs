@@ -77,9 +77,9 @@ pub const CAP: f64 = 3.0;
 /// own median residual, it does not reward a model for leaving part of the data unexplained
 /// (measured: a one-view bullet whose blend missed a quarter of its data had a robust RMS of
 /// 0.9 σ and an RMS of 3.8 σ, and won the start comparison). Outliers cost every candidate
-/// the same. Without a floor (too few data) it is the plain RMS.
-pub fn score(d: &[f64], floor: Option<f64>) -> f64 {
-    let cap = floor.map_or(f64::INFINITY, |f| (CAP * f).powi(2));
+/// the same.
+pub fn score(d: &[f64], floor: f64) -> f64 {
+    let cap = (CAP * floor).powi(2);
     let n = d.len().max(1) as f64;
     (d.iter().map(|x| (x * x).min(cap)).sum::<f64>() / n).sqrt()
 }
@@ -100,7 +100,7 @@ pub const UNEXPLAINED: f64 = 0.01;
 pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
     floor.is_some_and(|f| {
         let far = d.iter().filter(|&&x| x > UNEXPLAINED_AT * f).count();
-        score(d, floor) > POOR * f || far as f64 > UNEXPLAINED * d.len() as f64
+        score(d, f) > POOR * f || far as f64 > UNEXPLAINED * d.len() as f64
     })
 }
 
@@ -125,8 +125,9 @@ mod tests {
     use crate::primitive::{Primitive, Superellipsoid};
     use crate::synth;
 
-    /// Closed form: a plane with Gaussian noise σ normal to it has a noise floor of about σ
-    /// (the least-eigenvalue estimate of k = 12 points is biased low by ~ (k−3)/k; within 25 %).
+    /// Closed form: a unit sphere with Gaussian noise σ (locally a plane: its curvature adds
+    /// κh²/8 ≈ 1e-4 at 4000 samples) has a noise floor of about σ; the least-eigenvalue estimate
+    /// of k = 12 points is biased low by about √((k−3)/k) = 0.87, so within 0.6–1.25 σ.
     #[test]
     fn the_noise_floor_of_a_noisy_sphere_is_its_noise() {
         let m = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
@@ -168,8 +169,9 @@ mod tests {
     #[test]
     fn the_score_caps_each_datum_at_cap_floors() {
         let d = [0.0, 1.0, 100.0];
-        assert!((score(&d, None) - (10001.0f64 / 3.0).sqrt()).abs() < 1e-12);
         let want = ((1.0 + CAP * CAP) / 3.0).sqrt();
-        assert!((score(&d, Some(1.0)) - want).abs() < 1e-12);
+        assert!((score(&d, 1.0) - want).abs() < 1e-12);
+        // Below the cap it is the plain RMS.
+        assert!((score(&d[..2], 1.0) - 0.5f64.sqrt()).abs() < 1e-12);
     }
 }
