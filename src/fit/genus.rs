@@ -520,29 +520,21 @@ pub fn unclaimed_node_pulls(
     let thr = unexplained_threshold(matches);
     let mut out = Vec::new();
     for (id, _) in claimed.iter().enumerate().filter(|(_, c)| !**c) {
-        let uv = grid.node_uv(id);
-        let x = m.position(&uv);
+        let x = m.position(&grid.node_uv(id));
         let Some((k, d2)) = index.nearest(&x) else {
             continue;
         };
-        let d = d2.sqrt();
-        if d <= 0.0 {
-            continue;
-        }
-        let z = data[k];
         if only_unexplained && matches[k].is_some_and(|m| m.dist <= thr) {
             continue;
         }
-        out.push(Attached {
-            w: NODE_PULL_WEIGHT,
-            z,
-            m: Match {
-                u: uv.u.theta,
-                v: uv.v.theta,
-                dist: d,
-                dir: (z - x) / d,
-            },
-        });
+        out.extend(super::view::node_pull(
+            grid,
+            id,
+            x,
+            data[k],
+            d2.sqrt(),
+            NODE_PULL_WEIGHT,
+        ));
     }
     out
 }

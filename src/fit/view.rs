@@ -58,9 +58,16 @@ pub const PULL_WEIGHT: f64 = 0.1;
 /// fitting frame's unit, [`crate::fit::init::Normalization`]); see the module doc.
 pub const LEASH: f64 = 3.0;
 
-/// The pull of node `id` at `x` toward datum `z` (`None` when they coincide).
-pub(crate) fn node_pull(grid: NodeGrid, id: usize, x: Vec3, z: Vec3, w: f64) -> Option<Attached> {
-    let d = (z - x).norm();
+/// The pull of node `id` at `x` toward datum `z` at distance `d` = |z − x|, with weight `w`
+/// (`None` when they coincide).
+pub(crate) fn node_pull(
+    grid: NodeGrid,
+    id: usize,
+    x: Vec3,
+    z: Vec3,
+    d: f64,
+    w: f64,
+) -> Option<Attached> {
     let uv = grid.node_uv(id);
     (d > 0.0).then(|| Attached {
         w,
@@ -181,7 +188,7 @@ pub fn unseen_front_pulls(
         if d <= reach || hidden(id, mesh.nodes, mesh.faces, &view.dir) {
             continue;
         }
-        out.extend(node_pull(mesh.grid, id, *x, data[k], PULL_WEIGHT));
+        out.extend(node_pull(mesh.grid, id, *x, data[k], d, PULL_WEIGHT));
     }
     out
 }
@@ -201,7 +208,7 @@ pub fn far_node_pulls(
         };
         let d = d2.sqrt();
         if d > leash {
-            out.extend(node_pull(grid, id, *x, data[k], PULL_WEIGHT));
+            out.extend(node_pull(grid, id, *x, data[k], d, PULL_WEIGHT));
         }
     }
     out
