@@ -279,30 +279,17 @@ mod tests {
                 m.position(&uv) * r.random_range(0.95..1.3)
             })
             .collect();
+        let node_matches = |m: &Model, out: &mut Vec<Option<Match>>, walk: Option<&NodeGraph>| {
+            correspond(m, grid, &data, Correspondence::Node, out, true, walk)
+        };
         let mut walked = Vec::new();
-        correspond(
-            &m,
-            grid,
-            &data,
-            Correspondence::Node,
-            &mut walked,
-            true,
-            Some(&graph),
-        );
+        node_matches(&m, &mut walked, Some(&graph));
         for step in 0..5 {
             m.pose.center[0] += 0.03;
             m.pose.center[2] -= 0.02 * step as f64;
             let mut kd = Vec::new();
-            correspond(&m, grid, &data, Correspondence::Node, &mut kd, true, None);
-            correspond(
-                &m,
-                grid,
-                &data,
-                Correspondence::Node,
-                &mut walked,
-                true,
-                Some(&graph),
-            );
+            node_matches(&m, &mut kd, None);
+            node_matches(&m, &mut walked, Some(&graph));
             for (a, b) in walked.iter().zip(&kd) {
                 let (a, b) = (a.unwrap(), b.unwrap());
                 assert!(
