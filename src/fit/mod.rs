@@ -40,6 +40,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Relative energy decrease that counts as progress in `stalled`. (Measured: a best-RMS-with-
@@ -202,7 +203,19 @@ pub fn refit(
     Ok(f.finish(cloud, &data, norm, kind, start))
 }
 
-/// Fits one model family.
+/// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
+/// all the data. A fit that ends poor ([`restart::is_poor`]) is fitted again with plain springs
+/// before `final` ([`Coarse::Plain`]), and that fit is kept when it is better on all the data
+/// by both measures: a lower [`Fitter::score`] and a lower RMS. Not for se+st (its genus rules
+/// were measured with the robust schedule).
+///
+/// Why: Cauchy weights take their scale from the fit's own median residual, so a part of the
+/// object that a start misses is weighted as outliers and stays missed (measured: a one-view
+/// tapered rod ended at 1.8 σ, 0.98 σ with plain springs; the YCB screwdriver's shaft, Chamfer
+/// to the full truth 1.6 % → 0.55 % full and 2.0 % → 0.72 % one-view). Plain springs everywhere
+/// lose elsewhere (measured: 3 of 12 one-view blend and tapered fits that the robust schedule
+/// recovers ended at 3–20 σ), hence the choice. By the score alone the plain fit won on scans it
+/// fits worse (measured: the YCB banana's RMS 1.97 % → 2.86 % of the diagonal), hence both.
 fn fit_kind(
     cloud: &PointCloud,
     opts: &FitOptions,
@@ -213,17 +226,70 @@ fn fit_kind(
     let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
     let subset = subset_indices(data.len(), opts.seed);
     let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
+    // Starts are compared on the data's own noise scale (`restart::score`); se+st keeps the
+    // robust RMS, which its genus rules were measured with. The k-d tree over all the data is
+    // built once here and handed to the fitter that runs `final`.
+    let full_index = (kind != ModelKind::SeSt).then(|| Arc::new(PointIndex::new(&data)));
+    let floor = full_index
+        .as_ref()
+        .and_then(|idx| restart::noise_floor(&data, idx));
+    let schedule = |coarse| {
+        let mut f = fit_schedule(kind, opts, &sub, floor, coarse, start);
+        if let Some(idx) = &full_index {
+            f.adopt_data_index(&data, idx.clone());
+        }
+        f.matches.clear();
+        f.genus_state.node_pull = false;
+        f.run_stage("final", &data, StageSet::All);
+        f
+    };
+    let mut f = schedule(Coarse::Robust);
+    if opts.restarts
+        && kind != ModelKind::SeSt
+        && f.stop.is_none()
+        && restart::is_poor(&f.distances(), floor)
+    {
+        let plain = schedule(Coarse::Plain);
+        // A schedule that a global limit stopped before `final` has no full-data fit to compare.
+        let complete = plain.stop.is_none();
+        if complete && plain.score(floor) < f.score(floor) && plain.last_rms < f.last_rms {
+            f = plain;
+        }
+    }
+    f.finish(cloud, &data, norm, kind, start)
+}
+
+/// How the data are weighted in the stages before `final` of the default solver (the paper's
+/// dynamics always use plain springs there, see [`Fitter::run_stage_n`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Coarse {
+    /// The fit's robust weights ([`FitOptions::robust`]).
+    Robust,
+    /// Plain springs: every datum pulls with weight 1.
+    Plain,
+}
+
+/// The schedule up to `final` on the subset `sub`: every candidate start through the cheap
+/// stages, the best through `shape`, and a poor best restarted from turned frames.
+fn fit_schedule<'o>(
+    kind: ModelKind,
+    opts: &'o FitOptions,
+    sub: &[Vec3],
+    floor: Option<f64>,
+    coarse: Coarse,
+    start: Instant,
+) -> Fitter<'o> {
     let blended = kind != ModelKind::Se;
     // Every start runs the cheap stages (rough, blend). For se+se only the SHAPE_STARTS with the
     // lowest robust RMS after the blend stage run the long `shape` stage: the blend stage has
     // seen which end is which. A single primitive keeps all: its rough stage fits an ellipsoid
     // (ε = 1), which cannot tell which axis should carry ε1 (measured: pruning after `rough`
     // failed a random-pose superellipsoid, rms 2.5 σ).
-    let frames = init::candidate_frames(&sub, blended, opts.bend);
+    let frames = init::candidate_frames(sub, blended, opts.bend);
     let models = frames
         .into_iter()
         .map(|(rot, a)| initial_model(kind, opts, rot, a));
-    let mut starts = opening_stages_all(models, kind, opts, &sub, start);
+    let mut starts = opening_stages_all(models, kind, opts, sub, coarse, start);
     // Stable sort: ties keep the candidate order (deterministic). Not for se+st: its hole trial
     // runs in the shape stage, so after `blend` a start that will open the hole looks no better
     // than one that will not (measured: pruning to 2 starts took the single-view ring grid from
@@ -232,14 +298,7 @@ fn fit_kind(
         starts.sort_by(|a, b| a.last_wrms.total_cmp(&b.last_wrms));
         starts.truncate(SHAPE_STARTS);
     }
-    // Starts are compared on the data's own noise scale (`restart::score`); se+st keeps the
-    // robust RMS, which its genus rules were measured with. The k-d tree over all the data is
-    // built once here and handed to the fitter that runs `final`.
-    let full_index = (kind != ModelKind::SeSt).then(|| std::sync::Arc::new(PointIndex::new(&data)));
-    let floor = full_index
-        .as_ref()
-        .and_then(|idx| restart::noise_floor(&data, idx));
-    let mut best = best_after_shape(starts, &sub, floor);
+    let mut best = best_after_shape(starts, sub, floor);
     // A poor best is restarted from turned frames (`restart`). Not for se+st: a restart of a
     // torus would have to repeat the genus change.
     if opts.restarts
@@ -247,20 +306,14 @@ fn fit_kind(
         && best.stop.is_none()
         && restart::is_poor(&best.distances(), floor)
     {
-        let tries = opening_stages_all(restart::tilted(&best.model), kind, opts, &sub, start);
-        let again = best_after_shape(tries, &sub, floor);
+        let turned = restart::tilted(&best.model);
+        let tries = opening_stages_all(turned, kind, opts, sub, coarse, start);
+        let again = best_after_shape(tries, sub, floor);
         if again.score(floor) < restart::GAIN * best.score(floor) {
             best = again;
         }
     }
-    let mut f = best;
-    if let Some(idx) = full_index {
-        f.adopt_data_index(&data, idx);
-    }
-    f.matches.clear();
-    f.genus_state.node_pull = false;
-    f.run_stage("final", &data, StageSet::All);
-    f.finish(cloud, &data, norm, kind, start)
+    best
 }
 
 /// The cheap stages of one start on the subset: `rough`, then `deform` (with `--deform`), then
@@ -270,9 +323,11 @@ fn opening_stages<'o>(
     kind: ModelKind,
     opts: &'o FitOptions,
     sub: &[Vec3],
+    coarse: Coarse,
     start: Instant,
 ) -> Fitter<'o> {
     let mut f = Fitter::new(model, opts, start);
+    f.coarse = coarse;
     f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
     f.record_initial(sub);
     f.run_stage("rough", sub, StageSet::Rough);
@@ -294,11 +349,12 @@ fn opening_stages_all<'o>(
     kind: ModelKind,
     opts: &'o FitOptions,
     sub: &[Vec3],
+    coarse: Coarse,
     start: Instant,
 ) -> Vec<Fitter<'o>> {
     let mut out = Vec::new();
     for m in models {
-        let f = opening_stages(m, kind, opts, sub, start);
+        let f = opening_stages(m, kind, opts, sub, coarse, start);
         let stop = f.stop.is_some();
         out.push(f);
         if stop {
@@ -426,13 +482,15 @@ pub(crate) struct Fitter<'o> {
     /// Plain springs (no robust down-weighting) while a hole is being pulled open: the data that
     /// pull it are far from the closed model and would otherwise be treated as outliers.
     pub(crate) plain_springs: bool,
+    /// How the data are weighted before `final` ([`Coarse`]).
+    coarse: Coarse,
     /// Node graph of `grid` for node-mode mesh walks (rebuilt after a refold).
     graph: Option<NodeGraph>,
     /// The last [`Self::attach`] result with the state it was computed for (reused by the
     /// report, which would otherwise redo the stage's last correspondence search).
     last_attach: Option<(AttachKey, Vec<Attached>)>,
     /// Cached k-d tree over the data in use, keyed by the slice's address and length.
-    data_index: Option<((usize, usize), std::sync::Arc<PointIndex>)>,
+    data_index: Option<((usize, usize), Arc<PointIndex>)>,
     /// Cached median data spacing ([`view::data_spacing`]), keyed as `data_index`.
     data_spacing: Option<((usize, usize), f64)>,
     pub(crate) genus_state: genus::GenusState,
@@ -456,6 +514,7 @@ impl<'o> Fitter<'o> {
             last_rms: f64::INFINITY,
             last_wrms: f64::INFINITY,
             plain_springs: false,
+            coarse: Coarse::Robust,
             graph: None,
             last_attach: None,
             data_index: None,
@@ -670,18 +729,18 @@ impl<'o> Fitter<'o> {
     }
 
     /// Takes `index`, built over `data`, as the cached k-d tree of `data`.
-    fn adopt_data_index(&mut self, data: &[Vec3], index: std::sync::Arc<PointIndex>) {
+    fn adopt_data_index(&mut self, data: &[Vec3], index: Arc<PointIndex>) {
         self.data_index = Some((data_key(data), index));
     }
 
     /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every
     /// iteration was the node pulls' main cost).
-    pub(crate) fn data_index(&mut self, data: &[Vec3]) -> std::sync::Arc<PointIndex> {
+    pub(crate) fn data_index(&mut self, data: &[Vec3]) -> Arc<PointIndex> {
         let key = data_key(data);
         match &self.data_index {
             Some((k, idx)) if *k == key => idx.clone(),
             _ => {
-                let idx = std::sync::Arc::new(PointIndex::new(data));
+                let idx = Arc::new(PointIndex::new(data));
                 self.data_index = Some((key, idx.clone()));
                 idx
             }
@@ -740,7 +799,7 @@ impl<'o> Fitter<'o> {
         // still far from the data (measured on an ε = 0.1 cylinder: the weighted RMS fell while
         // the RMS rose, and 2 of 4 seeds ended at 5–11 σ with the flat ends unfitted).
         let saved_plain = self.plain_springs;
-        if !lm && !matches!(name, "final" | "refit") {
+        if (!lm || self.coarse == Coarse::Plain) && !matches!(name, "final" | "refit") {
             self.plain_springs = true;
         }
         let mut fails = 0;

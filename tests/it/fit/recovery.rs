@@ -252,27 +252,34 @@ fn single_view_superellipsoid_and_bent_shape_recovered_from_random_poses() {
     assert_one_view_recovered(&cases);
 }
 
-/// One-view scans of the bullet blend and of the tapered shape, 6 random poses and views each.
-/// Known to fail today: 8 of 12 pass (measured: bullet 3 of 6, tapered 5 of 6; before the
-/// visibility pulls and restarts 3 of 12). The misses settle in a wrong basin on the visible
-/// data (1.6–3.8 σ) or fit them with the bullet's hidden half wrong (Chamfer 0.115); started
-/// from the true model, each of them reaches 0.97–1.01 σ.
+/// One-view scans of the tapered shape from 6 random poses and views. Measured before the
+/// plain-spring schedule (`fit::fit_kind`): 5 of 6 (pose 1 settled with its tapered end missed,
+/// 1.8 σ); before the visibility pulls and restarts 2 of 6.
 #[test]
-#[ignore = "known failure (issue 3 open): one-view bullet 3/6, tapered 5/6 (rms up to 3.8 σ, Chamfer up to 0.47 of the size)"]
-fn single_view_blend_and_tapered_shape_recovered_from_random_poses() {
-    let cases = [
-        (
-            "bullet",
-            by_name("bullet").unwrap(),
-            FitOptions::DEFAULT.with_model(ModelKind::SeSe),
-        ),
-        (
-            "tapered",
-            by_name("tapered").unwrap(),
-            FitOptions::DEFAULT
-                .with_model(ModelKind::Se)
-                .with_deform(true, false),
-        ),
-    ];
+fn single_view_tapered_shape_recovered_from_random_poses() {
+    let cases = [(
+        "tapered",
+        by_name("tapered").unwrap(),
+        FitOptions::DEFAULT
+            .with_model(ModelKind::Se)
+            .with_deform(true, false),
+    )];
+    assert_one_view_recovered(&cases);
+}
+
+/// One-view scans of the bullet blend, 6 random poses and views. Known to fail today: 3 of 6
+/// pass (before the visibility pulls and restarts 1 of 6). Pose 0 is seen along its axis from
+/// the dome, and the fit closes the unseen flat base round (Chamfer 0.115); pose 1 sees the flat
+/// base and the dome only edge-on, and misses the dome's rim (2 % of the data beyond 6 σ,
+/// rms 3.8 σ); pose 5 settles with the hidden half bulged (1.6 σ, Chamfer 0.47). Started from
+/// the true model each of them reaches 0.97–1.01 σ.
+#[test]
+#[ignore = "known failure (issue 3 open): one-view bullet 3/6 (rms up to 3.8 σ, Chamfer up to 0.47 of the size)"]
+fn single_view_blend_recovered_from_random_poses() {
+    let cases = [(
+        "bullet",
+        by_name("bullet").unwrap(),
+        FitOptions::DEFAULT.with_model(ModelKind::SeSe),
+    )];
     assert_one_view_recovered(&cases);
 }
