@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 pub struct FitArgs {
     /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj or .stl.
     input: PathBuf,
-    /// Model: se, se+se, se+st or auto.
-    #[arg(long, default_value = "se+se")]
+    /// Model: se, se+se, se+st or auto (all three, the lowest BIC kept).
+    #[arg(long, default_value = "auto")]
     model: String,
     /// Solver: lm (Levenberg–Marquardt) or dynamics (the paper's adaptive Euler).
     #[arg(long, default_value = "lm")]

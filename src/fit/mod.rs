@@ -1118,7 +1118,7 @@ pub fn bbox_diagonal(p: &[Vec3]) -> f64 {
 pub mod select {
     //! `--model auto`: fit `se`, `se+se` and `se+st`, keep the lowest Bayesian information
     //! criterion `BIC = m ln(mean r²) + p ln m` (m points, p = the paper's shape-parameter count),
-    //! which charges each extra parameter ln m against the likelihood gain.
+    //! which charges each extra parameter ln m against the likelihood gain. The default model.
 
     use super::*;
 
@@ -1129,10 +1129,27 @@ pub mod select {
         norm: Normalization,
         start: Instant,
     ) -> FitResult {
-        let mut results: Vec<FitResult> = [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt]
-            .into_iter()
-            .map(|k| fit_kind(cloud, opts, k, norm, Instant::now()))
-            .collect();
+        // The limits are for the whole fit: each candidate gets what the ones before it left,
+        // and a candidate that a limit stops ends the search.
+        let mut results: Vec<FitResult> = Vec::new();
+        let mut left = opts.max_iterations;
+        let mut stop = None;
+        for k in [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt] {
+            let o = FitOptions {
+                max_iterations: left,
+                ..opts.clone()
+            };
+            let r = fit_kind(cloud, &o, k, norm, start);
+            left = left.saturating_sub(r.report.iterations);
+            let limited = r.report.stop_reason != StopReason::Converged;
+            if limited {
+                stop = Some(r.report.stop_reason);
+            }
+            results.push(r);
+            if limited || left == 0 {
+                break;
+            }
+        }
         let m = cloud.len() as f64;
         let bic = |r: &FitResult| {
             m * (r.report.rms * r.report.rms / (norm.scale * norm.scale))
@@ -1152,9 +1169,12 @@ pub mod select {
             .collect();
         let best = (0..results.len())
             .min_by(|&a, &b| candidates[a].bic.total_cmp(&candidates[b].bic))
-            .expect("three candidates");
+            .expect("at least one candidate");
         let mut chosen = results.swap_remove(best);
         chosen.report.iterations += results.iter().map(|r| r.report.iterations).sum::<usize>();
+        if let Some(reason) = stop {
+            chosen.report.stop_reason = reason;
+        }
         chosen.report.candidates = candidates;
         chosen.report.seconds = start.elapsed().as_secs_f64();
         chosen

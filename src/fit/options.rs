@@ -90,7 +90,10 @@ pub struct OptionError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct FitOptions {
-    /// Model family. Default value: `se+se`.
+    /// Model family. Default value: `auto` (each family fitted, the lowest BIC kept): on the 18
+    /// YCB scans its fits are closer to the full true surface than `se+se`'s (Chamfer mean
+    /// 1.95 % against 2.46 % of the diagonal), and only its `se+st` candidate can give a scan
+    /// of a ring genus 1 (one-view gallery rings from 5 views: 7 of 10), for about 3× the time.
     pub model: ModelKind,
     /// Integrator. Default value: `lm` (fewer iterations for the same error, see README).
     pub solver: Solver,
@@ -132,7 +135,7 @@ pub struct FitOptions {
 impl FitOptions {
     /// The defaults (each field's doc states its default).
     pub const DEFAULT: Self = Self {
-        model: ModelKind::SeSe,
+        model: ModelKind::Auto,
         solver: Solver::Lm,
         correspondence: Correspondence::Surface,
         knots: 9,

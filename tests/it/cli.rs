@@ -86,6 +86,8 @@ fn gallery_mesh_sample_fit_json_round_trip() {
         assert!(v.get(key).is_some(), "--json has `{key}`");
     }
     assert!(v["rms"].as_f64().unwrap() < 0.015, "rms {}", v["rms"]);
+    // Without --model the fit is `auto`: every family's figures are reported.
+    assert_eq!(v["candidates"].as_array().map(Vec::len), Some(3), "{v}");
     assert!(v["parameters"]
         .as_array()
         .unwrap()

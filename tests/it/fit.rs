@@ -4,6 +4,7 @@
 mod real;
 mod recovery;
 mod robustness;
+mod select;
 
 use blendfit::cloud::PointCloud;
 use blendfit::model::Model;

@@ -83,7 +83,8 @@ fn real_scans_fit_within_class_bounds() {
 /// single convex part (ball, can, bottle) is one blend: 5 %; bent or multi-part objects (banana,
 /// mug with handle, screwdriver, hammer, chain, airplane) are only roughly one: 10 %. Measured
 /// before the visibility rules of `fit::view`: 0.4–91 %, above 25 % for 11 of the 18 scans
-/// (models that ballooned where no data were), full scans included.
+/// (models that ballooned where no data were), full scans included. Checked for `se+se` and for
+/// the default, `auto`.
 #[test]
 fn ycb_fits_are_close_to_the_full_true_surface() {
     let Some(dir) = real_dir() else {
@@ -116,20 +117,27 @@ fn ycb_fits_are_close_to_the_full_true_surface() {
             .to_vec();
         let diag = blendfit::fit::bbox_diagonal(&truth);
         let c = read_cloud(&f).unwrap();
-        let r = fit(&c.cloud, &FitOptions::DEFAULT.with_model(ModelKind::SeSe)).unwrap();
-        let fitted: Vec<_> = blendfit::synth::sample_surface(&r.model, 20_000, 0.0, 1)
-            .unwrap()
-            .into_iter()
-            .map(|s| s.point)
-            .collect();
-        let pct = 100.0 * super::chamfer(&fitted, &truth) / diag;
         let single = ["tennis_ball", "soup_can", "mustard"]
             .iter()
             .any(|k| name.contains(k));
         let bound = if single { 5.0 } else { 10.0 };
-        eprintln!("{name}: Chamfer to the full truth {pct:.2} % of the diagonal (bound {bound} %)");
-        if pct.is_nan() || pct >= bound {
-            failures.push(format!("{name}: {pct:.2} % ≥ {bound} %"));
+        // se+se, and the default (`auto`).
+        for opts in [
+            FitOptions::DEFAULT.with_model(ModelKind::SeSe),
+            FitOptions::DEFAULT,
+        ] {
+            let r = fit(&c.cloud, &opts).unwrap();
+            let fitted: Vec<_> = blendfit::synth::sample_surface(&r.model, 20_000, 0.0, 1)
+                .unwrap()
+                .into_iter()
+                .map(|s| s.point)
+                .collect();
+            let pct = 100.0 * super::chamfer(&fitted, &truth) / diag;
+            let model = format!("{:?} → {}", opts.model, r.report.model);
+            eprintln!("{name} ({model}): Chamfer to the full truth {pct:.2} % of the diagonal (bound {bound} %)");
+            if pct.is_nan() || pct >= bound {
+                failures.push(format!("{name} ({model}): {pct:.2} % ≥ {bound} %"));
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
