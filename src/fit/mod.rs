@@ -206,8 +206,11 @@ pub fn refit(
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
 /// all the data. A fit that ends poor ([`restart::is_poor`]) is fitted again with plain springs
 /// before `final` ([`Coarse::Plain`]), and that fit is kept when it is better on all the data
-/// by both measures: a lower [`Fitter::score`] and a lower RMS. Not for se+st (its genus rules
-/// were measured with the robust schedule).
+/// by both measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
+/// `auto`, whose comparison with se and se+se guards against a hole the data do not need
+/// (measured with `--model se+st` alone: a one-view box became a torus; in `auto` one-view scans
+/// of the gallery rings from 5 views × 3 scan seeds end genus 1 in 24 of 30, 20 before, and 20
+/// one-view scans of genus-0 gallery shapes all stay genus 0).
 ///
 /// Why: Cauchy weights take their scale from the fit's own median residual, so a part of the
 /// object that a start misses is weighted as outliers and stays missed (measured: a one-view
@@ -226,18 +229,15 @@ fn fit_kind(
     let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
     let subset = subset_indices(data.len(), opts.seed);
     let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
-    // Starts are compared on the data's own noise scale (`restart::score`); se+st keeps the
-    // robust RMS, which its genus rules were measured with. The k-d tree over all the data is
-    // built once here and handed to the fitter that runs `final`.
-    let full_index = (kind != ModelKind::SeSt).then(|| Arc::new(PointIndex::new(&data)));
-    let floor = full_index
-        .as_ref()
-        .and_then(|idx| restart::noise_floor(&data, idx));
+    // The k-d tree over all the data is built once here, for the noise floor and for the
+    // fitter that runs `final`. Starts are compared on the data's own noise scale
+    // (`restart::score`); se+st's keep the robust RMS, which its genus rules were measured with.
+    let full_index = Arc::new(PointIndex::new(&data));
+    let floor = restart::noise_floor(&data, &full_index);
+    let rank_floor = if kind == ModelKind::SeSt { None } else { floor };
     let schedule = |coarse| {
-        let mut f = fit_schedule(kind, opts, &sub, floor, coarse, start);
-        if let Some(idx) = &full_index {
-            f.adopt_data_index(&data, idx.clone());
-        }
+        let mut f = fit_schedule(kind, opts, &sub, rank_floor, coarse, start);
+        f.adopt_data_index(&data, full_index.clone());
         f.matches.clear();
         f.genus_state.node_pull = false;
         f.run_stage("final", &data, StageSet::All);
@@ -245,7 +245,7 @@ fn fit_kind(
     };
     let mut f = schedule(Coarse::Robust);
     if opts.restarts
-        && kind != ModelKind::SeSt
+        && (kind != ModelKind::SeSt || opts.model == ModelKind::Auto)
         && f.stop.is_none()
         && restart::is_poor(&f.distances(), floor)
     {

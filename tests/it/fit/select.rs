@@ -45,3 +45,55 @@ fn auto_gives_a_ring_genus_one() {
     assert_lowest_bic_kept(&r);
     assert_eq!((r.report.model.as_str(), r.report.genus), ("se+st", 1));
 }
+
+/// One-view scans of the gallery rings (torus, asymmetric torus; 5 views, scan seed 3) with the
+/// default: at least 8 of 10 end genus 1 (measured: 8; 7 before `auto`'s se+st candidate got
+/// the plain-spring schedule, see `fit::fit_kind`). The two misses: the round torus seen 17°
+/// above its equator, whose se+st fit stays genus 0, and seen from straight above, where a
+/// genus-0 blend that dips into the hole fits as well with fewer parameters.
+#[test]
+fn auto_gives_most_one_view_rings_genus_one() {
+    let views = [
+        [0.0, 0.0, 1.0],
+        [0.3, 0.2, 1.0],
+        [1.0, 0.0, 0.6],
+        [1.0, 0.5, 0.3],
+        [0.5, 1.0, 0.8],
+    ];
+    let mut rings = Vec::new();
+    for name in ["torus", "asymmetric_torus"] {
+        for v in views {
+            let cloud = scan(&by_name(name).unwrap(), 2000, Some(v), 0.005, 3);
+            let r = fit(&cloud, &FitOptions::DEFAULT).unwrap();
+            eprintln!(
+                "{name} view {v:?}: {} genus {}",
+                r.report.model, r.report.genus
+            );
+            assert_lowest_bic_kept(&r);
+            rings.push(r.report.genus == 1);
+        }
+    }
+    let n = rings.iter().filter(|&&g| g).count();
+    assert!(n >= 8, "{n} of 10 one-view rings genus 1");
+}
+
+/// One-view scans of genus-0 gallery shapes (views 37° and 60° off their axis) stay genus 0
+/// with the default: a supertoroid candidate that opens a hole there would have to fit better
+/// than the superellipsoid blends by more than its parameters cost (measured: 20 of 20 over 5
+/// views and seeds; here 8 of them).
+#[test]
+fn auto_keeps_one_view_genus_zero_objects_genus_zero() {
+    let near = [0.3, -0.5, 0.8];
+    let oblique = [0.85, 0.1, 0.5];
+    let mut tori = Vec::new();
+    for name in ["bullet", "box", "sphere", "light_bulb"] {
+        for (view, seed) in [(near, 3), (oblique, 8)] {
+            let cloud = scan(&by_name(name).unwrap(), 1500, Some(view), 0.005, seed);
+            let r = fit(&cloud, &FitOptions::DEFAULT).unwrap();
+            if r.report.genus != 0 {
+                tori.push(format!("{name} {view:?} seed {seed}: {}", r.report.model));
+            }
+        }
+    }
+    assert!(tori.is_empty(), "became tori:\n{}", tori.join("\n"));
+}
