@@ -71,10 +71,12 @@ impl Shape {
         };
         match self {
             Shape::Single { s1 } => pos(s1),
-            Shape::Blend { s1, s2, alpha } => {
-                let a = alpha.value(uv.u.theta);
-                blend_vec(a, pos(s1), pos(s2))
-            }
+            Shape::Blend { s1, s2, alpha } => match alpha.value(uv.u.theta) {
+                // A component of weight exactly 0 adds exact zeros: it is not evaluated.
+                0.0 => pos(s2),
+                1.0 => pos(s1),
+                a => blend_vec(a, pos(s1), pos(s2)),
+            },
         }
     }
 
@@ -95,8 +97,15 @@ impl Shape {
                 ShapeEval { pos, du, dv }
             }
             Shape::Blend { s1, s2, alpha } => {
-                let ([p1, du1, dv1], [p2, du2, dv2]) = (comp(s1), comp(s2));
                 let (a, da) = alpha.value_du(uv.u.theta);
+                // Where α and α' are exactly 0 (or α = 1, α' = 0) one component has weight 0 in
+                // s, s_u and s_v alike: it adds exact zeros and is not evaluated. The rough
+                // stage's α ≡ 0 halves the cost of its closest-point searches this way.
+                if da == 0.0 && (a == 0.0 || a == 1.0) {
+                    let [pos, du, dv] = comp(if a == 0.0 { s2 } else { s1 });
+                    return ShapeEval { pos, du, dv };
+                }
+                let ([p1, du1, dv1], [p2, du2, dv2]) = (comp(s1), comp(s2));
                 ShapeEval {
                     pos: blend_vec(a, p1, p2),
                     du: (p1 - p2) * da + du1 * a + du2 * (1.0 - a),

@@ -77,8 +77,20 @@ impl Angle {
 }
 
 /// Wraps an angle to (−π, π].
+///
+/// `θ mod 2π` is θ itself (or θ + 2π for θ < 0) when |θ| < 2π, exactly as `rem_euclid` gives
+/// it; the floating-point remainder is only taken beyond (a per-iteration cost of the
+/// closest-point search otherwise, whose angles stay within one turn).
 pub fn wrap_pi(theta: f64) -> f64 {
-    let mut t = theta.rem_euclid(2.0 * PI);
+    let mut t = if theta.abs() < 2.0 * PI {
+        if theta < 0.0 {
+            theta + 2.0 * PI
+        } else {
+            theta
+        }
+    } else {
+        theta.rem_euclid(2.0 * PI)
+    };
     if t > PI {
         t -= 2.0 * PI;
     }
@@ -117,6 +129,37 @@ mod tests {
             (a.cos + 1e-12).abs() < 1e-15,
             "cos ≈ −1e−12 (rounding of π/2 ≈ 6e−17)"
         );
+    }
+
+    /// The within-one-turn shortcut gives the remainder form's values bit for bit.
+    #[test]
+    fn wrap_equals_the_remainder_form() {
+        let reference = |theta: f64| {
+            let mut t = theta.rem_euclid(2.0 * PI);
+            if t > PI {
+                t -= 2.0 * PI;
+            }
+            if t <= -PI {
+                t += 2.0 * PI;
+            }
+            t
+        };
+        let edges = [
+            -2.0 * PI,
+            -PI,
+            -PI + 1e-16,
+            -1e-300,
+            -0.0,
+            0.0,
+            PI,
+            2.0 * PI,
+        ];
+        let sweep = (0..4001).map(|i| -7.0 + 14.0 * i as f64 / 4000.0);
+        for t in edges.into_iter().chain(sweep) {
+            for t in [t, t.next_up(), t.next_down()] {
+                assert_eq!(wrap_pi(t).to_bits(), reference(t).to_bits(), "θ = {t:e}");
+            }
+        }
     }
 
     #[test]
