@@ -272,6 +272,9 @@ impl BlendFunction {
         self.eval_inner(u, true)
     }
 
+    /// Inlined so that [`Self::value`] and [`Self::value_du`], on every surface point of a
+    /// closest-point search, compile to the value path alone.
+    #[inline(always)]
     fn eval_inner(&self, u: f64, with_knots: bool) -> AlphaEval {
         let l = self.knots.len();
         let u = u.clamp(-FRAC_PI_2, FRAC_PI_2);

@@ -33,8 +33,13 @@ fn quarter_turn(k: i64) -> (f64, f64) {
 
 impl Angle {
     /// The angle θ; cos and sin are snapped to exact values when `|θ − kπ/2| ≤ SNAP_TOL`.
+    ///
+    /// k is θ/(π/2) rounded by a truncating conversion (no call of the library's `round`; this
+    /// runs for every surface point). It can differ from `round` only where θ/(π/2) is near a
+    /// half-integer, far from every quarter turn, where neither k snaps θ: the same angles are
+    /// snapped for |θ| < 2⁶² (the fitter's angles stay within a turn).
     pub fn new(theta: f64) -> Self {
-        let k = (theta / FRAC_PI_2).round();
+        let k = ((theta / FRAC_PI_2) + 0.5_f64.copysign(theta)) as i64 as f64;
         if (theta - k * FRAC_PI_2).abs() <= SNAP_TOL {
             let (cos, sin) = quarter_turn(k as i64);
             return Self { theta, cos, sin };
@@ -103,6 +108,7 @@ pub fn wrap_pi(theta: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_4;
 
     #[test]
     fn quarter_turns_are_exact() {
@@ -119,6 +125,36 @@ mod tests {
         let g = Angle::grid(-8, 16); // −π/2
         assert_eq!((g.cos, g.sin), (0.0, -1.0));
         assert_eq!(Angle::grid(1, 2).doubled().sin, 0.0);
+    }
+
+    /// The truncating rounding snaps exactly the angles that `round` snaps, to the same values.
+    #[test]
+    fn snapping_equals_the_round_form() {
+        let reference = |theta: f64| {
+            let k = (theta / FRAC_PI_2).round();
+            ((theta - k * FRAC_PI_2).abs() <= SNAP_TOL).then(|| quarter_turn(k as i64))
+        };
+        let snapped = |a: Angle| {
+            let exact = |x: f64| x == 0.0 || x.abs() == 1.0;
+            (exact(a.cos) && exact(a.sin)).then_some((a.cos, a.sin))
+        };
+        for k in -9..=9 {
+            let q = k as f64 * FRAC_PI_2;
+            let near = (-400..=400).map(|i| q + i as f64 * SNAP_TOL / 100.0);
+            let edges = [
+                q + SNAP_TOL,
+                q - SNAP_TOL,
+                q + FRAC_PI_4,
+                q - FRAC_PI_4,
+                q + 0.3,
+            ];
+            for t in near.chain(edges) {
+                assert_eq!(snapped(Angle::new(t)), reference(t), "θ = {t:e}");
+            }
+            for t in [q.next_up(), q.next_down(), 1e-300] {
+                assert_eq!(snapped(Angle::new(t)), reference(t), "θ = {t:e}");
+            }
+        }
     }
 
     #[test]
