@@ -38,6 +38,7 @@ use correspond::Match;
 use init::Normalization;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use rayon::prelude::*;
 use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
 use std::time::Instant;
@@ -288,7 +289,10 @@ fn opening_stages<'o>(
     f
 }
 
-/// [`opening_stages`] for each model in turn, stopping after the one a global limit ends.
+/// [`opening_stages`] for each model, keeping the starts up to the first that a global limit
+/// ends. The starts are independent and run in parallel: each fitter is deterministic whatever
+/// the thread count (its sums run over fixed chunks), so the result is that of running them in
+/// turn (with a time limit, more of them may have run when it strikes).
 fn opening_stages_all<'o>(
     models: impl IntoIterator<Item = Model>,
     kind: ModelKind,
@@ -296,25 +300,30 @@ fn opening_stages_all<'o>(
     sub: &[Vec3],
     start: Instant,
 ) -> Vec<Fitter<'o>> {
-    let mut out = Vec::new();
-    for m in models {
-        let f = opening_stages(m, kind, opts, sub, start);
-        let stop = f.stop.is_some();
-        out.push(f);
-        if stop {
-            break;
-        }
+    let models: Vec<Model> = models.into_iter().collect();
+    let mut out: Vec<Fitter<'o>> = models
+        .into_par_iter()
+        .map(|m| opening_stages(m, kind, opts, sub, start))
+        .collect();
+    if let Some(first_stopped) = out.iter().position(|f| f.stop.is_some()) {
+        out.truncate(first_stopped + 1);
     }
     out
 }
 
-/// Runs the `shape` stage on each start in turn and keeps the one with the lowest
-/// [`Fitter::score`] (the first on ties), stopping early when a global limit ends the fit.
+/// Runs the `shape` stage on each start (in parallel, as [`opening_stages_all`]) and keeps the
+/// one with the lowest [`Fitter::score`] (the first on ties), taking the starts in turn and
+/// stopping at one that a global limit ends.
 fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64>) -> Fitter<'o> {
+    let shaped: Vec<(f64, Fitter<'o>)> = starts
+        .into_par_iter()
+        .map(|mut f| {
+            f.run_stage("shape", sub, StageSet::All);
+            (f.score(floor), f)
+        })
+        .collect();
     let mut best: Option<(f64, Fitter)> = None;
-    for mut f in starts {
-        f.run_stage("shape", sub, StageSet::All);
-        let score = f.score(floor);
+    for (score, f) in shaped {
         if best.as_ref().is_none_or(|(b, _)| score < *b) {
             best = Some((score, f));
         }
