@@ -20,7 +20,7 @@ use crate::deform::Deformation;
 use crate::displacement::Displacements;
 use crate::math::Vec3;
 use crate::pose::Pose;
-use crate::primitive::{Primitive, Uv};
+use crate::primitive::{Primitive, Uv, UvLogs};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
@@ -412,9 +412,19 @@ impl Model {
         self.pose.c() + r * self.body_position(uv)
     }
 
+    /// [`Self::position_in`] with the logarithms of `uv` given ([`UvLogs`], computed once for the
+    /// trial models of a step).
+    pub fn position_l(&self, r: &crate::math::Mat3, uv: &Uv, logs: &UvLogs) -> Vec3 {
+        self.pose.c() + r * self.body_position_l(uv, logs)
+    }
+
     /// Body-frame position `p(u, v) = s(u, v) + d(u, v)`.
     pub fn body_position(&self, uv: &Uv) -> Vec3 {
-        let s = self.shape.position(uv, self.deformation.as_ref());
+        self.body_position_l(uv, &UvLogs::of(uv))
+    }
+
+    fn body_position_l(&self, uv: &Uv, logs: &UvLogs) -> Vec3 {
+        let s = self.shape.position_l(uv, logs, self.deformation.as_ref());
         match &self.displacements {
             Some(d) => s + d.value(uv),
             None => s,
@@ -449,10 +459,15 @@ impl Model {
     /// `[I₃, B(p), R J_s, R S]` with `p = s + d` and the displacement block `R·N_k(u)` at the (up
     /// to 4) nodes of the cell containing (u, v), zero elsewhere.
     pub fn eval(&self, uv: &Uv, jac: &mut Vec<Vec3>) -> PointEval {
+        self.eval_l(uv, &UvLogs::of(uv), jac)
+    }
+
+    /// [`Self::eval`] with the logarithms of `uv` given.
+    pub fn eval_l(&self, uv: &Uv, logs: &UvLogs, jac: &mut Vec<Vec3>) -> PointEval {
         jac.clear();
         jac.extend([Vec3::x(), Vec3::y(), Vec3::z()]);
         jac.extend([Vec3::zeros(); 4]);
-        let mut s = self.shape.eval(uv, self.deformation.as_ref(), jac);
+        let mut s = self.shape.eval_l(uv, logs, self.deformation.as_ref(), jac);
         let r = self.pose.rotation_matrix();
         for col in jac.iter_mut().skip(7) {
             *col = r * *col;

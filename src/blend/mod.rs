@@ -64,9 +64,13 @@ impl Shape {
 
     /// Position only (cheap path for meshes and sampling).
     pub fn position(&self, uv: &Uv, t: Option<&Deformation>) -> Vec3 {
-        let logs = UvLogs::of(uv);
+        self.position_l(uv, &UvLogs::of(uv), t)
+    }
+
+    /// [`Self::position`] with the logarithms of `uv` given (computed once for many models).
+    pub fn position_l(&self, uv: &Uv, logs: &UvLogs, t: Option<&Deformation>) -> Vec3 {
         let pos = |p: &Primitive| {
-            let e = p.position_l(uv, &logs);
+            let e = p.position_l(uv, logs);
             t.map_or(e, |t| t.apply(&e, p.a3()))
         };
         match self {
@@ -117,10 +121,20 @@ impl Shape {
 
     /// Full evaluation; pushes the Jacobian columns (q_s1, q_s2, q_b, then q_T if `t` is set) to `cols`.
     pub fn eval(&self, uv: &Uv, t: Option<&Deformation>, cols: &mut Vec<Vec3>) -> ShapeEval {
-        let logs = UvLogs::of(uv);
+        self.eval_l(uv, &UvLogs::of(uv), t, cols)
+    }
+
+    /// [`Self::eval`] with the logarithms of `uv` given.
+    pub fn eval_l(
+        &self,
+        uv: &Uv,
+        logs: &UvLogs,
+        t: Option<&Deformation>,
+        cols: &mut Vec<Vec3>,
+    ) -> ShapeEval {
         match self {
             Shape::Single { s1 } => {
-                let d = deformed(s1, uv, &logs, t);
+                let d = deformed(s1, uv, logs, t);
                 cols.extend_from_slice(&d.dparams[..s1.n_params()]);
                 if t.is_some() {
                     cols.extend_from_slice(&d.ddeform);
@@ -132,7 +146,7 @@ impl Shape {
                 }
             }
             Shape::Blend { s1, s2, alpha } => {
-                let (d1, d2) = (deformed(s1, uv, &logs, t), deformed(s2, uv, &logs, t));
+                let (d1, d2) = (deformed(s1, uv, logs, t), deformed(s2, uv, logs, t));
                 let a = alpha.eval(uv.u.theta);
                 let (w1, w2) = (a.value, 1.0 - a.value);
                 cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));

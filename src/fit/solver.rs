@@ -16,7 +16,7 @@
 use super::correspond::Match;
 use crate::math::{Mat3, Vec3};
 use crate::model::Model;
-use crate::primitive::Uv;
+use crate::primitive::{Uv, UvLogs};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
@@ -51,8 +51,23 @@ pub enum Residual {
     Full,
 }
 
-fn residual_of(model: &Model, rot: &Mat3, a: &Attached, kind: Residual) -> Vec3 {
-    let x = model.position_in(rot, &Uv::new(a.m.u, a.m.v));
+/// A datum's frozen material point with its trigonometry and logarithms.
+type MaterialPoint = (Uv, UvLogs);
+
+/// The data's frozen material points, computed once per step: the normal equations and every
+/// trial model of a step evaluate the model at the same (u, v) (the same values as computing
+/// them per evaluation).
+fn material_points(data: &[Attached]) -> Vec<MaterialPoint> {
+    data.iter()
+        .map(|a| {
+            let uv = Uv::new(a.m.u, a.m.v);
+            (uv, UvLogs::of(&uv))
+        })
+        .collect()
+}
+
+fn residual_of(model: &Model, rot: &Mat3, a: &Attached, p: &MaterialPoint, kind: Residual) -> Vec3 {
+    let x = model.position_l(rot, &p.0, &p.1);
     let r = a.z - x;
     match kind {
         Residual::Projected => a.m.dir * a.m.dir.dot(&r),
@@ -62,13 +77,20 @@ fn residual_of(model: &Model, rot: &Mat3, a: &Attached, kind: Residual) -> Vec3 
 
 /// Frozen-correspondence energy ½ Σ w ‖P r‖².
 pub fn energy(model: &Model, data: &[Attached], kind: Residual) -> f64 {
+    energy_at(model, data, &material_points(data), kind)
+}
+
+/// [`energy`] with the data's material points given.
+fn energy_at(model: &Model, data: &[Attached], points: &[MaterialPoint], kind: Residual) -> f64 {
     // Fixed-size chunks summed in order: bit-identical results whatever the thread count.
     let rot = model.pose.rotation_matrix();
     let parts: Vec<f64> = data
         .par_chunks(CHUNK)
-        .map(|c| {
+        .zip(points.par_chunks(CHUNK))
+        .map(|(c, p)| {
             c.iter()
-                .map(|a| a.w * residual_of(model, &rot, a, kind).norm_squared())
+                .zip(p)
+                .map(|(a, p)| a.w * residual_of(model, &rot, a, p, kind).norm_squared())
                 .sum::<f64>()
         })
         .collect();
@@ -82,10 +104,22 @@ pub fn normal_equations(
     active: &[usize],
     kind: Residual,
 ) -> (DMatrix<f64>, DVector<f64>, f64) {
+    normal_equations_at(model, data, &material_points(data), active, kind)
+}
+
+/// [`normal_equations`] with the data's material points given.
+fn normal_equations_at(
+    model: &Model,
+    data: &[Attached],
+    points: &[MaterialPoint],
+    active: &[usize],
+    kind: Residual,
+) -> (DMatrix<f64>, DVector<f64>, f64) {
     let m = active.len();
     let parts: Vec<_> = data
         .par_chunks(CHUNK)
-        .map(|chunk| {
+        .zip(points.par_chunks(CHUNK))
+        .map(|(chunk, points)| {
             // Lower triangle of H, row-major; the same sums in the same order as a per-entry
             // accumulation, with each datum's projected Jacobian row computed once.
             let mut h = vec![0.0; m * m];
@@ -94,8 +128,8 @@ pub fn normal_equations(
             let mut jac = Vec::new();
             let mut rows = vec![Vec3::zeros(); m];
             let mut jn = vec![0.0; m];
-            for a in chunk {
-                let pe = model.eval(&Uv::new(a.m.u, a.m.v), &mut jac);
+            for (a, p) in chunk.iter().zip(points) {
+                let pe = model.eval_l(&p.0, &p.1, &mut jac);
                 let r = a.z - pe.x;
                 for (row, &i) in rows.iter_mut().zip(active) {
                     *row = jac[i];
@@ -201,7 +235,8 @@ pub fn step(
     st: &mut StepState,
     project: &dyn Fn(&mut Model),
 ) -> StepOutcome {
-    let (h, g, e0) = normal_equations(model, data, active, kind);
+    let points = material_points(data);
+    let (h, g, e0) = normal_equations_at(model, data, &points, active, kind);
     let m = active.len();
     let trace = (0..m).map(|k| h[(k, k)]).sum::<f64>();
     let lambda = 1e-9 * trace / m.max(1) as f64 + 1e-300;
@@ -234,7 +269,7 @@ pub fn step(
             }
         }
         let within = watch.is_none_or(|w| moved <= w.radius);
-        let e1 = energy(&trial, data, kind);
+        let e1 = energy_at(&trial, data, &points, kind);
         if e1.is_finite() && e1 <= e0 && within {
             *model = trial;
             if lm {
