@@ -437,6 +437,7 @@ impl Model {
     }
 
     /// [`Self::tangents`] with `r` = [`Pose::rotation_matrix`] given (computed once for many points).
+    #[inline]
     pub fn tangents_in(&self, r: &crate::math::Mat3, uv: &Uv) -> PointEval {
         let mut s = self.shape.tangents(uv, self.deformation.as_ref());
         if let Some(d) = &self.displacements {

@@ -50,6 +50,7 @@ pub struct UvLogs {
 
 impl UvLogs {
     /// The four logarithms of `uv`.
+    #[inline]
     pub fn of(uv: &Uv) -> Self {
         use crate::math::spow::ln_abs;
         Self {
@@ -136,6 +137,7 @@ impl Primitive {
     }
 
     /// Position and material derivatives `(e, e_u, e_v)` only (same values as [`Self::eval`]).
+    #[inline]
     pub fn tangents_l(&self, uv: &Uv, logs: &UvLogs) -> [Vec3; 3] {
         match self {
             Primitive::Superellipsoid(p) => p.tangents_l(uv, logs),
@@ -149,6 +151,7 @@ impl Primitive {
     }
 
     /// Position only, with the logarithms of `uv` given.
+    #[inline]
     pub fn position_l(&self, uv: &Uv, logs: &UvLogs) -> Vec3 {
         match self {
             Primitive::Superellipsoid(p) => p.position_l(uv, logs),

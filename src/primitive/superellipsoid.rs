@@ -63,6 +63,7 @@ impl Superellipsoid {
     }
 
     /// Position e(u, v) with the logarithms of `uv` given.
+    #[inline]
     pub fn position_l(&self, uv: &Uv, l: &UvLogs) -> Vec3 {
         let cu = spow_l(uv.u.cos, l.cu, self.eps1);
         let su = spow_l(uv.u.sin, l.su, self.eps1);
@@ -83,6 +84,7 @@ impl Superellipsoid {
     }
 
     /// Position and material derivatives `(e, e_u, e_v)` only (as in [`Self::eval`]).
+    #[inline]
     pub fn tangents_l(&self, uv: &Uv, l: &UvLogs) -> [Vec3; 3] {
         let (a1, a2, a3) = (self.a1, self.a2, self.a3);
         let [cu, su, cv, sv] = self.powers(uv, l);
