@@ -153,25 +153,25 @@ fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
 
 /// Node positions and their index, rebuilt every iteration (a few hundred nodes: cheap). The
 /// k-d tree is built on first use only (a mesh walk may answer every query).
-pub struct NodeSearch {
+pub struct NodeSearch<'a> {
     grid: NodeGrid,
-    pos: Vec<Vec3>,
+    pos: &'a [Vec3],
     index: OnceLock<PointIndex>,
 }
 
-impl NodeSearch {
-    /// Builds the search over the model's nodes.
-    pub fn new(model: &Model, grid: NodeGrid) -> Self {
+impl<'a> NodeSearch<'a> {
+    /// The search over node positions `pos` ([`NodeGrid::node_positions`] of the model).
+    pub fn new(grid: NodeGrid, pos: &'a [Vec3]) -> Self {
         Self {
             grid,
-            pos: grid.node_positions(model),
+            pos,
             index: OnceLock::new(),
         }
     }
 
     /// Id and distance of the node nearest to `z` (k-d tree).
     pub fn nearest(&self, z: &Vec3) -> (usize, f64) {
-        let index = self.index.get_or_init(|| PointIndex::new(&self.pos));
+        let index = self.index.get_or_init(|| PointIndex::new(self.pos));
         let (id, d2) = index.nearest(z).unwrap_or((0, 0.0));
         (id, d2.sqrt())
     }
@@ -187,7 +187,7 @@ impl NodeSearch {
     /// the walk needs more than [`max_walk_steps`] moves. Returns (id, distance).
     pub fn walk_or_nearest(&self, graph: &NodeGraph, z: &Vec3, u0: f64, v0: f64) -> (usize, f64) {
         let start = self.grid.nearest_node(u0, v0);
-        match graph.walk(&self.pos, start, z, max_walk_steps(self.grid)) {
+        match graph.walk(self.pos, start, z, max_walk_steps(self.grid)) {
             Some(end) => (end.node, end.d2.sqrt()),
             None => self.nearest(z),
         }
@@ -217,7 +217,24 @@ pub fn correspond(
     refresh: bool,
     walk: Option<&NodeGraph>,
 ) {
-    let search = NodeSearch::new(model, grid);
+    let nodes = grid.node_positions(model);
+    correspond_at(model, grid, &nodes, data, mode, prev, refresh, walk);
+}
+
+/// [`correspond`] with the model's node positions given (the fitter's visibility rules use
+/// the same positions in the same iteration: computed once).
+#[allow(clippy::too_many_arguments)]
+pub fn correspond_at(
+    model: &Model,
+    grid: NodeGrid,
+    nodes: &[Vec3],
+    data: &[Vec3],
+    mode: Correspondence,
+    prev: &mut Vec<Option<Match>>,
+    refresh: bool,
+    walk: Option<&NodeGraph>,
+) {
+    let search = NodeSearch::new(grid, nodes);
     let walk = walk.filter(|g| g.grid() == grid);
     prev.resize(data.len(), None);
     prev.par_iter_mut().zip(data.par_iter()).for_each(|(m, z)| {

@@ -533,9 +533,11 @@ impl<'o> Fitter<'o> {
                     false
                 }
             };
-        correspond::correspond(
+        let nodes = self.grid.node_positions(&self.model);
+        correspond::correspond_at(
             &self.model,
             self.grid,
+            &nodes,
             data,
             self.opts.correspondence,
             &mut self.matches,
@@ -596,7 +598,7 @@ impl<'o> Fitter<'o> {
             }
         );
         if self.opts.visibility && !torus_part {
-            out.extend(self.visibility_pulls(data));
+            out.extend(self.visibility_pulls(data, nodes));
         }
         if refresh {
             self.last_attach = Some((self.attach_key(data), out.clone()));
@@ -628,9 +630,9 @@ impl<'o> Fitter<'o> {
 
     /// The pulls of the visibility rules ([`view`]): every node farther than [`view::LEASH`]
     /// from the data, and on a one-view scan every node the sensor would have seen without a
-    /// datum near it.
-    fn visibility_pulls(&mut self, data: &[Vec3]) -> Vec<Attached> {
-        let mesh = self.grid.to_trimesh(&self.model);
+    /// datum near it. `nodes` are the model's node positions.
+    fn visibility_pulls(&mut self, data: &[Vec3], nodes: Vec<Vec3>) -> Vec<Attached> {
+        let mesh = self.grid.trimesh_at(nodes);
         let index = self.data_index(data);
         let mut out = view::far_node_pulls(&mesh.vertices, self.grid, data, &index, view::LEASH);
         let Some(v) = view::estimate(self.grid, &mesh.normals, &self.matches) else {

@@ -178,7 +178,11 @@ impl NodeGrid {
 
     /// The closed triangle mesh of `model` with area-weighted vertex normals.
     pub fn to_trimesh(&self, model: &Model) -> TriMesh {
-        let vertices = self.node_positions(model);
+        self.trimesh_at(self.node_positions(model))
+    }
+
+    /// The closed triangle mesh with the given node positions ([`Self::node_positions`]).
+    pub fn trimesh_at(&self, vertices: Vec<Vec3>) -> TriMesh {
         let faces = self.faces();
         let normals = vertex_normals(&vertices, &faces);
         TriMesh {
