@@ -7,9 +7,10 @@
 //! fitter stores, so refolding ([`NodeGrid::refold`]) keeps every record valid.
 
 use super::TriMesh;
+use crate::math::spow::ln_abs;
 use crate::math::{Angle, Vec3};
 use crate::model::{Genus, Model};
-use crate::primitive::Uv;
+use crate::primitive::{Uv, UvLogs};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Smallest number of u rows: 4, so that a torus folding has three distinct rows.
@@ -152,10 +153,21 @@ impl NodeGrid {
         faces
     }
 
-    /// World positions of every node of `model`.
+    /// World positions of every node of `model` (the same values as `model.position` at each
+    /// node's [`Self::node_uv`]). The trigonometry and logarithms of the N_u row and N_v column
+    /// angles, and the rotation matrix, are computed once, not once per node.
     pub fn node_positions(&self, model: &Model) -> Vec<Vec3> {
+        let angle_logs = |a: Angle| (a, ln_abs(a.cos), ln_abs(a.sin));
+        let rows: Vec<_> = (0..self.nu).map(|i| angle_logs(self.u(i))).collect();
+        let cols: Vec<_> = (0..self.nv).map(|j| angle_logs(self.v(j))).collect();
+        let rot = model.pose.rotation_matrix();
         (0..self.n_nodes())
-            .map(|id| model.position(&self.node_uv(id)))
+            .map(|id| {
+                let (i, j) = self.representative(id);
+                let ((u, cu, su), (v, cv, sv)) = (rows[i], cols[j]);
+                let logs = UvLogs { cu, su, cv, sv };
+                model.position_l(&rot, &Uv { u, v }, &logs)
+            })
             .collect()
     }
 

@@ -142,3 +142,21 @@ fn pinched_sphere_mesh_is_still_a_sphere_and_refolds_seamlessly() {
         assert_eq!(m.position(&g1.node_uv(id)), m.position(&g0.uv(i, j)));
     }
 }
+
+/// The node positions, computed with shared row and column trigonometry, are `Model::position`
+/// at each node's material point bit for bit (random models of every kind, deformed or not,
+/// with displacements).
+#[test]
+fn node_positions_equal_the_model_positions_at_the_nodes() {
+    let mut r = crate::tests::fd::rng(12);
+    for trial in 0..24 {
+        let m = crate::tests::fd::random_model(&mut r, trial, trial % 2 == 0);
+        for (nu, nv) in [(17, 17), (5, 9)] {
+            let g = NodeGrid::new(nu, nv, m.genus).unwrap();
+            for (id, p) in g.node_positions(&m).iter().enumerate() {
+                let want = m.position(&g.node_uv(id));
+                assert_eq!(p.map(f64::to_bits), want.map(f64::to_bits), "{trial} {id}");
+            }
+        }
+    }
+}
