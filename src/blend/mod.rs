@@ -11,7 +11,7 @@ pub use bspline::{AlphaEval, BlendError, BlendFunction};
 
 use crate::deform::{Deformation, DeformedEval};
 use crate::math::Vec3;
-use crate::primitive::{Primitive, Uv, UvLogs};
+use crate::primitive::{Primitive, Superellipsoid, Uv, UvLogs};
 use serde::{Deserialize, Serialize};
 
 /// The reference shape of a model: one primitive, or two blended along u.
@@ -109,7 +109,12 @@ impl Shape {
                     let [pos, du, dv] = comp(if a == 0.0 { s2 } else { s1 });
                     return ShapeEval { pos, du, dv };
                 }
-                let ([p1, du1, dv1], [p2, du2, dv2]) = (comp(s1), comp(s2));
+                let ([p1, du1, dv1], [p2, du2, dv2]) = match (s1, s2, t) {
+                    (Primitive::Superellipsoid(a), Primitive::Superellipsoid(b), None) => {
+                        Superellipsoid::tangents_pair_l(a, b, uv, &logs)
+                    }
+                    _ => (comp(s1), comp(s2)),
+                };
                 ShapeEval {
                     pos: blend_vec(a, p1, p2),
                     du: (p1 - p2) * da + du1 * a + du2 * (1.0 - a),

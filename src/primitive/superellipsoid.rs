@@ -86,8 +86,46 @@ impl Superellipsoid {
     /// Position and material derivatives `(e, e_u, e_v)` only (as in [`Self::eval`]).
     #[inline]
     pub fn tangents_l(&self, uv: &Uv, l: &UvLogs) -> [Vec3; 3] {
+        self.tangents_of(&self.powers(uv, l))
+    }
+
+    /// [`Self::tangents_l`] of two superellipsoids at the same point, each signed power taken
+    /// once where both have its exponent (ε1 of both, ε2 of both: the blend stage keeps ε = 1
+    /// in both components). The same values as two separate evaluations.
+    #[inline]
+    pub fn tangents_pair_l(a: &Self, b: &Self, uv: &Uv, l: &UvLogs) -> ([Vec3; 3], [Vec3; 3]) {
+        let pa = a.powers(uv, l);
+        let (c, s) = ((uv.u.cos, uv.u.sin), (uv.v.cos, uv.v.sin));
+        let pb = [
+            if b.eps1 == a.eps1 {
+                pa[0]
+            } else {
+                cpow_l(c.0, c.1, l.cu, b.eps1)
+            },
+            if b.eps1 == a.eps1 {
+                pa[1]
+            } else {
+                spow_sin_l(c.0, c.1, l.su, b.eps1)
+            },
+            if b.eps2 == a.eps2 {
+                pa[2]
+            } else {
+                cpow_l(s.0, s.1, l.cv, b.eps2)
+            },
+            if b.eps2 == a.eps2 {
+                pa[3]
+            } else {
+                spow_sin_l(s.0, s.1, l.sv, b.eps2)
+            },
+        ];
+        (a.tangents_of(&pa), b.tangents_of(&pb))
+    }
+
+    /// `(e, e_u, e_v)` from the four signed powers ([`Self::powers`]).
+    #[inline]
+    fn tangents_of(&self, p: &[SignedPow; 4]) -> [Vec3; 3] {
         let (a1, a2, a3) = (self.a1, self.a2, self.a3);
-        let [cu, su, cv, sv] = self.powers(uv, l);
+        let [cu, su, cv, sv] = *p;
         [
             Vec3::new(a1 * cu.val * cv.val, a2 * cu.val * sv.val, a3 * su.val),
             Vec3::new(
