@@ -11,7 +11,7 @@ pub use bspline::{AlphaEval, BlendError, BlendFunction};
 
 use crate::deform::{Deformation, DeformedEval};
 use crate::math::Vec3;
-use crate::primitive::{Primitive, Uv, UvLogs};
+use crate::primitive::{Primitive, Superellipsoid, Uv, UvLogs};
 use serde::{Deserialize, Serialize};
 
 /// The reference shape of a model: one primitive, or two blended along u.
@@ -64,17 +64,23 @@ impl Shape {
 
     /// Position only (cheap path for meshes and sampling).
     pub fn position(&self, uv: &Uv, t: Option<&Deformation>) -> Vec3 {
-        let logs = UvLogs::of(uv);
+        self.position_l(uv, &UvLogs::of(uv), t)
+    }
+
+    /// [`Self::position`] with the logarithms of `uv` given (computed once for many models).
+    pub fn position_l(&self, uv: &Uv, logs: &UvLogs, t: Option<&Deformation>) -> Vec3 {
         let pos = |p: &Primitive| {
-            let e = p.position_l(uv, &logs);
+            let e = p.position_l(uv, logs);
             t.map_or(e, |t| t.apply(&e, p.a3()))
         };
         match self {
             Shape::Single { s1 } => pos(s1),
-            Shape::Blend { s1, s2, alpha } => {
-                let a = alpha.value(uv.u.theta);
-                blend_vec(a, pos(s1), pos(s2))
-            }
+            Shape::Blend { s1, s2, alpha } => match alpha.value(uv.u.theta) {
+                // A component of weight exactly 0 adds exact zeros: it is not evaluated.
+                0.0 => pos(s2),
+                1.0 => pos(s1),
+                a => blend_vec(a, pos(s1), pos(s2)),
+            },
         }
     }
 
@@ -95,8 +101,20 @@ impl Shape {
                 ShapeEval { pos, du, dv }
             }
             Shape::Blend { s1, s2, alpha } => {
-                let ([p1, du1, dv1], [p2, du2, dv2]) = (comp(s1), comp(s2));
                 let (a, da) = alpha.value_du(uv.u.theta);
+                // Where α and α' are exactly 0 (or α = 1, α' = 0) one component has weight 0 in
+                // s, s_u and s_v alike: it adds exact zeros and is not evaluated. The rough
+                // stage's α ≡ 0 halves the cost of its closest-point searches this way.
+                if da == 0.0 && (a == 0.0 || a == 1.0) {
+                    let [pos, du, dv] = comp(if a == 0.0 { s2 } else { s1 });
+                    return ShapeEval { pos, du, dv };
+                }
+                let ([p1, du1, dv1], [p2, du2, dv2]) = match (s1, s2, t) {
+                    (Primitive::Superellipsoid(a), Primitive::Superellipsoid(b), None) => {
+                        Superellipsoid::tangents_pair_l(a, b, uv, &logs)
+                    }
+                    _ => (comp(s1), comp(s2)),
+                };
                 ShapeEval {
                     pos: blend_vec(a, p1, p2),
                     du: (p1 - p2) * da + du1 * a + du2 * (1.0 - a),
@@ -108,10 +126,20 @@ impl Shape {
 
     /// Full evaluation; pushes the Jacobian columns (q_s1, q_s2, q_b, then q_T if `t` is set) to `cols`.
     pub fn eval(&self, uv: &Uv, t: Option<&Deformation>, cols: &mut Vec<Vec3>) -> ShapeEval {
-        let logs = UvLogs::of(uv);
+        self.eval_l(uv, &UvLogs::of(uv), t, cols)
+    }
+
+    /// [`Self::eval`] with the logarithms of `uv` given.
+    pub fn eval_l(
+        &self,
+        uv: &Uv,
+        logs: &UvLogs,
+        t: Option<&Deformation>,
+        cols: &mut Vec<Vec3>,
+    ) -> ShapeEval {
         match self {
             Shape::Single { s1 } => {
-                let d = deformed(s1, uv, &logs, t);
+                let d = deformed(s1, uv, logs, t);
                 cols.extend_from_slice(&d.dparams[..s1.n_params()]);
                 if t.is_some() {
                     cols.extend_from_slice(&d.ddeform);
@@ -123,7 +151,7 @@ impl Shape {
                 }
             }
             Shape::Blend { s1, s2, alpha } => {
-                let (d1, d2) = (deformed(s1, uv, &logs, t), deformed(s2, uv, &logs, t));
+                let (d1, d2) = (deformed(s1, uv, logs, t), deformed(s2, uv, logs, t));
                 let a = alpha.eval(uv.u.theta);
                 let (w1, w2) = (a.value, 1.0 - a.value);
                 cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));

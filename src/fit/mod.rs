@@ -38,6 +38,7 @@ use correspond::Match;
 use init::Normalization;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use rayon::prelude::*;
 use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
 use std::sync::Arc;
@@ -124,6 +125,13 @@ pub struct FitResult {
 
 /// Fits `cloud` with `opts`. Deterministic for a given input and seed.
 pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
+    // The whole fit runs on a thread of the rayon pool: its many small parallel loops are then
+    // split among the pool's threads from within, instead of each being handed over to the pool
+    // from outside and waited for (measured: 2k bullet fit, 1 thread, 199 → 191 ms CPU).
+    rayon::scope(|_| fit_inner(cloud, opts))
+}
+
+fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
     if cloud.len() < MIN_POINTS {
         return Err(FitError::TooFewPoints { got: cloud.len() });
     }
@@ -343,7 +351,10 @@ fn opening_stages<'o>(
     f
 }
 
-/// [`opening_stages`] for each model in turn, stopping after the one a global limit ends.
+/// [`opening_stages`] for each model, keeping the starts up to the first that a global limit
+/// ends. The starts are independent and run in parallel: each fitter is deterministic whatever
+/// the thread count (its sums run over fixed chunks), so the result is that of running them in
+/// turn (with a time limit, more of them may have run when it strikes).
 fn opening_stages_all<'o>(
     models: impl IntoIterator<Item = Model>,
     kind: ModelKind,
@@ -352,25 +363,30 @@ fn opening_stages_all<'o>(
     coarse: Coarse,
     start: Instant,
 ) -> Vec<Fitter<'o>> {
-    let mut out = Vec::new();
-    for m in models {
-        let f = opening_stages(m, kind, opts, sub, coarse, start);
-        let stop = f.stop.is_some();
-        out.push(f);
-        if stop {
-            break;
-        }
+    let models: Vec<Model> = models.into_iter().collect();
+    let mut out: Vec<Fitter<'o>> = models
+        .into_par_iter()
+        .map(|m| opening_stages(m, kind, opts, sub, coarse, start))
+        .collect();
+    if let Some(first_stopped) = out.iter().position(|f| f.stop.is_some()) {
+        out.truncate(first_stopped + 1);
     }
     out
 }
 
-/// Runs the `shape` stage on each start in turn and keeps the one with the lowest
-/// [`Fitter::score`] (the first on ties), stopping early when a global limit ends the fit.
+/// Runs the `shape` stage on each start (in parallel, as [`opening_stages_all`]) and keeps the
+/// one with the lowest [`Fitter::score`] (the first on ties), taking the starts in turn and
+/// stopping at one that a global limit ends.
 fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64>) -> Fitter<'o> {
+    let shaped: Vec<(f64, Fitter<'o>)> = starts
+        .into_par_iter()
+        .map(|mut f| {
+            f.run_stage("shape", sub, StageSet::All);
+            (f.score(floor), f)
+        })
+        .collect();
     let mut best: Option<(f64, Fitter)> = None;
-    for mut f in starts {
-        f.run_stage("shape", sub, StageSet::All);
-        let score = f.score(floor);
+    for (score, f) in shaped {
         if best.as_ref().is_none_or(|(b, _)| score < *b) {
             best = Some((score, f));
         }
@@ -583,9 +599,11 @@ impl<'o> Fitter<'o> {
                     false
                 }
             };
-        correspond::correspond(
+        let nodes = self.grid.node_positions(&self.model);
+        correspond::correspond_at(
             &self.model,
             self.grid,
+            &nodes,
             data,
             self.opts.correspondence,
             &mut self.matches,
@@ -646,7 +664,7 @@ impl<'o> Fitter<'o> {
             }
         );
         if self.opts.visibility && !torus_part {
-            out.extend(self.visibility_pulls(data));
+            out.extend(self.visibility_pulls(data, nodes));
         }
         if refresh {
             self.last_attach = Some((self.attach_key(data), out.clone()));
@@ -678,9 +696,9 @@ impl<'o> Fitter<'o> {
 
     /// The pulls of the visibility rules ([`view`]): every node farther than [`view::LEASH`]
     /// from the data, and on a one-view scan every node the sensor would have seen without a
-    /// datum near it.
-    fn visibility_pulls(&mut self, data: &[Vec3]) -> Vec<Attached> {
-        let mesh = self.grid.to_trimesh(&self.model);
+    /// datum near it. `nodes` are the model's node positions.
+    fn visibility_pulls(&mut self, data: &[Vec3], nodes: Vec<Vec3>) -> Vec<Attached> {
+        let mesh = self.grid.trimesh_at(nodes);
         let index = self.data_index(data);
         let mut out = view::far_node_pulls(&mesh.vertices, self.grid, data, &index, view::LEASH);
         let Some(v) = view::estimate(self.grid, &mesh.normals, &self.matches) else {
