@@ -1,5 +1,6 @@
 //! Fit benchmarks on synthetic clouds: a 2k-point `se+se` fit (issue target ≤ 20 ms), 10k and
-//! 100k points (time should grow linearly with the number of points). Select sizes with a
+//! 100k points (time should grow linearly with the number of points), and a 2k-point fit with
+//! the default model (`auto`). Select sizes with a
 //! filter, e.g. `cargo bench --bench fit -- "2000 points|10000 points"`; the 100k fit takes seconds per
 //! sample.
 
@@ -25,6 +26,11 @@ fn bench(c: &mut Criterion) {
             b.iter(|| fit(&data, &opts).expect("fit"))
         });
     }
+    // The default model: every family fitted, the lowest BIC kept.
+    let data = cloud(2_000);
+    g.bench_function("auto 2000 points", |b| {
+        b.iter(|| fit(&data, &FitOptions::DEFAULT).expect("fit"))
+    });
     g.finish();
 }
 

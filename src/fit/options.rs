@@ -92,8 +92,9 @@ pub struct OptionError {
 pub struct FitOptions {
     /// Model family. Default value: `auto` (each family fitted, the lowest BIC kept): on the 18
     /// YCB scans its fits are closer to the full true surface than `se+se`'s (Chamfer mean
-    /// 1.95 % against 2.46 % of the diagonal), and only its `se+st` candidate can give a scan
-    /// of a ring genus 1 (one-view gallery rings from 5 views: 7 of 10), for about 3× the time.
+    /// 1.92 % against 2.46 % of the diagonal), and only its `se+st` candidate can give a scan
+    /// of a ring genus 1 (one-view gallery rings, 5 views × 3 seeds: 24 of 30), for 2–10× the
+    /// time (real scans 2.9 s against 1.55 s on average; the 2k bench 1.1 s against 0.12 s).
     pub model: ModelKind,
     /// Integrator. Default value: `lm` (fewer iterations for the same error, see README).
     pub solver: Solver,
