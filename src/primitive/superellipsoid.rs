@@ -89,35 +89,17 @@ impl Superellipsoid {
         self.tangents_of(&self.powers(uv, l))
     }
 
-    /// [`Self::tangents_l`] of two superellipsoids at the same point, each signed power taken
-    /// once where both have its exponent (ε1 of both, ε2 of both: the blend stage keeps ε = 1
-    /// in both components). The same values as two separate evaluations.
+    /// [`Self::tangents_l`] of two superellipsoids at the same point, the signed powers taken
+    /// once when both have the same exponents (the blend stage keeps ε = 1 in both components).
+    /// The same values as two separate evaluations.
     #[inline]
     pub fn tangents_pair_l(a: &Self, b: &Self, uv: &Uv, l: &UvLogs) -> ([Vec3; 3], [Vec3; 3]) {
         let pa = a.powers(uv, l);
-        let (c, s) = ((uv.u.cos, uv.u.sin), (uv.v.cos, uv.v.sin));
-        let pb = [
-            if b.eps1 == a.eps1 {
-                pa[0]
-            } else {
-                cpow_l(c.0, c.1, l.cu, b.eps1)
-            },
-            if b.eps1 == a.eps1 {
-                pa[1]
-            } else {
-                spow_sin_l(c.0, c.1, l.su, b.eps1)
-            },
-            if b.eps2 == a.eps2 {
-                pa[2]
-            } else {
-                cpow_l(s.0, s.1, l.cv, b.eps2)
-            },
-            if b.eps2 == a.eps2 {
-                pa[3]
-            } else {
-                spow_sin_l(s.0, s.1, l.sv, b.eps2)
-            },
-        ];
+        let pb = if (a.eps1, a.eps2) == (b.eps1, b.eps2) {
+            pa
+        } else {
+            b.powers(uv, l)
+        };
         (a.tangents_of(&pa), b.tangents_of(&pb))
     }
 
@@ -192,5 +174,43 @@ impl Superellipsoid {
         let xy = (p.x / self.a1).abs().powf(2.0 / self.eps2)
             + (p.y / self.a2).abs().powf(2.0 / self.eps2);
         xy.powf(self.eps2 / self.eps1) + (p.z / self.a3).abs().powf(2.0 / self.eps1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pair evaluation is two separate evaluations, bit for bit, with equal exponents (the
+    /// shared path) and with different ones, near the poles and seams too.
+    #[test]
+    fn a_pair_evaluates_as_two_separate_evaluations() {
+        let a = Superellipsoid {
+            a1: 1.0,
+            a2: 0.7,
+            a3: 1.3,
+            eps1: 1.0,
+            eps2: 1.0,
+        };
+        let same = Superellipsoid { a1: 0.4, ..a };
+        let other = Superellipsoid {
+            eps1: 0.3,
+            eps2: 1.7,
+            ..same
+        };
+        for (u, v) in [
+            (0.3, -2.1),
+            (1.570_796, 0.0),
+            (-1.2, 3.141_592),
+            (0.0, 1.570_796),
+        ] {
+            let uv = Uv::new(u, v);
+            let l = UvLogs::of(&uv);
+            for b in [same, other] {
+                let (pa, pb) = Superellipsoid::tangents_pair_l(&a, &b, &uv, &l);
+                assert_eq!(pa, a.tangents_l(&uv, &l));
+                assert_eq!(pb, b.tangents_l(&uv, &l));
+            }
+        }
     }
 }
