@@ -198,11 +198,12 @@ mod tests {
             eps2: 1.7,
             ..same
         };
+        use std::f64::consts::{FRAC_PI_2, PI};
         for (u, v) in [
             (0.3, -2.1),
-            (1.570_796, 0.0),
-            (-1.2, 3.141_592),
-            (0.0, 1.570_796),
+            (FRAC_PI_2 - 1e-6, 0.0),
+            (-1.2, PI - 1e-6),
+            (0.0, FRAC_PI_2 - 1e-6),
         ] {
             let uv = Uv::new(u, v);
             let l = UvLogs::of(&uv);
