@@ -195,7 +195,8 @@ fn bent_shape_recovered_from_random_poses() {
 }
 
 /// The recovery checks of a one-view scan: the visible data fitted to the noise level (1.2 σ),
-/// and the hidden half not flattened (Chamfer to the full true surface below 10 % of the model
+/// the parameters close to the truth where one view determines them
+/// ([`one_view_parameter_error`]), and the hidden half not flattened (Chamfer to the full true surface below 10 % of the model
 /// size, as for the box above; a flat shell misses it by about the depth, ≥ 30 %). The view is a
 /// different direction for each pose. Returns why it failed, if it did.
 fn one_view_failure(name: &str, shape: &Model, opts: &FitOptions, seed: u64) -> Option<String> {
@@ -207,7 +208,47 @@ fn one_view_failure(name: &str, shape: &Model, opts: &FitOptions, seed: u64) -> 
     let c = surface_chamfer(&truth, &r.model) / truth.size();
     let rms = r.report.rms / (0.005 * truth.size());
     eprintln!("one-view {name} pose {seed}: rms/σ {rms:.2}, chamfer {c:.4} of the size");
-    (rms >= 1.2 || c >= 0.1).then(|| format!("{name} pose {seed}: rms/σ {rms:.2}, chamfer {c:.4}"))
+    if rms >= 1.2 || c >= 0.1 {
+        return Some(format!(
+            "{name} pose {seed}: rms/σ {rms:.2}, chamfer {c:.4}"
+        ));
+    }
+    one_view_parameter_error(name, &truth, &r).map(|e| format!("{name} pose {seed}: {e}"))
+}
+
+/// The parameters of a one-view fit against the truth, for the shapes whose parameters one
+/// view determines. The superellipsoid: center within 2 % of the size, sorted semi-axes within
+/// 3 % (as the full-surface test: the axis order may be permuted by symmetry), ε within 0.05.
+/// The bent rod: the visible half carries the bend, so |b1| = 0.4 within 20 % and the extent
+/// b3 = 0.5 within 10 % (the full-surface test: 10 % each). Not checked: the bullet blend's
+/// (not identifiable, see the README) and the tapered shape's (measured: pose 0 takes the
+/// hidden end for a blunter one, taper 0.25 against 0.6, at 1.01 σ and Chamfer 0.068).
+fn one_view_parameter_error(name: &str, truth: &Model, r: &FitResult) -> Option<String> {
+    let (q, t) = (r.model.params(), truth.params());
+    let sizes = |q: &[f64]| {
+        let mut a = [q[7], q[8], q[9]];
+        a.sort_by(f64::total_cmp);
+        a
+    };
+    let off = |got: f64, want: f64, tol: f64| (got - want).abs() > tol;
+    match name {
+        "se" => {
+            let center = (0..3).map(|k| (q[k] - t[k]).powi(2)).sum::<f64>().sqrt();
+            let axes = sizes(&q)
+                .iter()
+                .zip(sizes(&t))
+                .any(|(g, w)| off(*g, w, 0.03 * w));
+            let eps = off(q[10], t[10], 0.05) || off(q[11], t[11], 0.05);
+            (center > 0.02 * truth.size() || axes || eps)
+                .then(|| format!("parameters {q:.3?} vs {t:.3?}"))
+        }
+        "bent" => {
+            let b1 = param(r, "deform.bend_amount").abs();
+            let b3 = param(r, "deform.bend_extent");
+            (off(b1, 0.4, 0.08) || off(b3, 0.5, 0.05)).then(|| format!("b1 {b1:.3}, b3 {b3:.3}"))
+        }
+        _ => None,
+    }
 }
 
 /// Asserts [`one_view_failure`] finds nothing over 6 poses of each case.
