@@ -54,7 +54,8 @@ pub struct FitArgs {
     /// pulls and the data leash, see the README).
     #[arg(long)]
     no_visibility: bool,
-    /// Do not restart a poor fit from turned frames (see the README).
+    /// Do not restart a poor fit from turned frames, nor fit it again with plain springs (see
+    /// the README).
     #[arg(long)]
     no_restarts: bool,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.

@@ -128,8 +128,9 @@ pub struct FitOptions {
     /// On one-view scans, pull model surface that faces the sensor but has no data toward the
     /// data ([`crate::fit::view`]). Default value: true.
     pub visibility: bool,
-    /// Restart a poor best start from turned frames ([`crate::fit::restart`]). Default value:
-    /// true.
+    /// Restart a poor best start from turned frames ([`crate::fit::restart`]), and fit a poor
+    /// result again with plain springs before `final` (`fit_kind` in [`crate::fit`]). Default
+    /// value: true.
     pub restarts: bool,
 }
 
