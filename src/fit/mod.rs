@@ -157,7 +157,8 @@ fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitErro
     let mut r = if opts.model == ModelKind::Auto {
         select::auto(cloud, opts, norm, start)
     } else {
-        fit_kind(cloud, opts, opts.model, norm, start)
+        let prepared = FitData::new(cloud, norm, opts.seed);
+        fit_kind(cloud, &prepared, opts, opts.model, norm, start)
     };
     r.report.support_plane = n_plane;
     r.report.sparse = n_sparse;
@@ -229,26 +230,28 @@ pub fn refit(
 /// fits worse (measured: the YCB banana's RMS 1.97 % → 2.86 % of the diagonal), hence both.
 fn fit_kind(
     cloud: &PointCloud,
+    prepared: &FitData,
     opts: &FitOptions,
     kind: ModelKind,
     norm: Normalization,
     start: Instant,
 ) -> FitResult {
-    let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
-    let subset = subset_indices(data.len(), opts.seed);
-    let sub: Vec<Vec3> = subset.iter().map(|&i| data[i]).collect();
-    // The k-d tree over all the data is built once here, for the noise floor and for the
-    // fitter that runs `final`. Starts are compared on the data's own noise scale
-    // (`restart::score`); se+st's keep the robust RMS, which its genus rules were measured with.
-    let full_index = Arc::new(PointIndex::new(&data));
-    let floor = restart::noise_floor(&data, &full_index);
+    let FitData {
+        data,
+        sub,
+        index,
+        floor,
+    } = prepared;
+    let (data, floor) = (data.as_slice(), *floor);
+    // Starts are compared on the data's own noise scale (`restart::score`); se+st's keep the
+    // robust RMS, which its genus rules were measured with.
     let rank_floor = if kind == ModelKind::SeSt { None } else { floor };
     let schedule = |coarse| {
-        let mut f = fit_schedule(kind, opts, &sub, rank_floor, coarse, start);
-        f.adopt_data_index(&data, full_index.clone());
+        let mut f = fit_schedule(kind, opts, sub, rank_floor, coarse, start);
+        f.adopt_data_index(data, index.clone());
         f.matches.clear();
         f.genus_state.node_pull = false;
-        f.run_stage("final", &data, StageSet::All);
+        f.run_stage("final", data, StageSet::All);
         f
     };
     let mut f = schedule(Coarse::Robust);
@@ -264,7 +267,40 @@ fn fit_kind(
             f = plain;
         }
     }
-    f.finish(cloud, &data, norm, kind, start)
+    f.finish(cloud, data, norm, kind, start)
+}
+
+/// The data of one fit in the fitting frame and what every model family's fit reads of them:
+/// the candidate subset, the k-d tree over all the data (for the noise floor and the fitter that
+/// runs `final`) and their noise floor ([`restart::noise_floor`]). Built once per fit and
+/// shared by `auto`'s candidates.
+struct FitData {
+    /// All the data, normalised.
+    data: Vec<Vec3>,
+    /// The candidate subset ([`subset_indices`]).
+    sub: Vec<Vec3>,
+    /// k-d tree over `data`.
+    index: Arc<PointIndex>,
+    /// Noise floor of `data`.
+    floor: Option<f64>,
+}
+
+impl FitData {
+    fn new(cloud: &PointCloud, norm: Normalization, seed: u64) -> Self {
+        let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
+        let sub = subset_indices(data.len(), seed)
+            .into_iter()
+            .map(|i| data[i])
+            .collect();
+        let index = Arc::new(PointIndex::new(&data));
+        let floor = restart::noise_floor(&data, &index);
+        Self {
+            data,
+            sub,
+            index,
+            floor,
+        }
+    }
 }
 
 /// How the data are weighted in the stages before `final` of the default solver (the paper's
@@ -1149,6 +1185,7 @@ pub mod select {
     ) -> FitResult {
         // The limits are for the whole fit: each candidate gets what the ones before it left,
         // and a candidate that a limit stops ends the search.
+        let prepared = FitData::new(cloud, norm, opts.seed);
         let mut results: Vec<FitResult> = Vec::new();
         let mut left = opts.max_iterations;
         let mut stop = None;
@@ -1157,7 +1194,7 @@ pub mod select {
                 max_iterations: left,
                 ..opts.clone()
             };
-            let r = fit_kind(cloud, &o, k, norm, start);
+            let r = fit_kind(cloud, &prepared, &o, k, norm, start);
             left = left.saturating_sub(r.report.iterations);
             let limited = r.report.stop_reason != StopReason::Converged;
             if limited {
