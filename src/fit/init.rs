@@ -75,15 +75,19 @@ pub fn is_length(name: &str) -> bool {
         || name.starts_with("d.")
 }
 
-/// Principal axes (unit columns, descending variance) and standard deviations of the data.
-pub fn principal_axes(points: &[Vec3]) -> (Mat3, Vec3) {
+/// Covariance `Σ (p − c)(p − c)ᵀ / n` of the points about their centroid c.
+pub fn covariance(points: &[Vec3]) -> Mat3 {
     let n = points.len() as f64;
     let c = points.iter().fold(Vec3::zeros(), |a, p| a + p) / n;
-    let cov = points.iter().fold(Mat3::zeros(), |a, p| {
+    points.iter().fold(Mat3::zeros(), |a, p| {
         let d = p - c;
         a + d * d.transpose()
-    }) / n;
-    let eig = cov.symmetric_eigen();
+    }) / n
+}
+
+/// Principal axes (unit columns, descending variance) and standard deviations of the data.
+pub fn principal_axes(points: &[Vec3]) -> (Mat3, Vec3) {
+    let eig = covariance(points).symmetric_eigen();
     let mut idx = [0usize, 1, 2];
     idx.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
     let axes = Mat3::from_columns(&idx.map(|i| eig.eigenvectors.column(i).into_owned()));

@@ -55,12 +55,7 @@ pub fn noise_floor(data: &[Vec3], index: &PointIndex) -> Option<f64> {
         .map(|p| {
             let nn = index.k_nearest(p, FLOOR_K + 1);
             let pts: Vec<Vec3> = nn.iter().map(|&(i, _)| data[i]).collect();
-            let c = pts.iter().fold(Vec3::zeros(), |a, q| a + q) / pts.len() as f64;
-            let cov = pts.iter().fold(crate::math::Mat3::zeros(), |a, q| {
-                let d = q - c;
-                a + d * d.transpose()
-            }) / pts.len() as f64;
-            let least = cov.symmetric_eigenvalues().min();
+            let least = super::init::covariance(&pts).symmetric_eigenvalues().min();
             least.max(0.0).sqrt()
         })
         .collect();

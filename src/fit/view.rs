@@ -123,17 +123,14 @@ pub fn estimate(grid: NodeGrid, normals: &[Vec3], matches: &[Option<Match>]) -> 
     })
 }
 
-/// Median distance from a datum to its nearest other datum (0 for fewer than 2 data).
+/// Median distance from a datum to its nearest other datum (the upper median; 0 for fewer than
+/// 2 data).
 pub fn data_spacing(data: &[Vec3], index: &PointIndex) -> f64 {
-    let mut d: Vec<f64> = data
+    let d: Vec<f64> = data
         .iter()
         .filter_map(|p| index.k_nearest(p, 2).get(1).map(|&(_, d2)| d2.sqrt()))
         .collect();
-    if d.is_empty() {
-        return 0.0;
-    }
-    d.sort_by(f64::total_cmp);
-    d[d.len() / 2]
+    super::median(&d)
 }
 
 /// Whether the ray `origin + t·dir`, t > 0, crosses triangle (a, b, c) (Möller–Trumbore).
