@@ -77,6 +77,27 @@ pub const STEP_TOL: f64 = 1e-9;
 /// Closest point on the model to `z` by damped Gauss–Newton from (u0, v0) (moved off a line
 /// where a tangent vanishes first, see [`SEED_NUDGE`]).
 pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
+    closest_point_with(model, z, u0, v0, Solve::Fitting)
+}
+
+/// How far [`closest_point_with`] solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solve {
+    /// While fitting: at most 12 iterations; stop when a step moves (u, v) by less than
+    /// [`STEP_TOL`] (or an accepted one by 1e−10).
+    Fitting,
+    /// For a report's distances: at most [`LADDER_ITERATIONS`]; stop when a step moves the
+    /// model point by less than 1e−12 of the datum's distance from the origin (plus 1). Next to
+    /// a singular line a tiny step in (u, v) still moves the point (a flat top of ε1 = 0.1 is
+    /// within 1e−13 rad of its pole), so the fitting rule stops there too early.
+    Exact,
+}
+
+/// [`closest_point`] solved as `solve` says.
+pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solve) -> Match {
+    let exact = solve == Solve::Exact;
+    let iterations = if exact { LADDER_ITERATIONS } else { 12 };
+    let point_tol = 1e-12 * (1.0 + z.norm());
     let (mut u, mut v) = (u0, v0);
     let rot = model.pose.rotation_matrix();
     // At a pole of the sphere chart every v gives the same point; the chart rules handle it.
@@ -90,33 +111,74 @@ pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
     let mut e = model.tangents_in(&rot, &Uv::new(u, v));
     let mut phi = (e.x - z).norm_squared();
     let mut mu = MU_START;
-    for _ in 0..12 {
+    for _ in 0..iterations {
         let r = e.x - z;
         let (h11, h12, h22) = (e.xu.dot(&e.xu), e.xu.dot(&e.xv), e.xv.dot(&e.xv));
         let (g1, g2) = (e.xu.dot(&r), e.xv.dot(&r));
-        let scale = h11 + h22 + 1e-300;
-        let (a, d) = (
-            h11 * (1.0 + mu) + 1e-12 * scale,
-            h22 * (1.0 + mu) + 1e-12 * scale,
-        );
+        // Exact: each direction damped on its own scale. Next to a singular line |x_u| is
+        // ~10¹² times |x_v|, and a floor shared by both would freeze v.
+        let (a, d) = if exact {
+            (
+                h11 * (1.0 + mu + 1e-12) + 1e-300,
+                h22 * (1.0 + mu + 1e-12) + 1e-300,
+            )
+        } else {
+            let scale = h11 + h22 + 1e-300;
+            (
+                h11 * (1.0 + mu) + 1e-12 * scale,
+                h22 * (1.0 + mu) + 1e-12 * scale,
+            )
+        };
         let det = a * d - h12 * h12;
         if !(det.is_finite() && det > 0.0) {
             break;
         }
         let du = (-(d * g1) + h12 * g2) / det;
         let dv = (-(a * g2) + h12 * g1) / det;
-        if mu <= MU_START && du.abs() + dv.abs() < STEP_TOL {
+        let tiny_step = if exact {
+            (e.xu * du + e.xv * dv).norm() < point_tol
+        } else {
+            du.abs() + dv.abs() < STEP_TOL
+        };
+        if mu <= MU_START && tiny_step {
             break; // converged: a lightly damped step would not move the point measurably
         }
-        let (nu, nv) = chart(
-            model.genus,
-            u + du.clamp(-0.2, 0.2),
-            v + dv.clamp(-0.2, 0.2),
-        );
-        let ne = model.tangents_in(&rot, &Uv::new(nu, nv));
-        let nphi = (ne.x - z).norm_squared();
+        let try_step = |du: f64, dv: f64| {
+            let (nu, nv) = chart(
+                model.genus,
+                u + du.clamp(-0.2, 0.2),
+                v + dv.clamp(-0.2, 0.2),
+            );
+            let ne = model.tangents_in(&rot, &Uv::new(nu, nv));
+            let nphi = (ne.x - z).norm_squared();
+            (nu, nv, ne, nphi)
+        };
+        let (mut nu, mut nv, mut ne, mut nphi) = try_step(du, dv);
+        if exact && nphi >= phi {
+            // The joint step failed: try each direction alone (next to a singular line the
+            // linearisation in u is poor while the one in v is good, or the reverse).
+            let (lu, lv) = (
+                log_offsets(u, &[0.0, FRAC_PI_2, -FRAC_PI_2]),
+                log_offsets(v, &[0.0, FRAC_PI_2, PI, -FRAC_PI_2, -PI]),
+            );
+            let singles = [(-g1 / a, 0.0), (0.0, -g2 / d)].into_iter();
+            let logs = lu
+                .into_iter()
+                .map(|du| (du, 0.0))
+                .chain(lv.into_iter().map(|dv| (0.0, dv)));
+            for (su, sv) in singles.chain(logs) {
+                let t = try_step(su, sv);
+                if t.3 < nphi.min(phi) {
+                    (nu, nv, ne, nphi) = t;
+                }
+            }
+        }
         if nphi < phi {
-            let small = (nu - u).abs() + (wrap_pi(nv - v)).abs() < 1e-10;
+            let small = if exact {
+                (ne.x - e.x).norm() < point_tol
+            } else {
+                (nu - u).abs() + (wrap_pi(nv - v)).abs() < 1e-10
+            };
             (u, v, e, phi) = (nu, nv, ne, nphi);
             mu = (mu / 3.0).max(1e-9);
             if small {
@@ -130,6 +192,24 @@ pub fn closest_point(model: &Model, z: &Vec3, u0: f64, v0: f64) -> Match {
         }
     }
     finish(&e, z, u, v)
+}
+
+/// Steps that scale the offset of θ from the nearest of `lines` by 0.1, 0.5, 2 and 10 (the
+/// exact solve's moves along a singular line's decades).
+fn log_offsets(theta: f64, lines: &[f64]) -> Vec<f64> {
+    let c = lines
+        .iter()
+        .copied()
+        .min_by(|a, b| (theta - a).abs().total_cmp(&(theta - b).abs()))
+        .unwrap_or(0.0);
+    let off = theta - c;
+    if off == 0.0 || off.abs() > 0.2 {
+        return Vec::new();
+    }
+    [0.1, 0.5, 2.0, 10.0]
+        .iter()
+        .map(|f| off * f - off)
+        .collect()
 }
 
 fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
@@ -268,6 +348,79 @@ pub fn correspond_at(
     });
 }
 
+/// Offsets (radians) of the [`ladder_seeds`] from the lines where a superquadric's tangent is
+/// singular, spread over the decades where a small exponent puts its surface: for ε = 0.1,
+/// `sin(u)^ε` is 0.04 at u = 1e−14, 0.16 at 1e−8, 0.5 at 1e−3 and 0.79 at 0.1.
+pub const LADDER: [f64; 10] = [1e-14, 1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 0.04, 0.1];
+
+/// Closest-point seeds next to the singular lines of the material coordinates: u ∈ {0, ±π/2}
+/// and v ∈ {0, ±π/2, π}, offset by each of [`LADDER`], crossed with the grid's rows and columns.
+///
+/// Why: a superquadric factor `|sin θ|^ε` changes fastest where its tangent is singular, so a
+/// small ε puts most of a part (a flat base, the middle of a cylinder's wall) within 10⁻³ rad of
+/// a node row, where the nodes do not reach and Gauss–Newton from a node stalls. Measured on
+/// one-view bullet fits (ε1 = 0.1 at the truth): the fitter's closest points put the RMS at up
+/// to 4.6 σ where a search from a 129×129 grid finds 1.1 σ.
+pub fn ladder_seeds(grid: NodeGrid) -> Vec<(f64, f64)> {
+    let rows: Vec<f64> = (0..grid.nu()).map(|i| grid.u(i).theta).collect();
+    let cols: Vec<f64> = (0..grid.nv() - 1).map(|j| grid.v(j).theta).collect();
+    let lu: Vec<f64> = LADDER
+        .iter()
+        .flat_map(|&d| [d, -d, FRAC_PI_2 - d, d - FRAC_PI_2])
+        .collect();
+    let lv: Vec<f64> = [0.0, FRAC_PI_2, PI, -FRAC_PI_2]
+        .iter()
+        .flat_map(|&c| LADDER.iter().flat_map(move |&d| [c + d, c - d]))
+        .map(wrap_pi)
+        .collect();
+    let ladder_rows = lu
+        .iter()
+        .flat_map(|&u| cols.iter().chain(&lv).map(move |&v| (u, v)));
+    let ladder_cols = rows.iter().flat_map(|&u| lv.iter().map(move |&v| (u, v)));
+    ladder_rows.chain(ladder_cols).collect()
+}
+
+/// Most Gauss–Newton iterations of [`Solve::Exact`]: next to a singular line an iteration
+/// gains about a decade of the offset.
+pub const LADDER_ITERATIONS: usize = 100;
+
+/// Improves every match by a Gauss–Newton solve from its nearest [`ladder_seeds`] seed, keeping
+/// the closer of the two: the exact distances of a fit's report (and of [`super::surface_distances`]),
+/// which are never larger than the matches they start from. Not used while fitting: fitting
+/// with these matches was measured worse (YCB Chamfer to the full truth, mean 1.92 % → 2.88 %:
+/// the fit then shapes thin features of small exponents to reach data).
+pub fn refine_with_ladder(
+    model: &Model,
+    grid: NodeGrid,
+    data: &[Vec3],
+    matches: &mut [Option<Match>],
+) {
+    let seeds = ladder_seeds(grid);
+    let pos: Vec<Vec3> = seeds
+        .par_iter()
+        .map(|(u, v)| model.position(&Uv::new(*u, *v)))
+        .collect();
+    let index = PointIndex::new(&pos);
+    matches
+        .par_iter_mut()
+        .zip(data.par_iter())
+        .for_each(|(m, z)| {
+            let Some((id, _)) = index.nearest(z) else {
+                return;
+            };
+            let (u, v) = seeds[id];
+            let (u, v) = chart(model.genus, u, v);
+            // Both solves, the closer kept: neither converges from every seed (measured: with the
+            // exact solve alone one-view bullet pose 13 reported 1.26 σ, with both below 1.2 σ).
+            for solve in [Solve::Fitting, Solve::Exact] {
+                let fresh = closest_point_with(model, z, u, v, solve);
+                if m.is_none_or(|old| fresh.dist < old.dist) {
+                    *m = Some(fresh);
+                }
+            }
+        });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -314,6 +467,58 @@ mod tests {
                     "step {step}: {a:?} vs {b:?}"
                 );
             }
+        }
+    }
+
+    /// A square-shouldered cylinder (ε1 = 0.1, ε2 = 1): a datum 0.01 outside the middle of its
+    /// wall, or of its flat top, is 0.01 from the surface. Those parts lie within 10⁻³ rad of the
+    /// equator and pole rows (`sin(u)^0.1 = 0.5` at u = 10⁻³), where the nodes do not reach
+    /// (measured: up to 0.14 from the node seeds). From the ladder seeds the distance is within
+    /// 20 % of the truth (measured: up to 0.0115), and never larger than from the node seeds.
+    /// Not checked: the wall's band |z| < 0.15 (within 5e−12 rad of the equator) and the top's
+    /// disc of radius < 0.15 (within 1e−8 rad of the pole), where the exact solve stops
+    /// shorter (measured: 0.0224 at z = 0.02; 0.0112 at radius 0.05).
+    #[test]
+    fn ladder_seeds_find_the_wall_and_the_cap_of_a_small_exponent() {
+        let se = Superellipsoid {
+            a1: 1.0,
+            a2: 1.0,
+            a3: 2.0,
+            eps1: 0.1,
+            eps2: 1.0,
+        };
+        let m = Model::single(Primitive::Superellipsoid(se));
+        let grid = NodeGrid::new(17, 17, m.genus).unwrap();
+        let mut data = Vec::new();
+        for k in 0..12 {
+            let phi = 0.5 * k as f64;
+            let z = (0.15 + 0.06 * k as f64) * if k % 2 == 0 { 1.0 } else { -1.0 }; // on the wall
+            data.push(Vec3::new(1.01 * phi.cos(), 1.01 * phi.sin(), z));
+            let r = 0.15 + 0.05 * k as f64; // on the flat top, radius 0.15–0.7
+            data.push(Vec3::new(r * phi.cos(), r * phi.sin(), 2.01));
+        }
+        let mut plain = Vec::new();
+        correspond(
+            &m,
+            grid,
+            &data,
+            Correspondence::Surface,
+            &mut plain,
+            true,
+            None,
+        );
+        let mut refined = plain.clone();
+        refine_with_ladder(&m, grid, &data, &mut refined);
+        for (i, (p, r)) in plain.iter().zip(&refined).enumerate() {
+            let (p, r) = (p.unwrap(), r.unwrap());
+            assert!(r.dist <= p.dist, "datum {i}: {} > {}", r.dist, p.dist);
+            assert!(
+                (r.dist - 0.01).abs() < 2e-3,
+                "datum {i} at {:?}: distance {} (node seeds {})",
+                data[i],
+                r.dist,
+                p.dist
+            );
         }
     }
 }

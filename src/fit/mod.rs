@@ -546,6 +546,9 @@ pub(crate) struct Fitter<'o> {
     /// Cached median data spacing ([`view::data_spacing`]), keyed as `data_index`.
     data_spacing: Option<((usize, usize), f64)>,
     pub(crate) genus_state: genus::GenusState,
+    /// The report's attachment: every match refined by [`correspond::refine_with_ladder`], so the
+    /// reported distances are the exact closest-point distances (set by [`Self::finish`]).
+    exact: bool,
     start: Instant,
 }
 
@@ -572,6 +575,7 @@ impl<'o> Fitter<'o> {
             data_index: None,
             data_spacing: None,
             genus_state: genus::GenusState::default(),
+            exact: false,
             start,
         }
     }
@@ -646,6 +650,9 @@ impl<'o> Fitter<'o> {
             refresh,
             self.graph.as_ref().filter(|_| walk),
         );
+        if self.exact {
+            correspond::refine_with_ladder(&self.model, self.grid, data, &mut self.matches);
+        }
         let dists: Vec<f64> = self
             .matches
             .iter()
@@ -960,6 +967,8 @@ impl<'o> Fitter<'o> {
         kind: ModelKind,
         start: Instant,
     ) -> FitResult {
+        self.exact = true;
+        self.last_attach = None;
         self.attach_current(data);
         let s = norm.scale;
         let d: Vec<f64> = self
@@ -1138,7 +1147,8 @@ pub(crate) fn median(d: &[f64]) -> f64 {
 }
 
 /// Closest-point distance of every point to the surface of `model` (user units), searched from
-/// the nearest node of a 33×33 mesh.
+/// the nearest node of a 33×33 mesh and refined from its seed ladders
+/// ([`correspond::refine_with_ladder`]).
 pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
     let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
     let mut m = Vec::new();
@@ -1151,6 +1161,7 @@ pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
         true,
         None,
     );
+    correspond::refine_with_ladder(model, grid, points, &mut m);
     m.iter().map(|m| m.map_or(f64::NAN, |m| m.dist)).collect()
 }
 
