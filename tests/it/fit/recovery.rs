@@ -313,7 +313,9 @@ fn single_view_tapered_shape_recovered_from_random_poses() {
 /// the dome, and the fit closes the unseen flat base round (Chamfer 0.115); pose 1 sees the flat
 /// base and the dome only edge-on, and misses the dome's rim (2 % of the data beyond 6 σ,
 /// rms 3.8 σ); pose 5 settles with the hidden half bulged (1.6 σ, Chamfer 0.47). Started from
-/// the true model each of them reaches 0.97–1.01 σ.
+/// the true model each of them reaches 0.97–1.01 σ. Over 18 poses 13 pass since the report's
+/// distances are exact (`correspond::refine_with_ladder`; 11 before: poses 11 and 13 were fitted
+/// to 1.04 and 1.09 σ and reported at 1.59 and 4.56 σ).
 #[test]
 #[ignore = "known failure (issue 3 open): one-view bullet 3/6 (rms up to 3.8 σ, Chamfer up to 0.47 of the size)"]
 fn single_view_blend_recovered_from_random_poses() {
