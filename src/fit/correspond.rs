@@ -87,9 +87,11 @@ pub enum Solve {
     /// [`STEP_TOL`] (or an accepted one by 1e−10).
     Fitting,
     /// For a report's distances: at most [`LADDER_ITERATIONS`]; stop when a step moves the
-    /// model point by less than 1e−12 of the datum's distance from the origin (plus 1). Next to
-    /// a singular line a tiny step in (u, v) still moves the point (a flat top of ε1 = 0.1 is
-    /// within 1e−13 rad of its pole), so the fitting rule stops there too early.
+    /// model point by less than 1e−12 of the datum's distance from the origin (plus 1); each
+    /// direction damped on its own scale; a failed step followed by single-direction steps and
+    /// a pattern search on the logarithm of the offset from the singular line. Next to a
+    /// singular line a tiny step in (u, v) still moves the point (a flat top of ε1 = 0.1 is
+    /// within 1e−13 rad of its pole), so the fitting rules stop there too early.
     Exact,
 }
 
@@ -111,6 +113,8 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
     let mut e = model.tangents_in(&rot, &Uv::new(u, v));
     let mut phi = (e.x - z).norm_squared();
     let mut mu = MU_START;
+    // Exact: the pattern search's step in ln |offset| for u and v (a decade to start).
+    let mut log_step = [std::f64::consts::LN_10; 2];
     for _ in 0..iterations {
         let r = e.x - z;
         let (h11, h12, h22) = (e.xu.dot(&e.xu), e.xu.dot(&e.xv), e.xv.dot(&e.xv));
@@ -155,21 +159,35 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
         };
         let (mut nu, mut nv, mut ne, mut nphi) = try_step(du, dv);
         if exact && nphi >= phi {
-            // The joint step failed: try each direction alone (next to a singular line the
-            // linearisation in u is poor while the one in v is good, or the reverse).
-            let (lu, lv) = (
-                log_offsets(u, &[0.0, FRAC_PI_2, -FRAC_PI_2]),
-                log_offsets(v, &[0.0, FRAC_PI_2, PI, -FRAC_PI_2, -PI]),
-            );
-            let singles = [(-g1 / a, 0.0), (0.0, -g2 / d)].into_iter();
-            let logs = lu
-                .into_iter()
-                .map(|du| (du, 0.0))
-                .chain(lv.into_iter().map(|dv| (0.0, dv)));
-            for (su, sv) in singles.chain(logs) {
+            // The joint step failed: try each direction alone, then a pattern search on the
+            // logarithm of each coordinate's offset from its nearest singular line. Within
+            // `TANGENT_FLOOR` (1e−9) of the line the tangent is floored (`math::spow`), so a step
+            // of Gauss–Newton there is far too long; the offset's decades move the point.
+            let singles = [(-g1 / a, 0.0), (0.0, -g2 / d)];
+            for (su, sv) in singles {
                 let t = try_step(su, sv);
                 if t.3 < nphi.min(phi) {
                     (nu, nv, ne, nphi) = t;
+                }
+            }
+            for (k, (theta, lines)) in [(u, U_LINES.as_slice()), (v, V_LINES.as_slice())]
+                .into_iter()
+                .enumerate()
+            {
+                let mut moved = false;
+                for step in log_steps(theta, lines, log_step[k]).into_iter().flatten() {
+                    let t = if k == 0 {
+                        try_step(step, 0.0)
+                    } else {
+                        try_step(0.0, step)
+                    };
+                    if t.3 < nphi.min(phi) {
+                        (nu, nv, ne, nphi) = t;
+                        moved = true;
+                    }
+                }
+                if !moved {
+                    log_step[k] *= 0.5;
                 }
             }
         }
@@ -194,22 +212,20 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
     finish(&e, z, u, v)
 }
 
-/// Steps that scale the offset of θ from the nearest of `lines` by 0.1, 0.5, 2 and 10 (the
-/// exact solve's moves along a singular line's decades).
-fn log_offsets(theta: f64, lines: &[f64]) -> Vec<f64> {
+/// The singular lines of u: where `sin u` or `cos u` is 0.
+const U_LINES: [f64; 3] = [0.0, FRAC_PI_2, -FRAC_PI_2];
+/// The singular lines of v (±π both: v is wrapped to (−π, π]).
+const V_LINES: [f64; 5] = [0.0, FRAC_PI_2, PI, -FRAC_PI_2, -PI];
+
+/// The steps of θ that scale its offset from the nearest of `lines` by `e^{±s}`, for an offset
+/// of at most 0.2 rad (none on a line or farther from it).
+fn log_steps(theta: f64, lines: &[f64], s: f64) -> Option<[f64; 2]> {
     let c = lines
         .iter()
         .copied()
-        .min_by(|a, b| (theta - a).abs().total_cmp(&(theta - b).abs()))
-        .unwrap_or(0.0);
+        .min_by(|a, b| (theta - a).abs().total_cmp(&(theta - b).abs()))?;
     let off = theta - c;
-    if off == 0.0 || off.abs() > 0.2 {
-        return Vec::new();
-    }
-    [0.1, 0.5, 2.0, 10.0]
-        .iter()
-        .map(|f| off * f - off)
-        .collect()
+    (off != 0.0 && off.abs() <= 0.2).then(|| [off * s.exp_m1(), off * (-s).exp_m1()])
 }
 
 fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
@@ -380,8 +396,8 @@ pub fn ladder_seeds(grid: NodeGrid) -> Vec<(f64, f64)> {
     ladder_rows.chain(ladder_cols).collect()
 }
 
-/// Most Gauss–Newton iterations of [`Solve::Exact`]: next to a singular line an iteration
-/// gains about a decade of the offset.
+/// Most iterations of [`Solve::Exact`]: its pattern search halves its step on each miss, so
+/// it needs more than the fitting solve's 12.
 pub const LADDER_ITERATIONS: usize = 100;
 
 /// Improves every match by a Gauss–Newton solve from its nearest [`ladder_seeds`] seed, keeping
@@ -409,7 +425,6 @@ pub fn refine_with_ladder(
                 return;
             };
             let (u, v) = seeds[id];
-            let (u, v) = chart(model.genus, u, v);
             // Both solves, the closer kept: neither converges from every seed (measured: with the
             // exact solve alone one-view bullet pose 13 reported 1.26 σ, with both below 1.2 σ).
             for solve in [Solve::Fitting, Solve::Exact] {
@@ -470,14 +485,14 @@ mod tests {
         }
     }
 
-    /// A square-shouldered cylinder (ε1 = 0.1, ε2 = 1): a datum 0.01 outside the middle of its
-    /// wall, or of its flat top, is 0.01 from the surface. Those parts lie within 10⁻³ rad of the
-    /// equator and pole rows (`sin(u)^0.1 = 0.5` at u = 10⁻³), where the nodes do not reach
-    /// (measured: up to 0.14 from the node seeds). From the ladder seeds the distance is within
-    /// 20 % of the truth (measured: up to 0.0115), and never larger than from the node seeds.
-    /// Not checked: the wall's band |z| < 0.15 (within 5e−12 rad of the equator) and the top's
-    /// disc of radius < 0.15 (within 1e−8 rad of the pole), where the exact solve stops
-    /// shorter (measured: 0.0224 at z = 0.02; 0.0112 at radius 0.05).
+    /// A square-shouldered cylinder (ε1 = 0.1, ε2 = 1): data 0.01 outside the middle of its wall
+    /// (|z| = 0.1–1.0) or its flat top (radius 0.05–0.6) are 0.01 from the surface, to within
+    /// 5e−6 (there the wall's radius and the top's height differ from 1 and 2 by less). Those
+    /// parts lie within 10⁻³ rad of the equator and pole rows (`sin(u)^0.1 = 0.5` at
+    /// u = 10⁻³), where the nodes do not reach (measured: up to 0.35 from the node seeds). From
+    /// the ladder seeds the distance is exact to 1e−4, and never larger than from the node
+    /// seeds. The ranges end where `Angle`'s snap to a quarter turn (`SNAP_TOL` ≈ 1.8e−15 rad)
+    /// begins: `SNAP_TOL^0.1` = 0.033 of a3 up the wall, or of the radius on the top.
     #[test]
     fn ladder_seeds_find_the_wall_and_the_cap_of_a_small_exponent() {
         let se = Superellipsoid {
@@ -490,11 +505,12 @@ mod tests {
         let m = Model::single(Primitive::Superellipsoid(se));
         let grid = NodeGrid::new(17, 17, m.genus).unwrap();
         let mut data = Vec::new();
-        for k in 0..12 {
+        for k in 0..24 {
+            let t = k as f64 / 23.0;
             let phi = 0.5 * k as f64;
-            let z = (0.15 + 0.06 * k as f64) * if k % 2 == 0 { 1.0 } else { -1.0 }; // on the wall
+            let z = (0.1 + 0.9 * t) * if k % 2 == 0 { 1.0 } else { -1.0 };
             data.push(Vec3::new(1.01 * phi.cos(), 1.01 * phi.sin(), z));
-            let r = 0.15 + 0.05 * k as f64; // on the flat top, radius 0.15–0.7
+            let r = 0.05 + 0.55 * t;
             data.push(Vec3::new(r * phi.cos(), r * phi.sin(), 2.01));
         }
         let mut plain = Vec::new();
@@ -513,7 +529,7 @@ mod tests {
             let (p, r) = (p.unwrap(), r.unwrap());
             assert!(r.dist <= p.dist, "datum {i}: {} > {}", r.dist, p.dist);
             assert!(
-                (r.dist - 0.01).abs() < 2e-3,
+                (r.dist - 0.01).abs() < 1e-4,
                 "datum {i} at {:?}: distance {} (node seeds {})",
                 data[i],
                 r.dist,
