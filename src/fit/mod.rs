@@ -546,9 +546,6 @@ pub(crate) struct Fitter<'o> {
     /// Cached median data spacing ([`view::data_spacing`]), keyed as `data_index`.
     data_spacing: Option<((usize, usize), f64)>,
     pub(crate) genus_state: genus::GenusState,
-    /// The report's attachment: every match refined by [`correspond::refine_with_ladder`], so the
-    /// reported distances are the exact closest-point distances (set by [`Self::finish`]).
-    exact: bool,
     start: Instant,
 }
 
@@ -575,7 +572,6 @@ impl<'o> Fitter<'o> {
             data_index: None,
             data_spacing: None,
             genus_state: genus::GenusState::default(),
-            exact: false,
             start,
         }
     }
@@ -629,6 +625,14 @@ impl<'o> Fitter<'o> {
 
     /// Current matches with robust weights.
     pub(crate) fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
+        let nodes = self.grid.node_positions(&self.model);
+        self.update_matches(data, refresh, &nodes);
+        self.weigh(data, nodes, refresh)
+    }
+
+    /// Updates every datum's match for the current model ([`correspond::correspond_at`]);
+    /// `nodes` are the model's node positions.
+    fn update_matches(&mut self, data: &[Vec3], refresh: bool, nodes: &[Vec3]) {
         // Node mode walks from each datum's previous node; a new folding (or the first use)
         // builds the graph and answers this iteration by the k-d tree.
         let walk = self.opts.correspondence == Correspondence::Node
@@ -639,20 +643,21 @@ impl<'o> Fitter<'o> {
                     false
                 }
             };
-        let nodes = self.grid.node_positions(&self.model);
         correspond::correspond_at(
             &self.model,
             self.grid,
-            &nodes,
+            nodes,
             data,
             self.opts.correspondence,
             &mut self.matches,
             refresh,
             self.graph.as_ref().filter(|_| walk),
         );
-        if self.exact {
-            correspond::refine_with_ladder(&self.model, self.grid, data, &mut self.matches);
-        }
+    }
+
+    /// The current matches with robust weights, the genus rules' and the visibility rules'
+    /// pulls (`nodes`: the model's node positions); with `refresh`, kept as the last attachment.
+    fn weigh(&mut self, data: &[Vec3], nodes: Vec<Vec3>, refresh: bool) -> Vec<Attached> {
         let dists: Vec<f64> = self
             .matches
             .iter()
@@ -730,11 +735,19 @@ impl<'o> Fitter<'o> {
     /// [`Self::attach`] with refresh, or its last result when nothing it depends on has changed
     /// since (the model after a stage's closing attachment).
     fn attach_current(&mut self, data: &[Vec3]) -> Vec<Attached> {
-        let key = self.attach_key(data);
         match &self.last_attach {
-            Some((k, a)) if *k == key && self.matches.len() == data.len() => a.clone(),
+            Some((_, a)) if self.attach_is_current(data) => a.clone(),
             _ => self.attach(data, true),
         }
+    }
+
+    /// Whether the last attachment was computed for the current state and `data`.
+    fn attach_is_current(&self, data: &[Vec3]) -> bool {
+        self.matches.len() == data.len()
+            && self
+                .last_attach
+                .as_ref()
+                .is_some_and(|(k, _)| *k == self.attach_key(data))
     }
 
     /// The pulls of the visibility rules ([`view`]): every node farther than [`view::LEASH`]
@@ -967,9 +980,14 @@ impl<'o> Fitter<'o> {
         kind: ModelKind,
         start: Instant,
     ) -> FitResult {
-        self.exact = true;
-        self.last_attach = None;
-        self.attach_current(data);
+        // The report's matches: the last attachment's (or a fresh one), refined to the exact
+        // closest points, and kept as the attachment the standard errors are computed from.
+        let nodes = self.grid.node_positions(&self.model);
+        if !self.attach_is_current(data) {
+            self.update_matches(data, true, &nodes);
+        }
+        correspond::refine_with_ladder(&self.model, self.grid, data, &mut self.matches);
+        self.weigh(data, nodes, true);
         let s = norm.scale;
         let d: Vec<f64> = self
             .matches
