@@ -8,6 +8,8 @@ use blendfit::fit::{
 };
 use blendfit::io::model_file::{MeshResolution, ModelFile};
 use blendfit::io::{read_cloud, write_mesh, write_text};
+use blendfit::mesh::NodeGrid;
+use blendfit::model::Genus;
 use blendfit::render::{render, RenderOptions, Scene};
 use blendfit::report::{point_radius_for, Figure, FigureKind, Report, Table, TableRow};
 use blendfit::synth;
@@ -61,6 +63,10 @@ pub struct FitArgs {
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
     #[arg(long)]
     mesh: Option<PathBuf>,
+    /// Resolution NUxNV of the mesh that `--mesh` writes and `--save` records (the fitted
+    /// surface evaluated on a finer node grid than the fit's `--grid`).
+    #[arg(long, default_value = OUTPUT_MESH)]
+    mesh_resolution: String,
     /// Write the model file that `blendfit mesh` reads.
     #[arg(long)]
     save: Option<PathBuf>,
@@ -182,8 +188,21 @@ fn check_outputs(paths: &[&Option<PathBuf>], force: bool) -> Result<()> {
     Ok(())
 }
 
+/// The default output mesh resolution of `fit` (and `demo`, `experiments`): 65×65 nodes. A
+/// mesh's chord error falls as the square of its node spacing, 16× from the fitter's 17×17
+/// node mesh to 65×65 (4 034 vertices on a sphere); the 17×17 mesh of a fit is visibly faceted and adds its
+/// chord error to any mesh-to-surface distance (README, "Output mesh").
+const OUTPUT_MESH: &str = "65x65";
+
+fn output_mesh(s: &str) -> Result<(usize, usize)> {
+    let (nu, nv) = parse_res(s).context("--mesh-resolution")?;
+    NodeGrid::new(nu, nv, Genus::Zero).context("--mesh-resolution")?;
+    Ok((nu, nv))
+}
+
 pub fn fit(a: FitArgs) -> Result<()> {
     let opts = options(&a)?;
+    let mesh_res = output_mesh(&a.mesh_resolution)?;
     check_outputs(&[&a.mesh, &a.save, &a.trace], a.force)?;
     let loaded = read_cloud(&a.input)?;
     let spinner = (!a.quiet && !a.json && std::io::stderr().is_terminal()).then(|| {
@@ -207,7 +226,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
         a.mesh.as_deref(),
         a.save.as_deref(),
         a.trace.as_deref(),
-        opts.grid,
+        mesh_res,
         a.force,
     )?;
     if let Some(dir) = &a.report {
@@ -232,20 +251,15 @@ fn write_outputs(
     mesh: Option<&Path>,
     save: Option<&Path>,
     trace: Option<&Path>,
-    grid: (usize, usize),
+    (nu, nv): (usize, usize),
     force: bool,
 ) -> Result<()> {
     if let Some(p) = mesh {
-        write_mesh(p, &r.grid.to_trimesh(&r.model), force)?;
+        let grid = NodeGrid::new(nu, nv, r.grid.genus()).context("--mesh-resolution")?;
+        write_mesh(p, &grid.to_trimesh(&r.model), force)?;
     }
     if let Some(p) = save {
-        let f = ModelFile::new(
-            r.model.clone(),
-            MeshResolution {
-                nu: grid.0,
-                nv: grid.1,
-            },
-        );
+        let f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
         write_text(p, &f.to_json(), force)?;
     }
     if let Some(p) = trace {
@@ -324,7 +338,7 @@ pub fn demo(a: DemoArgs) -> Result<()> {
         Some(&a.output.join("fit.obj")),
         Some(&a.output.join("fit.json")),
         Some(&a.output.join("trace.jsonl")),
-        opts.grid,
+        output_mesh(OUTPUT_MESH)?,
         a.force,
     )?;
     write_text(
@@ -458,7 +472,7 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
             Some(&a.output.join(format!("{stem}.obj"))),
             Some(&a.output.join(format!("{stem}.json"))),
             Some(&a.output.join(format!("{stem}.trace.jsonl"))),
-            e.grid,
+            output_mesh(OUTPUT_MESH)?,
             a.force,
         )?;
         let title = format!(

@@ -93,10 +93,56 @@ fn gallery_mesh_sample_fit_json_round_trip() {
         .unwrap()
         .iter()
         .any(|p| p["name"] == "s2.a1" && p["std_error"].is_number()));
-    // The saved model is what `mesh` reads.
-    assert!(run(&["mesh", &save, "-o", &format!("{ds}/again.ply")])
+    // The saved model is what `mesh` reads, at the resolution `--mesh` wrote: the same file.
+    assert!(run(&["mesh", &save, "-o", &format!("{ds}/again.obj")])
         .status
         .success());
+    let fit_mesh = std::fs::read_to_string(format!("{ds}/fit.obj")).unwrap();
+    assert_eq!(
+        fit_mesh,
+        std::fs::read_to_string(format!("{ds}/again.obj")).unwrap()
+    );
+    // The default output mesh is 65x65 nodes: (65 - 2) * 64 + 2 vertices on a sphere fold.
+    let vertices = fit_mesh.lines().filter(|l| l.starts_with("v ")).count();
+    assert_eq!(vertices, 63 * 64 + 2);
+}
+
+#[test]
+fn fit_mesh_resolution_sets_the_written_mesh() {
+    let d = scratch("mesh_resolution");
+    let ds = d.to_str().unwrap();
+    assert!(run(&["gallery", "-o", ds]).status.success());
+    let pts = format!("{ds}/pts.ply");
+    let sample = ["sample", &format!("{ds}/sphere.json"), "-o", &pts];
+    assert!(
+        run(&[&sample[..], &["--points", "400", "--seed", "1"]].concat())
+            .status
+            .success()
+    );
+    let mesh = format!("{ds}/fit.obj");
+    let fit = ["fit", &pts, "--model", "se", "--quiet", "--mesh", &mesh];
+    let out = run(&[&fit[..], &["--mesh-resolution", "9x12"]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&mesh).unwrap();
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("v ")).count(),
+        7 * 11 + 2
+    );
+    for bad in ["2x2", "9", "axb"] {
+        let out = run(&[&fit[..], &["--force", "--mesh-resolution", bad]].concat());
+        assert!(!out.status.success(), "--mesh-resolution {bad} must fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--mesh-resolution"), "{bad}: {err}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(&mesh).unwrap(),
+        text,
+        "kept on error"
+    );
 }
 
 #[test]
