@@ -20,11 +20,19 @@ fn run(args: &[&str]) -> std::process::Output {
     bin().args(args).output().expect("binary runs")
 }
 
+/// A fresh scratch folder holding the gallery's model files and meshes.
+fn gallery_in(name: &str) -> PathBuf {
+    let d = scratch(name);
+    assert!(run(&["gallery", "-o", d.to_str().unwrap()])
+        .status
+        .success());
+    d
+}
+
 #[test]
 fn gallery_mesh_sample_fit_json_round_trip() {
-    let d = scratch("round_trip");
+    let d = gallery_in("round_trip");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let model = format!("{ds}/bullet.json");
     for ext in ["obj", "ply", "stl", "glb"] {
         let out = run(&[
@@ -109,9 +117,8 @@ fn gallery_mesh_sample_fit_json_round_trip() {
 
 #[test]
 fn fit_mesh_resolution_sets_the_written_mesh() {
-    let d = scratch("mesh_resolution");
+    let d = gallery_in("mesh_resolution");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let pts = format!("{ds}/pts.ply");
     let sample = ["sample", &format!("{ds}/sphere.json"), "-o", &pts];
     assert!(
@@ -147,9 +154,8 @@ fn fit_mesh_resolution_sets_the_written_mesh() {
 
 #[test]
 fn outputs_are_not_overwritten_without_force() {
-    let d = scratch("force");
+    let d = gallery_in("force");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let target = format!("{ds}/sphere.obj");
     let before = std::fs::read(&target).unwrap();
     let out = run(&["mesh", &format!("{ds}/box.json"), "-o", &target]);
@@ -231,9 +237,8 @@ fn demo_runs_without_input_and_writes_a_report() {
 
 #[test]
 fn plot_and_render_commands() {
-    let d = scratch("pictures");
+    let d = gallery_in("pictures");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let out = run(&[
         "plot",
         &format!("{ds}/bullet.json"),
@@ -352,9 +357,8 @@ fn experiments_quick_writes_an_index_and_one_report_per_fit() {
 
 #[test]
 fn fit_report_flag_writes_the_sequence() {
-    let d = scratch("fit_report");
+    let d = gallery_in("fit_report");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let pts = format!("{ds}/pts.ply");
     assert!(run(&[
         "sample",
@@ -400,9 +404,8 @@ fn fit_report_flag_writes_the_sequence() {
 
 #[test]
 fn time_and_iteration_limits_end_a_fit_and_are_reported() {
-    let d = scratch("limits");
+    let d = gallery_in("limits");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let pts = format!("{ds}/pts.ply");
     assert!(run(&[
         "sample",
@@ -456,9 +459,8 @@ fn time_and_iteration_limits_end_a_fit_and_are_reported() {
 /// `fit::restart`, the recovery and real-scan tests); an unknown switch is refused.
 #[test]
 fn visibility_and_restart_switches_are_accepted() {
-    let d = scratch("switches");
+    let d = gallery_in("switches");
     let ds = d.to_str().unwrap();
-    assert!(run(&["gallery", "-o", ds]).status.success());
     let pts = format!("{ds}/box.ply");
     assert!(run(&[
         "sample",
