@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 pub struct FitArgs {
     /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj or .stl.
     input: PathBuf,
-    /// Model: se, se+se, se+st or auto (all three, the lowest BIC kept).
+    /// Model: se, se+se, se+st or auto (all three, the lowest BIC kept; see the README).
     #[arg(long, default_value = "auto")]
     model: String,
     /// Solver: lm (Levenberg–Marquardt) or dynamics (the paper's adaptive Euler).
@@ -295,9 +295,12 @@ pub fn print_summary(r: &FitReport, name: &str) {
     }
     for c in &r.candidates {
         println!(
-            "  candidate {:<6} genus {} rms {:.6}  params {:>2}  BIC {:.1}",
-            c.model, c.genus, c.rms, c.parameters, c.bic
+            "  candidate {:<6} genus {} rms {:.6}  two-sided {:.6}  params {:>2}  bic {:.1}  two_sided_bic {:.1}",
+            c.model, c.genus, c.rms, c.two_sided, c.parameters, c.bic, c.two_sided_bic
         );
+    }
+    if let Some(by) = &r.selected_by {
+        println!("  kept the lowest {by} (README: `selected_by`)");
     }
     println!(
         "  {:<18} {:>14} {:>12}  unit",

@@ -121,7 +121,33 @@ pub struct FitResult {
     pub report: FitReport,
     /// One record per iteration.
     pub trace: Vec<TraceRecord>,
+    /// How the model and the data cover each other at the end.
+    pub coverage: Coverage,
 }
+
+/// How a fitted model and its data cover each other (input units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coverage {
+    /// Mean distance from a datum to the model (the report's `rms` is the root mean square).
+    pub data_to_surface: f64,
+    /// Mean distance from the model's surface to the nearest datum, area-weighted
+    /// ([`view::surface_to_data`] on a 33×33 node mesh of the model).
+    pub surface_to_data: f64,
+    /// Length of the mean outward normal at the data's matches ([`view::view_strength`]): about 0
+    /// for a scan seen all round, above [`view::VIEW_MIN`] for one view.
+    pub view_strength: f64,
+}
+
+impl Coverage {
+    /// The symmetric mean distance between data and model, `(data_to_surface +
+    /// surface_to_data) / 2` (a Chamfer distance between the data and the model's surface).
+    pub fn two_sided(&self) -> f64 {
+        0.5 * (self.data_to_surface + self.surface_to_data)
+    }
+}
+
+/// Node mesh resolution of [`Coverage::surface_to_data`].
+const COVERAGE_MESH: usize = 33;
 
 /// Fits `cloud` with `opts`. Deterministic for a given input and seed.
 pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
@@ -987,6 +1013,7 @@ impl<'o> Fitter<'o> {
             self.update_matches(data, true, &nodes);
         }
         correspond::refine_with_ladder(&self.model, self.grid, data, &mut self.matches);
+        let normals = self.grid.trimesh_at(nodes.clone()).normals;
         self.weigh(data, nodes, true);
         let s = norm.scale;
         let d: Vec<f64> = self
@@ -995,6 +1022,17 @@ impl<'o> Fitter<'o> {
             .map(|m| m.map_or(0.0, |m| m.dist) * s)
             .collect();
         let n = d.len() as f64;
+        let coverage = {
+            let fine = NodeGrid::new(COVERAGE_MESH, COVERAGE_MESH, self.model.genus)
+                .expect("a valid resolution")
+                .to_trimesh(&self.model);
+            let index = self.data_index(data);
+            Coverage {
+                data_to_surface: d.iter().sum::<f64>() / n.max(1.0),
+                surface_to_data: view::surface_to_data(&fine, &index) * s,
+                view_strength: view::view_strength(self.grid, &normals, &self.matches),
+            }
+        };
         let mse = d.iter().map(|x| x * x).sum::<f64>() / n;
         let rms = mse.sqrt();
         let diag = bbox_diagonal(cloud.points());
@@ -1045,12 +1083,14 @@ impl<'o> Fitter<'o> {
                 .collect(),
             genus_events: self.events.clone(),
             candidates: Vec::new(),
+            selected_by: None,
         };
         FitResult {
             model: user,
             grid: self.grid,
             report,
             trace,
+            coverage,
         }
     }
 
@@ -1200,8 +1240,20 @@ pub fn bbox_diagonal(p: &[Vec3]) -> f64 {
 
 pub mod select {
     //! `--model auto`: fit `se`, `se+se` and `se+st`, keep the lowest Bayesian information
-    //! criterion `BIC = m ln(mean r²) + p ln m` (m points, p = the paper's shape-parameter count),
-    //! which charges each extra parameter ln m against the likelihood gain. The default model.
+    //! criterion `BIC = m ln(e²) + p ln m` (m points, p = the paper's shape-parameter count),
+    //! which charges each extra parameter ln m against the gain in the error e. The default
+    //! model.
+    //!
+    //! The error e is the RMS of the data-to-model distances on a one-view scan, and the
+    //! two-sided distance ([`Coverage::two_sided`]: the mean of the data-to-model and the
+    //! model-to-data distances) on a scan that every candidate sees as all round
+    //! ([`Coverage::view_strength`] ≤ [`view::VIEW_MIN`]). The data-to-model error cannot see
+    //! model surface that no datum supports (a brim, an inward fold, a blend's second component
+    //! grown where no data are); on a scan seen all round every part of the true surface has
+    //! data near it, so the two-sided distance charges for such surface, while on one view the
+    //! hidden side has no data by nature. Measured on the 9 full YCB scans (Chamfer of the
+    //! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (README,
+    //! `selected_by`).
 
     use super::*;
 
@@ -1235,12 +1287,11 @@ pub mod select {
             }
         }
         let m = cloud.len() as f64;
-        let bic = |r: &FitResult| {
-            m * (r.report.rms * r.report.rms / (norm.scale * norm.scale))
-                .max(1e-300)
-                .ln()
-                + r.report.shape_parameters as f64 * m.ln()
+        // The BIC of an error figure e (input units) for a candidate with p shape parameters.
+        let bic_of = |e: f64, p: usize| {
+            m * (e * e / (norm.scale * norm.scale)).max(1e-300).ln() + p as f64 * m.ln()
         };
+        let bic = |r: &FitResult| bic_of(r.report.rms, r.report.shape_parameters);
         let candidates: Vec<CandidateReport> = results
             .iter()
             .map(|r| CandidateReport {
@@ -1249,10 +1300,17 @@ pub mod select {
                 rms: r.report.rms,
                 parameters: r.report.shape_parameters,
                 bic: bic(r),
+                two_sided: r.coverage.two_sided(),
+                two_sided_bic: bic_of(r.coverage.two_sided(), r.report.shape_parameters),
+                surface_to_data: r.coverage.surface_to_data,
             })
             .collect();
+        let all_round = results
+            .iter()
+            .all(|r| r.coverage.view_strength <= view::VIEW_MIN);
+        let score = |c: &CandidateReport| if all_round { c.two_sided_bic } else { c.bic };
         let best = (0..results.len())
-            .min_by(|&a, &b| candidates[a].bic.total_cmp(&candidates[b].bic))
+            .min_by(|&a, &b| score(&candidates[a]).total_cmp(&score(&candidates[b])))
             .expect("at least one candidate");
         let mut chosen = results.swap_remove(best);
         chosen.report.iterations += results.iter().map(|r| r.report.iterations).sum::<usize>();
@@ -1260,6 +1318,7 @@ pub mod select {
             chosen.report.stop_reason = reason;
         }
         chosen.report.candidates = candidates;
+        chosen.report.selected_by = Some(if all_round { "two_sided_bic" } else { "bic" }.into());
         chosen.report.seconds = start.elapsed().as_secs_f64();
         chosen
     }

@@ -12,7 +12,8 @@ pub enum ModelKind {
     SeSe,
     /// Supertoroid + superellipsoid blend (`se+st`), genus 0 at the start.
     SeSt,
-    /// Fit the candidates and keep the one with the lowest BIC (see [`crate::fit::select`]).
+    /// Fit the candidates and keep the one with the lowest BIC, of the two-sided data↔model
+    /// distance on a scan seen all round and of the RMS on one view (see [`crate::fit::select`]).
     Auto,
 }
 
@@ -91,8 +92,9 @@ pub struct OptionError {
 #[non_exhaustive]
 pub struct FitOptions {
     /// Model family. Default value: `auto` (each family fitted, the lowest BIC kept): on the 18
-    /// YCB scans its fits are closer to the full true surface than `se+se`'s (Chamfer mean
-    /// 1.92 % against 2.46 % of the diagonal), and only its `se+st` candidate can give a scan
+    /// YCB scans its fits are closer to the full true surface than `se+se`'s (Chamfer of the
+    /// 65×65 output mesh, mean 1.41 % against 2.38 % of the diagonal), and only its `se+st`
+    /// candidate can give a scan
     /// of a ring genus 1 (one-view gallery rings, 5 views × 3 seeds: 24 of 30), for 2–10× the
     /// time (real scans 2.9 s against 1.55 s on average; the 2k bench 1.1 s against 0.12 s).
     pub model: ModelKind,

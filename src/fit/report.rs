@@ -75,6 +75,15 @@ pub struct CandidateReport {
     pub parameters: usize,
     /// Bayesian information criterion `m ln(mean r²) + p ln m`.
     pub bic: f64,
+    /// Symmetric mean distance between the data and the model's surface, input units
+    /// ([`crate::fit::Coverage::two_sided`]).
+    pub two_sided: f64,
+    /// The BIC with `two_sided` for the RMS, `m ln(two_sided²) + p ln m`: what `auto` chooses
+    /// by on a scan seen all round.
+    pub two_sided_bic: f64,
+    /// Mean distance from the model's surface to the nearest datum, input units
+    /// ([`crate::fit::Coverage::surface_to_data`]).
+    pub surface_to_data: f64,
 }
 
 /// The fit report (`--json` prints it).
@@ -124,6 +133,10 @@ pub struct FitReport {
     /// Candidates (auto only).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<CandidateReport>,
+    /// The candidates' field `auto` chose by (auto only): `two_sided_bic` on a scan seen all
+    /// round, `bic` on one view.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selected_by: Option<String>,
 }
 
 /// One line of `--trace`: the state after one iteration.

@@ -106,21 +106,55 @@ pub struct View {
 /// The view of a one-view scan: the mean of the outward node normals nearest to each datum's
 /// match, if its length exceeds [`VIEW_MIN`]; `None` for scans seen all round (or no matches).
 pub fn estimate(grid: NodeGrid, normals: &[Vec3], matches: &[Option<Match>]) -> Option<View> {
+    let mean = mean_normal(grid, normals, matches)?;
+    let strength = mean.norm();
+    (strength > VIEW_MIN && strength.is_finite()).then(|| View {
+        dir: mean / strength,
+        strength,
+    })
+}
+
+/// The mean of the outward node normals nearest to each datum's match (None without matches).
+fn mean_normal(grid: NodeGrid, normals: &[Vec3], matches: &[Option<Match>]) -> Option<Vec3> {
     let (sum, n) = matches
         .iter()
         .flatten()
         .fold((Vec3::zeros(), 0usize), |(s, n), m| {
             (s + normals[grid.nearest_node(m.u, m.v)], n + 1)
         });
-    if n == 0 {
-        return None;
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Length of the mean outward node normal at the data's matches (see [`estimate`]): about 0
+/// for a scan seen all round, 2/3 for a sphere seen from one side; 0 without matches.
+pub fn view_strength(grid: NodeGrid, normals: &[Vec3], matches: &[Option<Match>]) -> f64 {
+    mean_normal(grid, normals, matches)
+        .map(|m| m.norm())
+        .filter(|s| s.is_finite())
+        .unwrap_or(0.0)
+}
+
+/// Mean distance from the model's surface to the nearest datum, area-weighted: over the faces of
+/// `mesh`, `Σ A_f d(c_f) / Σ A_f` with c_f the face's centroid. The other half of a Chamfer
+/// distance between data and model: surface the data do not support (a brim, a fold, a second
+/// component grown where no datum is) raises it, while the data-to-model distance cannot see it.
+pub fn surface_to_data(mesh: &crate::mesh::TriMesh, index: &PointIndex) -> f64 {
+    let (mut sum, mut area) = (0.0, 0.0);
+    for f in &mesh.faces {
+        let [a, b, c] = f.map(|k| mesh.vertices[k as usize]);
+        let w = 0.5 * (b - a).cross(&(c - a)).norm();
+        if let Some((_, d2)) = index.nearest(&((a + b + c) / 3.0)) {
+            if w.is_finite() && d2.is_finite() {
+                sum += w * d2.sqrt();
+                area += w;
+            }
+        }
     }
-    let mean = sum / n as f64;
-    let strength = mean.norm();
-    (strength > VIEW_MIN && strength.is_finite()).then(|| View {
-        dir: mean / strength,
-        strength,
-    })
+    if area > 0.0 {
+        sum / area
+    } else {
+        0.0
+    }
 }
 
 /// Median distance from a datum to its nearest other datum (the upper median; 0 for fewer than
@@ -214,6 +248,25 @@ pub fn far_node_pulls(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Data covering the upper half of a unit sphere densely: the lower half's distance to the
+    /// nearest datum is the chord to the equator at the same azimuth, `2 sin(φ/2)` at latitude
+    /// −φ, whose area mean over the lower half is `2∫₀^{π/2} sin(φ/2) cos φ dφ = (4/3)(√2 − 1)`;
+    /// with the upper half at ≈ 0 the mean is `(2/3)(√2 − 1)` = 0.2761. All round it is ≈ 0
+    /// (below 0.01: the data spacing is about 0.02).
+    #[test]
+    fn surface_to_data_sees_the_surface_no_datum_supports() {
+        let (m, _, _) = unit_sphere();
+        let mesh = NodeGrid::new(65, 65, crate::model::Genus::Zero)
+            .unwrap()
+            .to_trimesh(&m);
+        let all = points(synth::sample_surface(&m, 40_000, 0.0, 1).unwrap());
+        let upper: Vec<Vec3> = all.iter().copied().filter(|p| p.z >= 0.0).collect();
+        let half = surface_to_data(&mesh, &PointIndex::new(&upper));
+        let whole = surface_to_data(&mesh, &PointIndex::new(&all));
+        assert!((half - 0.2761).abs() < 0.01, "half sphere: {half}");
+        assert!(whole < 0.01, "whole sphere: {whole}");
+    }
     use crate::fit::correspond::{correspond, Match};
     use crate::fit::Correspondence;
     use crate::mesh::TriMesh;

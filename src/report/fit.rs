@@ -493,13 +493,18 @@ fn tables(result: &FitResult) -> Vec<Table> {
     }
     if !rep.candidates.is_empty() {
         out.push(Table {
-            title: "Candidates (--model auto, lowest BIC kept)".into(),
+            title: format!(
+                "Candidates (--model auto, lowest {} kept)",
+                rep.selected_by.as_deref().unwrap_or("bic")
+            ),
             header: vec![
                 "model".into(),
                 "genus".into(),
                 "RMS (input units)".into(),
+                "two-sided (input units)".into(),
                 "shape parameters".into(),
-                "BIC".into(),
+                "bic".into(),
+                "two_sided_bic".into(),
             ],
             rows: rep
                 .candidates
@@ -509,8 +514,10 @@ fn tables(result: &FitResult) -> Vec<Table> {
                         c.model.clone(),
                         c.genus.to_string(),
                         format!("{:.6}", c.rms),
+                        format!("{:.6}", c.two_sided),
                         c.parameters.to_string(),
                         format!("{:.1}", c.bic),
+                        format!("{:.1}", c.two_sided_bic),
                     ])
                 })
                 .collect(),

@@ -1,4 +1,5 @@
-//! `--model auto` (the default): every family is fitted and the lowest BIC is kept.
+//! `--model auto` (the default): every family is fitted and the lowest BIC is kept (of the
+//! two-sided distance on a scan seen all round, of the RMS on one view).
 
 use super::scan;
 use blendfit::fit::{fit, FitOptions, FitResult};
@@ -6,13 +7,40 @@ use blendfit::gallery::by_name;
 use blendfit::model::Model;
 use blendfit::primitive::{Primitive, Superellipsoid};
 
-/// The report lists the three families, each with a finite BIC, and the chosen one has the
-/// least; the limits of the fit hold for the three together.
-fn assert_lowest_bic_kept(r: &FitResult) {
+/// The report lists the three families, each with finite figures, and the chosen one has the
+/// least of the criterion the report names (`selected_by`): `two_sided_bic` for a scan seen all
+/// round, `bic` for one view; `all_round` says which the scan is, when the test knows.
+fn assert_lowest_criterion_kept(r: &FitResult, all_round_expected: Option<bool>) {
     let c = &r.report.candidates;
     assert_eq!(c.len(), 3, "{c:?}");
-    assert!(c.iter().all(|c| c.bic.is_finite() && c.rms.is_finite()));
-    let best = c.iter().min_by(|a, b| a.bic.total_cmp(&b.bic)).unwrap();
+    assert!(c.iter().all(|c| {
+        [
+            c.bic,
+            c.rms,
+            c.two_sided,
+            c.two_sided_bic,
+            c.surface_to_data,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }));
+    let by = r.report.selected_by.as_deref();
+    assert!(matches!(by, Some("bic" | "two_sided_bic")), "{by:?}");
+    let all_round = by == Some("two_sided_bic");
+    if let Some(want) = all_round_expected {
+        assert_eq!(by == Some("two_sided_bic"), want, "selected by {by:?}");
+    }
+    let score = |c: &blendfit::fit::report::CandidateReport| {
+        if all_round {
+            c.two_sided_bic
+        } else {
+            c.bic
+        }
+    };
+    let best = c
+        .iter()
+        .min_by(|a, b| score(a).total_cmp(&score(b)))
+        .unwrap();
     assert_eq!(best.model, r.report.model, "{c:?}");
     assert_eq!(best.genus, r.report.genus, "{c:?}");
 }
@@ -29,7 +57,7 @@ fn auto_keeps_a_single_superellipsoid_for_its_scan() {
         eps2: 0.8,
     }));
     let r = fit(&scan(&truth, 2000, None, 0.005, 4), &FitOptions::DEFAULT).unwrap();
-    assert_lowest_bic_kept(&r);
+    assert_lowest_criterion_kept(&r, Some(true));
     assert_eq!(r.report.model, "se");
 }
 
@@ -42,7 +70,7 @@ fn auto_gives_a_ring_genus_one() {
         &FitOptions::DEFAULT,
     )
     .unwrap();
-    assert_lowest_bic_kept(&r);
+    assert_lowest_criterion_kept(&r, Some(true));
     assert_eq!((r.report.model.as_str(), r.report.genus), ("se+st", 1));
 }
 
@@ -66,10 +94,11 @@ fn auto_gives_most_one_view_rings_genus_one() {
             let cloud = scan(&by_name(name).unwrap(), 2000, Some(v), 0.005, 3);
             let r = fit(&cloud, &FitOptions::DEFAULT).unwrap();
             eprintln!(
-                "{name} view {v:?}: {} genus {}",
-                r.report.model, r.report.genus
+                "{name} view {v:?}: {} genus {}, selected by {:?}",
+                r.report.model, r.report.genus, r.report.selected_by
             );
-            assert_lowest_bic_kept(&r);
+            // Seen from above, a ring shows both its outer and inner walls: either criterion.
+            assert_lowest_criterion_kept(&r, None);
             rings.push(r.report.genus == 1);
         }
     }
@@ -90,6 +119,8 @@ fn auto_keeps_one_view_genus_zero_objects_genus_zero() {
         for (view, seed) in [(near, 3), (oblique, 8)] {
             let cloud = scan(&by_name(name).unwrap(), 1500, Some(view), 0.005, seed);
             let r = fit(&cloud, &FitOptions::DEFAULT).unwrap();
+            // One view of a convex shape: chosen by BIC (the model's hidden side has no data).
+            assert_lowest_criterion_kept(&r, Some(false));
             if r.report.genus != 0 {
                 tori.push(format!("{name} {view:?} seed {seed}: {}", r.report.model));
             }
