@@ -190,8 +190,8 @@ fn check_outputs(paths: &[&Option<PathBuf>], force: bool) -> Result<()> {
 
 /// The default output mesh resolution of `fit` (and `demo`, `experiments`): 65×65 nodes. A
 /// mesh's chord error falls as the square of its node spacing, 16× from the fitter's 17×17
-/// node mesh to 65×65 (4 034 vertices on a sphere); the 17×17 mesh of a fit is visibly faceted and adds its
-/// chord error to any mesh-to-surface distance (README, "Output mesh").
+/// node mesh to 65×65 (4 034 vertices on a sphere); the 17×17 mesh of a fit is visibly
+/// faceted and adds its chord error to any mesh-to-surface distance (README, "Output mesh").
 const OUTPUT_MESH: &str = "65x65";
 
 fn output_mesh(s: &str) -> Result<(usize, usize)> {

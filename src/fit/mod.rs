@@ -1013,7 +1013,7 @@ impl<'o> Fitter<'o> {
             self.update_matches(data, true, &nodes);
         }
         correspond::refine_with_ladder(&self.model, self.grid, data, &mut self.matches);
-        let normals = self.grid.trimesh_at(nodes.clone()).normals;
+        let normals = crate::mesh::vertex_normals(&nodes, &self.grid.faces());
         self.weigh(data, nodes, true);
         let s = norm.scale;
         let d: Vec<f64> = self

@@ -73,13 +73,13 @@ pub struct CandidateReport {
     pub rms: f64,
     /// Number of shape parameters counted (paper's "# Parm": q_s1, q_s2, q_b).
     pub parameters: usize,
-    /// Bayesian information criterion `m ln(mean r²) + p ln m`.
+    /// Bayesian information criterion `m ln(mean r²/S²) + p ln m` (S the RMS radius of the data).
     pub bic: f64,
     /// Symmetric mean distance between the data and the model's surface, input units
     /// ([`crate::fit::Coverage::two_sided`]).
     pub two_sided: f64,
-    /// The BIC with `two_sided` for the RMS, `m ln(two_sided²) + p ln m`: what `auto` chooses
-    /// by on a scan seen all round.
+    /// The BIC with `two_sided` for the RMS, `m ln(two_sided²/S²) + p ln m`: what `auto`
+    /// chooses by on a scan seen all round.
     pub two_sided_bic: f64,
     /// Mean distance from the model's surface to the nearest datum, input units
     /// ([`crate::fit::Coverage::surface_to_data`]).

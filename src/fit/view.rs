@@ -248,6 +248,12 @@ pub fn far_node_pulls(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fit::correspond::{correspond, Match};
+    use crate::fit::Correspondence;
+    use crate::mesh::TriMesh;
+    use crate::model::{Genus, Model};
+    use crate::primitive::{Primitive, Superellipsoid};
+    use crate::synth;
 
     /// Data covering the upper half of a unit sphere densely: the lower half's distance to the
     /// nearest datum is the chord to the equator at the same azimuth, `2 sin(φ/2)` at latitude
@@ -257,9 +263,7 @@ mod tests {
     #[test]
     fn surface_to_data_sees_the_surface_no_datum_supports() {
         let (m, _, _) = unit_sphere();
-        let mesh = NodeGrid::new(65, 65, crate::model::Genus::Zero)
-            .unwrap()
-            .to_trimesh(&m);
+        let mesh = NodeGrid::new(65, 65, Genus::Zero).unwrap().to_trimesh(&m);
         let all = points(synth::sample_surface(&m, 40_000, 0.0, 1).unwrap());
         let upper: Vec<Vec3> = all.iter().copied().filter(|p| p.z >= 0.0).collect();
         let half = surface_to_data(&mesh, &PointIndex::new(&upper));
@@ -267,12 +271,6 @@ mod tests {
         assert!((half - 0.2761).abs() < 0.01, "half sphere: {half}");
         assert!(whole < 0.01, "whole sphere: {whole}");
     }
-    use crate::fit::correspond::{correspond, Match};
-    use crate::fit::Correspondence;
-    use crate::mesh::TriMesh;
-    use crate::model::{Genus, Model};
-    use crate::primitive::{Primitive, Superellipsoid};
-    use crate::synth;
 
     fn unit_sphere() -> (Model, NodeGrid, TriMesh) {
         let m = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
