@@ -98,6 +98,17 @@ impl BlendFunction {
         Self::new(vec![value; l + 1], knots)
     }
 
+    /// The linear ramp α(u) = (u + π/2)/π (0 at the lower end, 1 at the upper) with L uniform
+    /// knots: each control value c_i is the ramp at its Greville abscissa ([`Self::greville`]),
+    /// and a quadratic B-spline with such controls reproduces a linear function exactly.
+    pub fn linear(l: usize) -> Result<Self, BlendError> {
+        let mut f = Self::constant(l, 0.0)?;
+        for (i, g) in f.greville().into_iter().enumerate() {
+            f.set_control(i, (g + FRAC_PI_2) / std::f64::consts::PI);
+        }
+        Ok(f)
+    }
+
     /// A blending function from L + 1 control values and L knots (validated).
     pub fn new(controls: Vec<f64>, knots: Vec<f64>) -> Result<Self, BlendError> {
         let f = Self { controls, knots };

@@ -60,6 +60,10 @@ pub struct FitArgs {
     /// the README).
     #[arg(long)]
     no_restarts: bool,
+    /// For `se+se`, do not also fit from the `se` fit split into a blend (the nested start, see
+    /// the README).
+    #[arg(long)]
+    no_nested_start: bool,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
     #[arg(long)]
     mesh: Option<PathBuf>,
@@ -167,6 +171,7 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
         .with_sparse_point_removal(!a.keep_sparse)
         .with_visibility(!a.no_visibility)
         .with_restarts(!a.no_restarts)
+        .with_nested_start(!a.no_nested_start)
         .with_knots(a.knots)?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {

@@ -7,7 +7,7 @@
 //! with semi-axes `√3·σ` along the principal directions (exact for uniform samples of an
 //! ellipsoid's surface seen as a sphere); the fitter keeps the best after a subset fit.
 
-use crate::blend::Shape;
+use crate::blend::{BlendFunction, Shape};
 use crate::math::{Mat3, Vec3};
 use crate::model::Model;
 use crate::primitive::Primitive;
@@ -131,6 +131,28 @@ pub fn candidate_frames(
     out
 }
 
+/// The nested start of `se+se`: the blend that is exactly the fitted single superellipsoid
+/// `single`, with s1 = s2 = its primitive and α the linear ramp ([`BlendFunction::linear`], L =
+/// `knots`). `α s + (1 − α) s = s` at every (u, v) whatever α, so the blend starts on the single
+/// fit's surface (pose and deformation kept); the ramp gives the two components different
+/// weights along u (s1 towards u = π/2, s2 towards −π/2), so the data's pulls separate them where
+/// one primitive does not fit. `None` when `single` is already a blend or `knots` is not a valid
+/// knot count.
+pub fn nested_blend(single: &Model, knots: usize) -> Option<Model> {
+    let Shape::Single { s1 } = &single.shape else {
+        return None;
+    };
+    let alpha = BlendFunction::linear(knots).ok()?;
+    Some(Model {
+        shape: Shape::Blend {
+            s1: *s1,
+            s2: *s1,
+            alpha,
+        },
+        ..single.clone()
+    })
+}
+
 /// Sets the sizes a1..a3 of the component that the rough stage fits (s2 of a blend, s1 otherwise).
 pub fn set_rough_sizes(m: &mut Model, a: [f64; 3]) {
     let set = |p: &mut Primitive| {
@@ -141,5 +163,45 @@ pub fn set_rough_sizes(m: &mut Model, a: [f64; 3]) {
     match &mut m.shape {
         Shape::Single { s1 } => set(s1),
         Shape::Blend { s2, .. } => set(s2),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitive::Uv;
+    use crate::tests::fd::{random_deform, random_pose, random_se, rng};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    /// Closed form: s1 = s2 = s gives α s + (1 − α) s = s, so the nested blend is the single
+    /// model's surface at every (u, v), with and without a global deformation, for any pose.
+    #[test]
+    fn the_nested_blend_is_the_single_model() {
+        let mut r = rng(31);
+        for trial in 0..20 {
+            let mut single = Model::single(Primitive::Superellipsoid(random_se(&mut r)));
+            single.pose = random_pose(&mut r);
+            single.deformation = (trial % 2 == 0).then(|| random_deform(&mut r));
+            let blend = nested_blend(&single, 9).unwrap();
+            blend.check().unwrap();
+            for i in 0..=12 {
+                for j in 0..12 {
+                    let uv = Uv::new(
+                        -FRAC_PI_2 + PI * i as f64 / 12.0,
+                        -PI + 2.0 * PI * j as f64 / 12.0,
+                    );
+                    let (a, b) = (blend.position(&uv), single.position(&uv));
+                    assert!((a - b).norm() < 1e-12 * (1.0 + b.norm()), "{a} vs {b}");
+                }
+            }
+            assert!(
+                nested_blend(&blend, 9).is_none(),
+                "a blend is not nested again"
+            );
+            assert!(
+                nested_blend(&single, 1).is_none(),
+                "L = 1 is no blending function"
+            );
+        }
     }
 }

@@ -7,6 +7,8 @@
 //!    then `shape` (everything) for all starts of `se` and `se+st`, or for the
 //!    [`SHAPE_STARTS`] `se+se` starts with the lowest robust subset RMS;
 //! 3. keep the candidate with the lowest robust subset RMS and run `final` with all data;
+//!    for `se+se` also fit the nested start (the `se` fit split into a blend, [`init::nested_blend`])
+//!    through `final`, and keep it when it explains the data better ([`nested_start`]);
 //! 4. map back to user units, compute error figures and standard errors.
 //!
 //! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
@@ -239,7 +241,7 @@ pub fn refit(
 }
 
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
-/// all the data. A fit that ends poor ([`restart::is_poor`]) is fitted again with plain springs
+/// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says). A fit that ends poor ([`restart::is_poor`]) is fitted again with plain springs
 /// before `final` ([`Coarse::Plain`]), and that fit is kept when it is better on all the data
 /// by both measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
 /// `auto`, whose comparison with se and se+se guards against a hole the data do not need
@@ -254,10 +256,10 @@ pub fn refit(
 /// lose elsewhere (measured: 3 of 12 one-view blend and tapered fits that the robust schedule
 /// recovers ended at 3–20 σ), hence the choice. By the score alone the plain fit won on scans it
 /// fits worse (measured: the YCB banana's RMS 1.97 % → 2.86 % of the diagonal), hence both.
-fn fit_kind(
+fn fit_kind<'o>(
     cloud: &PointCloud,
     prepared: &FitData,
-    opts: &FitOptions,
+    opts: &'o FitOptions,
     kind: ModelKind,
     norm: Normalization,
     start: Instant,
@@ -272,12 +274,31 @@ fn fit_kind(
     // Starts are compared on the data's own noise scale (`restart::score`); se+st's keep the
     // robust RMS, which its genus rules were measured with.
     let rank_floor = if kind == ModelKind::SeSt { None } else { floor };
-    let schedule = |coarse| {
-        let mut f = fit_schedule(kind, opts, sub, rank_floor, coarse, start);
+    let on_all_data = |mut f: Fitter<'o>| {
         f.adopt_data_index(data, index.clone());
         f.matches.clear();
         f.genus_state.node_pull = false;
         f.run_stage("final", data, StageSet::All);
+        f
+    };
+    let schedule = |coarse| {
+        let mut f = on_all_data(fit_schedule(
+            kind,
+            opts,
+            sub,
+            rank_floor,
+            coarse,
+            opts.restarts,
+            start,
+        ));
+        if kind == ModelKind::SeSe && opts.nested_start && f.stop.is_none() {
+            if let Some(n) = nested_start(opts, sub, rank_floor, coarse, start) {
+                let n = on_all_data(n);
+                if nested_replaces(&n, &f, floor) {
+                    f = n;
+                }
+            }
+        }
         f
     };
     let mut f = schedule(Coarse::Robust);
@@ -294,6 +315,66 @@ fn fit_kind(
         }
     }
     f.finish(cloud, data, norm, kind, start)
+}
+
+/// The nested start of `se+se` on the subset `sub`: the `se` schedule ([`fit_schedule`],
+/// without restarts), its model split into the blend that has the same surface
+/// ([`init::nested_blend`]), then the `split` stage (everything free). `None` when a global
+/// limit stopped the `se` schedule. Without the restarts the one-view bullets pass as often
+/// (16 of 18) at half the cost: the `se` fit of a blend's data is poor by nature, so it would
+/// always restart.
+///
+/// Why: the blend's own starts begin from an ellipsoid and fit the blending function before
+/// the exponents, and on one view of a shape whose parts differ (a dome on a flat-based
+/// cylinder) every one of them can settle with a part missed, while the single superellipsoid
+/// settles reliably (one-view tests: 12 of 12) and the blend then only has to separate it into
+/// two parts. Measured on one-view bullet scans (the recovery test's poses 0–17): 13 → 16 of 18
+/// fitted within 1.2 σ and Chamfer 0.1 of the size (pose 1: 3.8 σ → 1.03 σ).
+fn nested_start<'o>(
+    opts: &'o FitOptions,
+    sub: &[Vec3],
+    floor: Option<f64>,
+    coarse: Coarse,
+    start: Instant,
+) -> Option<Fitter<'o>> {
+    let mut f = fit_schedule(ModelKind::Se, opts, sub, floor, coarse, false, start);
+    if f.stop.is_some() {
+        return None;
+    }
+    let single = f.model.clone();
+    f.model = init::nested_blend(&single, opts.knots)?;
+    // The trace so far holds the single model's parameters: recorded as the blends with the
+    // same surfaces, so that every record has the final layout.
+    for (_, _, _, q, _) in &mut f.trace {
+        let mut m = single.clone();
+        m.set_params(q);
+        *q = init::nested_blend(&m, opts.knots)?.params();
+    }
+    f.matches.clear();
+    f.last_attach = None;
+    f.trace.push((
+        "split".into(),
+        f.last_rms,
+        f.model.genus,
+        f.model.params(),
+        Some("nested start: the se fit split into a blend".into()),
+    ));
+    f.run_stage("split", sub, StageSet::All);
+    Some(f)
+}
+
+/// Whether the nested start's fit `n` replaces the fit `f` of the blend's own starts (both after
+/// `final`): `n` ended without a global limit, is not poor ([`restart::is_poor`]: it explains the
+/// data to their noise floor), and is better on all the data by both the [`Fitter::score`] and
+/// the RMS. Why not poor: where a blend cannot explain the data either way (a mug's handle, a
+/// chain), a closer fit of one view says nothing about the hidden side (measured, YCB one-view
+/// scans with `se+se`: by score and RMS alone the nested fit won on the mug and the chain, and
+/// their Chamfer to the full truth went 5.4 → 10.3 % and 2.5 → 3.5 % of the diagonal).
+fn nested_replaces(n: &Fitter, f: &Fitter, floor: Option<f64>) -> bool {
+    n.stop.is_none()
+        && !restart::is_poor(&n.distances(), floor)
+        && n.score(floor) < f.score(floor)
+        && n.last_rms < f.last_rms
 }
 
 /// The data of one fit in the fitting frame and what every model family's fit reads of them:
@@ -340,13 +421,15 @@ enum Coarse {
 }
 
 /// The schedule up to `final` on the subset `sub`: every candidate start through the cheap
-/// stages, the best through `shape`, and a poor best restarted from turned frames.
+/// stages, the best through `shape`, and with `restarts` a poor best restarted from turned
+/// frames.
 fn fit_schedule<'o>(
     kind: ModelKind,
     opts: &'o FitOptions,
     sub: &[Vec3],
     floor: Option<f64>,
     coarse: Coarse,
+    restarts: bool,
     start: Instant,
 ) -> Fitter<'o> {
     let blended = kind != ModelKind::Se;
@@ -371,7 +454,7 @@ fn fit_schedule<'o>(
     let mut best = best_after_shape(starts, sub, floor);
     // A poor best is restarted from turned frames (`restart`). Not for se+st: a restart of a
     // torus would have to repeat the genus change.
-    if opts.restarts
+    if restarts
         && kind != ModelKind::SeSt
         && best.stop.is_none()
         && restart::is_poor(&best.distances(), floor)

@@ -134,6 +134,10 @@ pub struct FitOptions {
     /// result again with plain springs before `final` (`fit_kind` in [`crate::fit`]). Default
     /// value: true.
     pub restarts: bool,
+    /// For `se+se`, also fit from the nested start (the `se` fit split into a blend,
+    /// [`crate::fit::init::nested_blend`]) and keep that fit when it explains the data better
+    /// (`fit_kind` in [`crate::fit`]). Default value: true.
+    pub nested_start: bool,
 }
 
 impl FitOptions {
@@ -156,6 +160,7 @@ impl FitOptions {
         remove_sparse_points: true,
         visibility: true,
         restarts: true,
+        nested_start: true,
     };
 
     /// Sets the model family.
@@ -252,6 +257,12 @@ impl FitOptions {
     /// Enables or disables the free-space pulls of one-view scans.
     pub fn with_visibility(mut self, on: bool) -> Self {
         self.visibility = on;
+        self
+    }
+
+    /// Enables or disables the nested start of `se+se`.
+    pub fn with_nested_start(mut self, on: bool) -> Self {
+        self.nested_start = on;
         self
     }
 

@@ -299,6 +299,26 @@ fn double_knot_is_a_corner_and_sorting_is_harmless() {
     );
 }
 
+/// `BlendFunction::linear` is the ramp (u + π/2)/π, exactly (Greville linear precision), for
+/// every knot count, and a valid blending function (controls in [0, 1], ends 0 and 1).
+#[test]
+fn the_linear_blending_function_is_the_ramp() {
+    for &l in &[2usize, 3, 5, 9, 17] {
+        let a = BlendFunction::linear(l).unwrap();
+        a.check().unwrap();
+        assert_eq!((a.controls()[0], a.controls()[l]), (0.0, 1.0));
+        for k in 0..=60 {
+            let u = -FRAC_PI_2 + PI * k as f64 / 60.0;
+            let e = a.eval(u);
+            assert!(
+                (e.value - (u + FRAC_PI_2) / PI).abs() < 1e-14,
+                "L {l}, u {u}"
+            );
+            assert!((e.du - 1.0 / PI).abs() < 1e-12, "L {l}, u {u}: α' {}", e.du);
+        }
+    }
+}
+
 #[test]
 fn alpha_one_gives_s1_alpha_zero_gives_s2() {
     let mut r = rng(12);

@@ -461,9 +461,10 @@ fn time_and_iteration_limits_end_a_fit_and_are_reported() {
     blendfit::io::model_file::ModelFile::read(Path::new(&save)).unwrap_or_else(|e| panic!("{e}"));
 }
 
-/// The switches of the beyond-the-paper rules (`--no-visibility`, `--no-restarts`) are accepted
-/// and the fit still reports (their effect is measured by the library's tests: `fit::view`,
-/// `fit::restart`, the recovery and real-scan tests); an unknown switch is refused.
+/// The switches of the beyond-the-paper rules (`--no-visibility`, `--no-restarts`,
+/// `--no-nested-start`) are accepted and the fit still reports (their effect is measured by the
+/// library's tests: `fit::view`, `fit::restart`, the recovery and real-scan tests); an unknown
+/// switch is refused.
 #[test]
 fn visibility_and_restart_switches_are_accepted() {
     let d = gallery_in("switches");
@@ -483,8 +484,11 @@ fn visibility_and_restart_switches_are_accepted() {
     ])
     .status
     .success());
-    for extra in [&[][..], &["--no-visibility", "--no-restarts"][..]] {
-        let mut args = vec!["fit", pts.as_str(), "--model", "se", "--json"];
+    for extra in [
+        &[][..],
+        &["--no-visibility", "--no-restarts", "--no-nested-start"][..],
+    ] {
+        let mut args = vec!["fit", pts.as_str(), "--model", "se+se", "--json"];
         args.extend_from_slice(extra);
         let out = run(&args);
         assert!(

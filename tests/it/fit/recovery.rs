@@ -308,16 +308,13 @@ fn single_view_tapered_shape_recovered_from_random_poses() {
     assert_one_view_recovered(&cases);
 }
 
-/// One-view scans of the bullet blend, 6 random poses and views. Known to fail today: 3 of 6
-/// pass (before the visibility pulls and restarts 1 of 6). Pose 0 is seen along its axis from
-/// the dome, and the fit closes the unseen flat base round (Chamfer 0.115); pose 1 sees the flat
-/// base and the dome only edge-on, and misses the dome's rim (2 % of the data beyond 6 σ,
-/// rms 3.8 σ); pose 5 settles with the hidden half bulged (1.6 σ, Chamfer 0.47). Started from
-/// the true model each of them reaches 0.97–1.01 σ. Over 18 poses 13 pass since the report's
-/// distances are exact (`correspond::refine_with_ladder`; 11 before: poses 11 and 13 were fitted
-/// to 1.04 and 1.09 σ and reported at 1.59 and 4.56 σ).
+/// One-view scans of the bullet blend, 6 random poses and views. Measured before the nested
+/// start (`fit::nested_start`: the `se` fit split into a blend): 3 of 6 (pose 1 missed the
+/// dome's rim, 3.8 σ; pose 5 bulged its hidden half, 1.6 σ and Chamfer 0.47; pose 0 closed the
+/// unseen flat base round, Chamfer 0.115), before the visibility pulls and restarts 1 of 6.
+/// Over poses 0–17 the nested start takes it from 13 to 16 of 18 (pose 7 ends at 1.22 σ, pose
+/// 12 at 3.4 σ; started from the true model they reach 0.99 and 1.03 σ).
 #[test]
-#[ignore = "known failure (issue 3 open): one-view bullet 3/6 (rms up to 3.8 σ, Chamfer up to 0.47 of the size)"]
 fn single_view_blend_recovered_from_random_poses() {
     let cases = [(
         "bullet",
@@ -325,4 +322,50 @@ fn single_view_blend_recovered_from_random_poses() {
         FitOptions::DEFAULT.with_model(ModelKind::SeSe),
     )];
     assert_one_view_recovered(&cases);
+}
+
+/// The nested start is what recovers the one-view bullet of pose 1 (seen from its flat base):
+/// the kept fit comes from it (its `split` stage is in the report) and is closer to the data
+/// than the best fit without it (measured: 1.03 σ against 3.8 σ, the dome's rim missed).
+#[test]
+fn the_nested_start_recovers_a_one_view_blend_its_own_starts_miss() {
+    let seed = 1;
+    let truth = posed(by_name("bullet").unwrap(), seed);
+    let s = seed as f64;
+    let cloud = scan(
+        &truth,
+        2000,
+        Some([(s * 2.1).cos(), (s * 1.3).sin(), 0.6]),
+        0.005,
+        seed,
+    );
+    let opts = FitOptions::DEFAULT
+        .with_model(ModelKind::SeSe)
+        .with_seed(seed);
+    let with = fit(&cloud, &opts).unwrap();
+    let without = fit(&cloud, &opts.clone().with_nested_start(false)).unwrap();
+    let stages = |r: &FitResult| {
+        r.report
+            .stages
+            .iter()
+            .map(|s| s.name.clone())
+            .collect::<Vec<_>>()
+    };
+    assert!(
+        stages(&with).contains(&"split".to_string()),
+        "{:?}",
+        stages(&with)
+    );
+    assert!(
+        !stages(&without).contains(&"split".to_string()),
+        "{:?}",
+        stages(&without)
+    );
+    let sigma = 0.005 * truth.size();
+    assert!(
+        with.report.rms < 1.2 * sigma && with.report.rms < without.report.rms,
+        "rms {} with, {} without the nested start (σ {sigma})",
+        with.report.rms,
+        without.report.rms
+    );
 }
