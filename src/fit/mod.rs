@@ -269,18 +269,20 @@ fn fit_kind<'o>(
         sub,
         index,
         floor,
+        compare,
     } = prepared;
     let (data, floor) = (data.as_slice(), *floor);
     // Starts are compared on the data's own noise scale (`restart::score`); se+st's keep the
     // robust RMS, which its genus rules were measured with.
     let rank_floor = if kind == ModelKind::SeSt { None } else { floor };
-    let on_all_data = |mut f: Fitter<'o>| {
-        f.adopt_data_index(data, index.clone());
+    let final_on = |mut f: Fitter<'o>, points: &[Vec3], index: &Arc<PointIndex>| {
+        f.adopt_data_index(points, index.clone());
         f.matches.clear();
         f.genus_state.node_pull = false;
-        f.run_stage("final", data, StageSet::All);
+        f.run_stage("final", points, StageSet::All);
         f
     };
+    let on_all_data = |f: Fitter<'o>| final_on(f, data, index);
     let schedule = |coarse| {
         let mut f = on_all_data(fit_schedule(
             kind,
@@ -293,9 +295,20 @@ fn fit_kind<'o>(
         ));
         if kind == ModelKind::SeSe && opts.nested_start && f.stop.is_none() {
             if let Some(n) = nested_start(opts, sub, rank_floor, coarse, start) {
-                let n = on_all_data(n);
-                if nested_replaces(&n, &f, floor) {
-                    f = n;
+                // Compared on all the data, or on the comparison set of a large scan.
+                let (n, own) = match compare {
+                    None => (on_all_data(n), f.distances()),
+                    Some(c) => {
+                        let d = f.distances();
+                        let own = c.idx.iter().map(|&i| d[i]).collect();
+                        (final_on(n, &c.points, &c.index), own)
+                    }
+                };
+                if n.stop.is_none() && nested_replaces(&n.distances(), &own, floor) {
+                    f = match compare {
+                        None => n,
+                        Some(_) => on_all_data(n),
+                    };
                 }
             }
         }
@@ -363,18 +376,17 @@ fn nested_start<'o>(
     Some(f)
 }
 
-/// Whether the nested start's fit `n` replaces the fit `f` of the blend's own starts (both after
-/// `final`): `n` ended without a global limit, is not poor ([`restart::is_poor`]: it explains the
-/// data to their noise floor), and is better on all the data by both the [`Fitter::score`] and
-/// the RMS. Why not poor: where a blend cannot explain the data either way (a mug's handle, a
+/// Whether the nested start's fit replaces the fit of the blend's own starts, from their
+/// distances `nested` and `own` to the same data after `final`: the nested fit is not poor
+/// ([`restart::is_poor`]: it explains the data to their noise floor), and it is better by both
+/// the [`restart::score`] and the RMS (the RMS alone where the data have no noise floor). Why not poor: where a blend cannot explain the data either way (a mug's handle, a
 /// chain), a closer fit of one view says nothing about the hidden side (measured, YCB one-view
 /// scans with `se+se`: by score and RMS alone the nested fit won on the mug and the chain, and
 /// their Chamfer to the full truth went 5.4 → 10.3 % and 2.5 → 3.5 % of the diagonal).
-fn nested_replaces(n: &Fitter, f: &Fitter, floor: Option<f64>) -> bool {
-    n.stop.is_none()
-        && !restart::is_poor(&n.distances(), floor)
-        && n.score(floor) < f.score(floor)
-        && n.last_rms < f.last_rms
+fn nested_replaces(nested: &[f64], own: &[f64], floor: Option<f64>) -> bool {
+    let rms = |d: &[f64]| (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
+    let score = |d: &[f64]| floor.map_or_else(|| rms(d), |fl| restart::score(d, fl));
+    !restart::is_poor(nested, floor) && score(nested) < score(own) && rms(nested) < rms(own)
 }
 
 /// The data of one fit in the fitting frame and what every model family's fit reads of them:
@@ -390,7 +402,27 @@ struct FitData {
     index: Arc<PointIndex>,
     /// Noise floor of `data`.
     floor: Option<f64>,
+    /// Where the nested start is compared with the blend's own fit when the data are more than
+    /// [`COMPARE_MAX`] points (on all the data otherwise).
+    compare: Option<CompareSet>,
 }
+
+/// A seeded random [`COMPARE_MAX`] of the data ([`sample_indices`]) with its k-d tree.
+struct CompareSet {
+    /// Indices into the data, sorted.
+    idx: Vec<usize>,
+    /// The data at `idx`.
+    points: Vec<Vec3>,
+    /// k-d tree over `points`.
+    index: Arc<PointIndex>,
+}
+
+/// Most data the nested start's `final` runs on before it is compared with the blend's own fit
+/// ([`nested_replaces`]): the score of 20 000 data is known to about 0.5 % (the RMS of m
+/// Gaussian residuals has a relative standard error of 1/√(2m)), far closer than the fits that
+/// are compared differ, and `final` on all of a large scan is the fit's costliest stage. The
+/// kept fit then runs `final` on all the data.
+pub const COMPARE_MAX: usize = 20_000;
 
 impl FitData {
     fn new(cloud: &PointCloud, norm: Normalization, seed: u64) -> Self {
@@ -401,11 +433,18 @@ impl FitData {
             .collect();
         let index = Arc::new(PointIndex::new(&data));
         let floor = restart::noise_floor(&data, &index);
+        let compare = (data.len() > COMPARE_MAX).then(|| {
+            let idx = sample_indices(data.len(), COMPARE_MAX, seed.wrapping_add(1));
+            let points: Vec<Vec3> = idx.iter().map(|&i| data[i]).collect();
+            let index = Arc::new(PointIndex::new(&points));
+            CompareSet { idx, points, index }
+        });
         Self {
             data,
             sub,
             index,
             floor,
+            compare,
         }
     }
 }
@@ -557,7 +596,11 @@ pub const SUBSET_MAX: usize = 2000;
 
 /// A seeded random 1/10 of the indices (at least min(n, 200), at most [`SUBSET_MAX`]), sorted.
 fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
-    let k = (n / 10).max(n.min(200)).min(SUBSET_MAX);
+    sample_indices(n, (n / 10).max(n.min(200)).min(SUBSET_MAX), seed)
+}
+
+/// A seeded random k of the indices 0..n (all of them for k ≥ n), sorted.
+fn sample_indices(n: usize, k: usize, seed: u64) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..n).collect();
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     idx.shuffle(&mut r);

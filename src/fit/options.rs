@@ -95,8 +95,9 @@ pub struct FitOptions {
     /// YCB scans its fits are closer to the full true surface than `se+se`'s (Chamfer of the
     /// 65×65 output mesh, mean 1.41 % against 2.38 % of the diagonal), and only its `se+st`
     /// candidate can give a scan
-    /// of a ring genus 1 (one-view gallery rings, 5 views × 3 seeds: 24 of 30), for 2–10× the
-    /// time (real scans 2.9 s against 1.55 s on average; the 2k bench 1.1 s against 0.12 s).
+    /// of a ring genus 1 (one-view gallery rings, 5 views × 3 seeds: 24 of 30), for 3–5× the
+    /// time (the 23 real 2k scans 2.8 s against 1.0 s on average; the 2k bench 1.26 s against
+    /// 0.24 s).
     pub model: ModelKind,
     /// Integrator. Default value: `lm` (fewer iterations for the same error, see README).
     pub solver: Solver,

@@ -324,6 +324,36 @@ fn single_view_blend_recovered_from_random_poses() {
     assert_one_view_recovered(&cases);
 }
 
+/// On a scan of more than `COMPARE_MAX` points the nested start is compared on a seeded
+/// `COMPARE_MAX` of them, but the kept fit, whichever it is, ends with `final` on all the data,
+/// and is as close to them as the noise allows. (Measured: on this light bulb the nested fit is
+/// kept: its stages are rough, shape, split, final on 20 000 points, final on all of them.)
+#[test]
+fn a_large_scan_ends_with_final_on_all_its_points() {
+    let truth = posed(by_name("light_bulb").unwrap(), 2);
+    let cloud = scan(&truth, blendfit::fit::COMPARE_MAX + 5000, None, 0.005, 2);
+    let r = fit(&cloud, &FitOptions::DEFAULT.with_model(ModelKind::SeSe)).unwrap();
+    // The fitted data: the scan without what was set aside before fitting.
+    let n = cloud.len() - r.report.support_plane - r.report.sparse;
+    assert!(n > blendfit::fit::COMPARE_MAX, "{n}");
+    let stages: Vec<(&str, usize)> = r
+        .report
+        .stages
+        .iter()
+        .map(|s| (s.name.as_str(), s.points))
+        .collect();
+    assert_eq!(stages.last(), Some(&("final", n)), "{stages:?}");
+    if stages.iter().any(|s| s.0 == "split") {
+        let k = stages.len();
+        assert_eq!(
+            stages[k - 2],
+            ("final", blendfit::fit::COMPARE_MAX),
+            "{stages:?}"
+        );
+    }
+    assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "25k light bulb");
+}
+
 /// The nested start is what recovers the one-view bullet of pose 1 (seen from its flat base):
 /// the kept fit comes from it (its `split` stage is in the report) and is closer to the data
 /// than the best fit without it (measured: 1.03 σ against 3.8 σ, the dome's rim missed).
