@@ -7,8 +7,9 @@
 //!    then `shape` (everything) for all starts of `se` and `se+st`, or for the
 //!    [`SHAPE_STARTS`] `se+se` starts with the lowest robust subset RMS;
 //! 3. keep the candidate with the lowest robust subset RMS and run `final` with all data;
-//!    for `se+se` also fit the nested start (the `se` fit split into a blend, [`init::nested_blend`])
-//!    through `final`, and keep it when it explains the data better ([`nested_start`]);
+//!    for `se+se` also fit the nested start (the `se` fit split into a blend,
+//!    [`init::nested_blend`]) through `final`, and keep it when it explains the data better
+//!    (`nested_start`);
 //! 4. map back to user units, compute error figures and standard errors.
 //!
 //! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
@@ -241,9 +242,10 @@ pub fn refit(
 }
 
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
-/// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says). A fit that ends poor ([`restart::is_poor`]) is fitted again with plain springs
-/// before `final` ([`Coarse::Plain`]), and that fit is kept when it is better on all the data
-/// by both measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
+/// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says). A fit
+/// that ends poor ([`restart::is_poor`]) is fitted again with plain springs before `final`
+/// ([`Coarse::Plain`]), and that fit is kept when it is better on all the data by both
+/// measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
 /// `auto`, whose comparison with se and se+se guards against a hole the data do not need
 /// (measured with `--model se+st` alone: a one-view box became a torus; in `auto` one-view scans
 /// of the gallery rings from 5 views × 3 scan seeds end genus 1 in 24 of 30, 20 before, and 20
@@ -379,10 +381,12 @@ fn nested_start<'o>(
 /// Whether the nested start's fit replaces the fit of the blend's own starts, from their
 /// distances `nested` and `own` to the same data after `final`: the nested fit is not poor
 /// ([`restart::is_poor`]: it explains the data to their noise floor), and it is better by both
-/// the [`restart::score`] and the RMS (the RMS alone where the data have no noise floor). Why not poor: where a blend cannot explain the data either way (a mug's handle, a
-/// chain), a closer fit of one view says nothing about the hidden side (measured, YCB one-view
-/// scans with `se+se`: by score and RMS alone the nested fit won on the mug and the chain, and
-/// their Chamfer to the full truth went 5.4 → 10.3 % and 2.5 → 3.5 % of the diagonal).
+/// the [`restart::score`] and the RMS (the RMS alone where the data have no noise floor).
+///
+/// Why *not poor*: where a blend cannot explain the data either way (a mug's handle, a chain),
+/// a closer fit of one view says nothing about the hidden side (measured, YCB one-view scans
+/// with `se+se`: by score and RMS alone the nested fit won on the mug and the chain, and their
+/// Chamfer to the full truth went 5.4 → 10.3 % and 2.5 → 3.5 % of the diagonal).
 fn nested_replaces(nested: &[f64], own: &[f64], floor: Option<f64>) -> bool {
     let rms = |d: &[f64]| (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
     let score = |d: &[f64]| floor.map_or_else(|| rms(d), |fl| restart::score(d, fl));
@@ -418,7 +422,7 @@ struct CompareSet {
 }
 
 /// Most data the nested start's `final` runs on before it is compared with the blend's own fit
-/// ([`nested_replaces`]): the score of 20 000 data is known to about 0.5 % (the RMS of m
+/// (`nested_replaces`): the score of 20 000 data is known to about 0.5 % (the RMS of m
 /// Gaussian residuals has a relative standard error of 1/√(2m)), far closer than the fits that
 /// are compared differ, and `final` on all of a large scan is the fit's costliest stage. The
 /// kept fit then runs `final` on all the data.
