@@ -367,13 +367,8 @@ fn nested_start<'o>(
     }
     f.matches.clear();
     f.last_attach = None;
-    f.trace.push((
-        "split".into(),
-        f.last_rms,
-        f.model.genus,
-        f.model.params(),
-        Some("nested start: the se fit split into a blend".into()),
-    ));
+    // The same surface as the se fit's last attachment, so its RMS is the blend's.
+    f.record("split", "nested start: the se fit split into a blend");
     f.run_stage("split", sub, StageSet::All);
     Some(f)
 }
@@ -981,14 +976,20 @@ impl<'o> Fitter<'o> {
     /// report's first frame) shows the model before any step.
     fn record_initial(&mut self, data: &[Vec3]) {
         self.attach(data, true);
+        self.record("initial", "initial model");
+        self.matches.clear();
+    }
+
+    /// Appends the current state (last RMS, genus, parameters) to the trace as a record of
+    /// `stage` marked with `event`.
+    fn record(&mut self, stage: &str, event: &str) {
         self.trace.push((
-            "initial".into(),
+            stage.into(),
             self.last_rms,
             self.model.genus,
             self.model.params(),
-            Some("initial model".into()),
+            Some(event.into()),
         ));
-        self.matches.clear();
     }
 
     /// Runs one stage until converged, its budget, or a global limit.
