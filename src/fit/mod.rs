@@ -1385,8 +1385,27 @@ pub mod select {
     //! hidden side has no data by nature. Measured on the 9 full YCB scans (Chamfer of the
     //! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (README,
     //! `selected_by`).
+    //!
+    //! When the options switch no deformation on, a fourth candidate is `se` with bending
+    //! ([`BENT_SE`]): curved objects (a banana, a bent rod) are one bent superellipsoid, which no
+    //! undeformed family is. Its p counts the bend's 3 parameters too (every candidate's p counts
+    //! the deformation parameters its options switch on). Measured: one-view scans of the
+    //! gallery's bent rod from 6 random poses 1 → 6 of 6 within 1.2 σ and Chamfer 0.1 of the
+    //! size; YCB Chamfer mean 1.41 → 1.32 % (banana full 2.08 → 0.52 %, the rest within 0.01).
+    //! Its cost is high where bending cannot explain the data, because the fit is then poor and
+    //! restarts: the 2k bench 1.26 → 2.9 s, the 23 real 2k scans 2.79 → 4.25 s on average.
+    //! Without its restarts the bent rod passed 4 of 6 (bench 1.55 s); started from the `se`
+    //! candidate's fit (bend 0, both x axes) 1 of 6.
 
     use super::*;
+
+    /// The report's model name of `auto`'s bent candidate: `se` fitted with `--deform bend`.
+    pub const BENT_SE: &str = "se+bend";
+
+    /// The deformation parameters that `opts` switch on (taper 2, bend 3).
+    fn deformation_parameters(opts: &FitOptions) -> usize {
+        2 * usize::from(opts.taper) + 3 * usize::from(opts.bend)
+    }
 
     /// Runs the candidates and returns the chosen fit with every candidate's figures.
     pub fn auto(
@@ -1399,40 +1418,55 @@ pub mod select {
         // and a candidate that a limit stops ends the search.
         let prepared = FitData::new(cloud, norm, opts.seed);
         let mut results: Vec<FitResult> = Vec::new();
+        // The parameter count p each candidate is charged for.
+        let mut charged: Vec<usize> = Vec::new();
         let mut left = opts.max_iterations;
         let mut stop = None;
-        for k in [ModelKind::Se, ModelKind::SeSe, ModelKind::SeSt] {
+        let mut kinds = vec![
+            (ModelKind::Se, false),
+            (ModelKind::SeSe, false),
+            (ModelKind::SeSt, false),
+        ];
+        if !opts.taper && !opts.bend {
+            kinds.push((ModelKind::Se, true));
+        }
+        for (k, bent) in kinds {
             let o = FitOptions {
                 max_iterations: left,
                 ..opts.clone()
-            };
-            let r = fit_kind(cloud, &prepared, &o, k, norm, start);
+            }
+            .with_deform(opts.taper, opts.bend || bent);
+            let mut r = fit_kind(cloud, &prepared, &o, k, norm, start);
+            if bent {
+                r.report.model = BENT_SE.into();
+            }
             left = left.saturating_sub(r.report.iterations);
             let limited = r.report.stop_reason != StopReason::Converged;
             if limited {
                 stop = Some(r.report.stop_reason);
             }
+            charged.push(r.report.shape_parameters + deformation_parameters(&o));
             results.push(r);
             if limited || left == 0 {
                 break;
             }
         }
         let m = cloud.len() as f64;
-        // The BIC of an error figure e (input units) for a candidate with p shape parameters.
+        // The BIC of an error figure e (input units) for a candidate charged for p parameters.
         let bic_of = |e: f64, p: usize| {
             m * (e * e / (norm.scale * norm.scale)).max(1e-300).ln() + p as f64 * m.ln()
         };
-        let bic = |r: &FitResult| bic_of(r.report.rms, r.report.shape_parameters);
         let candidates: Vec<CandidateReport> = results
             .iter()
-            .map(|r| CandidateReport {
+            .zip(&charged)
+            .map(|(r, &p)| CandidateReport {
                 model: r.report.model.clone(),
                 genus: r.report.genus,
                 rms: r.report.rms,
-                parameters: r.report.shape_parameters,
-                bic: bic(r),
+                parameters: p,
+                bic: bic_of(r.report.rms, p),
                 two_sided: r.coverage.two_sided(),
-                two_sided_bic: bic_of(r.coverage.two_sided(), r.report.shape_parameters),
+                two_sided_bic: bic_of(r.coverage.two_sided(), p),
                 surface_to_data: r.coverage.surface_to_data,
             })
             .collect();

@@ -65,13 +65,15 @@ pub enum StopReason {
 /// A candidate of `--model auto`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CandidateReport {
-    /// Model family.
+    /// Model family (`se`, `se+se`, `se+st`, or `se+bend`: `se` with bending,
+    /// [`crate::fit::select::BENT_SE`]).
     pub model: String,
     /// Genus at the end.
     pub genus: u8,
     /// RMS (input units).
     pub rms: f64,
-    /// Number of shape parameters counted (paper's "# Parm": q_s1, q_s2, q_b).
+    /// Number of parameters the criteria charge for: the shape parameters (paper's "# Parm":
+    /// q_s1, q_s2, q_b) plus the deformation parameters switched on (taper 2, bend 3).
     pub parameters: usize,
     /// Bayesian information criterion `m ln(mean r²/S²) + p ln m` (S the RMS radius of the data).
     pub bic: f64,
@@ -89,7 +91,7 @@ pub struct CandidateReport {
 /// The fit report (`--json` prints it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitReport {
-    /// Model family fitted.
+    /// Model family fitted (`auto` names the candidate it kept, `se+bend` among them).
     pub model: String,
     /// Final genus.
     pub genus: u8,

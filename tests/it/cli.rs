@@ -94,9 +94,9 @@ fn gallery_mesh_sample_fit_json_round_trip() {
         assert!(v.get(key).is_some(), "--json has `{key}`");
     }
     assert!(v["rms"].as_f64().unwrap() < 0.015, "rms {}", v["rms"]);
-    // Without --model the fit is `auto`: every family's figures are reported, and the
-    // criterion chosen by (a full-surface scan: the two-sided one).
-    assert_eq!(v["candidates"].as_array().map(Vec::len), Some(3), "{v}");
+    // Without --model the fit is `auto`: every family's figures are reported (and the bent
+    // `se`'s), and the criterion chosen by (a full-surface scan: the two-sided one).
+    assert_eq!(v["candidates"].as_array().map(Vec::len), Some(4), "{v}");
     assert_eq!(v["selected_by"], "two_sided_bic", "{v}");
     for c in v["candidates"].as_array().unwrap() {
         for key in ["bic", "two_sided", "two_sided_bic", "surface_to_data"] {

@@ -293,6 +293,38 @@ fn single_view_superellipsoid_and_bent_shape_recovered_from_random_poses() {
     assert_one_view_recovered(&cases);
 }
 
+/// The default `auto`, without `--deform`, fits one-view scans of the bent rod with its bent
+/// candidate (`se+bend`) and recovers them as `--model se --deform bend` does (the test above,
+/// with its bounds). Measured over 6 poses before the candidate: 1 of 6 (the undeformed
+/// families leave the bend at 1.1–2.2 σ or Chamfer up to 0.21 of the size).
+#[test]
+fn auto_fits_a_one_view_bent_rod_with_its_bent_candidate() {
+    let shape = by_name("bent").unwrap();
+    let mut failures = Vec::new();
+    for seed in 0..3 {
+        let truth = posed(shape.clone(), seed);
+        let s = seed as f64;
+        let view = [(s * 2.1).cos(), (s * 1.3).sin(), 0.6];
+        let cloud = scan(&truth, 2000, Some(view), 0.005, seed);
+        let r = fit(&cloud, &FitOptions::DEFAULT.with_seed(seed)).unwrap();
+        let c = surface_chamfer(&truth, &r.model) / truth.size();
+        let rms = r.report.rms / (0.005 * truth.size());
+        eprintln!(
+            "auto, one-view bent pose {seed}: {}, rms/σ {rms:.2}, chamfer {c:.4}",
+            r.report.model
+        );
+        if r.report.model != blendfit::fit::select::BENT_SE || rms >= 1.2 || c >= 0.1 {
+            failures.push(format!(
+                "pose {seed}: {} rms/σ {rms:.2} chamfer {c:.4}",
+                r.report.model
+            ));
+        } else if let Some(e) = one_view_parameter_error("bent", &truth, &r) {
+            failures.push(format!("pose {seed}: {e}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// One-view scans of the tapered shape from 6 random poses and views. Measured before the
 /// plain-spring schedule (`fit::fit_kind`): 5 of 6 (pose 1 settled with its tapered end missed,
 /// 1.8 σ); before the visibility pulls and restarts 2 of 6.

@@ -12,7 +12,8 @@ use blendfit::primitive::{Primitive, Superellipsoid};
 /// round, `bic` for one view; `all_round` says which the scan is, when the test knows.
 fn assert_lowest_criterion_kept(r: &FitResult, all_round_expected: Option<bool>) {
     let c = &r.report.candidates;
-    assert_eq!(c.len(), 3, "{c:?}");
+    let names: Vec<&str> = c.iter().map(|c| c.model.as_str()).collect();
+    assert_eq!(names, ["se", "se+se", "se+st", "se+bend"], "{c:?}");
     assert!(c.iter().all(|c| {
         [
             c.bic,
