@@ -22,7 +22,8 @@ use std::path::{Path, PathBuf};
 pub struct FitArgs {
     /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj or .stl.
     input: PathBuf,
-    /// Model: se, se+se, se+st or auto (all three, the lowest BIC kept; see the README).
+    /// Model: se, se+se, se+st or auto (all three and, without --deform, se with bending; the
+    /// lowest BIC kept; see the README).
     #[arg(long, default_value = "auto")]
     model: String,
     /// Solver: lm (Levenberg–Marquardt) or dynamics (the paper's adaptive Euler).
@@ -300,7 +301,7 @@ pub fn print_summary(r: &FitReport, name: &str) {
     }
     for c in &r.candidates {
         println!(
-            "  candidate {:<6} genus {} rms {:.6}  two-sided {:.6}  params {:>2}  bic {:.1}  two_sided_bic {:.1}",
+            "  candidate {:<7} genus {} rms {:.6}  two-sided {:.6}  params {:>2}  bic {:.1}  two_sided_bic {:.1}",
             c.model, c.genus, c.rms, c.two_sided, c.parameters, c.bic, c.two_sided_bic
         );
     }

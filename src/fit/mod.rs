@@ -44,7 +44,7 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use solver::{Attached, Residual, StepState};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 /// Relative energy decrease that counts as progress in `stalled`. (Measured: a best-RMS-with-
@@ -271,7 +271,7 @@ fn fit_kind<'o>(
         sub,
         index,
         floor,
-        compare,
+        ..
     } = prepared;
     let (data, floor) = (data.as_slice(), *floor);
     // Starts are compared on the data's own noise scale (`restart::score`); se+st's keep the
@@ -298,13 +298,14 @@ fn fit_kind<'o>(
         if kind == ModelKind::SeSe && opts.nested_start && f.stop.is_none() {
             if let Some(n) = nested_start(opts, sub, rank_floor, coarse, start) {
                 // Compared on all the data, or on the comparison set of a large scan.
+                let compare = prepared.compare();
+                let d = f.distances();
                 let (n, own) = match compare {
-                    None => (on_all_data(n), f.distances()),
-                    Some(c) => {
-                        let d = f.distances();
-                        let own = c.idx.iter().map(|&i| d[i]).collect();
-                        (final_on(n, &c.points, &c.index), own)
-                    }
+                    None => (on_all_data(n), d),
+                    Some(c) => (
+                        final_on(n, &c.points, &c.index),
+                        c.idx.iter().map(|&i| d[i]).collect(),
+                    ),
                 };
                 if n.stop.is_none() && nested_replaces(&n.distances(), &own, floor) {
                     f = match compare {
@@ -401,9 +402,10 @@ struct FitData {
     index: Arc<PointIndex>,
     /// Noise floor of `data`.
     floor: Option<f64>,
-    /// Where the nested start is compared with the blend's own fit when the data are more than
-    /// [`COMPARE_MAX`] points (on all the data otherwise).
-    compare: Option<CompareSet>,
+    /// The seed of the subset and of the comparison set.
+    seed: u64,
+    /// The comparison set ([`FitData::compare`]), built on first use.
+    compare: OnceLock<Option<CompareSet>>,
 }
 
 /// A seeded random [`COMPARE_MAX`] of the data ([`sample_indices`]) with its k-d tree.
@@ -432,19 +434,31 @@ impl FitData {
             .collect();
         let index = Arc::new(PointIndex::new(&data));
         let floor = restart::noise_floor(&data, &index);
-        let compare = (data.len() > COMPARE_MAX).then(|| {
-            let idx = sample_indices(data.len(), COMPARE_MAX, seed.wrapping_add(1));
-            let points: Vec<Vec3> = idx.iter().map(|&i| data[i]).collect();
-            let index = Arc::new(PointIndex::new(&points));
-            CompareSet { idx, points, index }
-        });
         Self {
             data,
             sub,
             index,
             floor,
-            compare,
+            seed,
+            compare: OnceLock::new(),
         }
+    }
+
+    /// Where the nested start is compared with the blend's own fit: a seeded [`COMPARE_MAX`] of
+    /// the data when there are more, `None` for all the data (built on first use: only `se+se`
+    /// asks).
+    fn compare(&self) -> Option<&CompareSet> {
+        self.compare
+            .get_or_init(|| {
+                let n = self.data.len();
+                (n > COMPARE_MAX).then(|| {
+                    let idx = sample_indices(n, COMPARE_MAX, self.seed.wrapping_add(1));
+                    let points: Vec<Vec3> = idx.iter().map(|&i| self.data[i]).collect();
+                    let index = Arc::new(PointIndex::new(&points));
+                    CompareSet { idx, points, index }
+                })
+            })
+            .as_ref()
     }
 }
 
@@ -664,6 +678,12 @@ pub(crate) enum StageSet {
     All,
 }
 
+/// Whether `opts` switch the deformation parameter `name` ([`Deformation::PARAM_NAMES`]) on:
+/// the tapers with `--deform taper`, the bend's with `--deform bend`.
+fn deformation_on(name: &str, opts: &FitOptions) -> bool {
+    (name.starts_with("taper") && opts.taper) || (name.starts_with("bend") && opts.bend)
+}
+
 /// Data slice (address, length), parameters, genus, grid, plain springs, node pulls.
 type AttachKey = ((usize, usize), Vec<f64>, Genus, NodeGrid, bool, bool);
 
@@ -744,9 +764,7 @@ impl<'o> Fitter<'o> {
                 let size = n.starts_with(rough)
                     && (n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3"));
                 let blend = n.starts_with("blend.") || n.ends_with(".a4") || n.ends_with(".a5");
-                let off = (n.starts_with("deform.taper") && !self.opts.taper)
-                    || (n.starts_with("deform.bend") && !self.opts.bend);
-                if off {
+                if n.starts_with("deform.") && !deformation_on(&n["deform.".len()..], self.opts) {
                     return false;
                 }
                 match set {
@@ -1371,7 +1389,8 @@ pub fn bbox_diagonal(p: &[Vec3]) -> f64 {
 
 pub mod select {
     //! `--model auto`: fit `se`, `se+se` and `se+st`, keep the lowest Bayesian information
-    //! criterion `BIC = m ln(e²) + p ln m` (m points, p = the paper's shape-parameter count),
+    //! criterion `BIC = m ln(e²) + p ln m` (m points, p = the paper's shape-parameter count
+    //! plus the deformation parameters switched on),
     //! which charges each extra parameter ln m against the gain in the error e. The default
     //! model.
     //!
@@ -1402,9 +1421,12 @@ pub mod select {
     /// The report's model name of `auto`'s bent candidate: `se` fitted with `--deform bend`.
     pub const BENT_SE: &str = "se+bend";
 
-    /// The deformation parameters that `opts` switch on (taper 2, bend 3).
+    /// How many deformation parameters `opts` switch on (taper 2, bend 3).
     fn deformation_parameters(opts: &FitOptions) -> usize {
-        2 * usize::from(opts.taper) + 3 * usize::from(opts.bend)
+        Deformation::PARAM_NAMES
+            .iter()
+            .filter(|n| deformation_on(n, opts))
+            .count()
     }
 
     /// Runs the candidates and returns the chosen fit with every candidate's figures.

@@ -430,7 +430,7 @@ fn summary(result: &FitResult) -> Vec<(String, String)> {
         ),
         ("MSE".into(), format!("{:.4} %", rep.mse_pct)),
         (
-            "shape parameters".into(),
+            "parameters (p)".into(),
             format!("{} (the paper's # Parm)", rep.shape_parameters),
         ),
         ("iterations".into(), rep.iterations.to_string()),
@@ -502,7 +502,7 @@ fn tables(result: &FitResult) -> Vec<Table> {
                 "genus".into(),
                 "RMS (input units)".into(),
                 "two-sided (input units)".into(),
-                "shape parameters".into(),
+                "parameters (p)".into(),
                 "bic".into(),
                 "two_sided_bic".into(),
             ],

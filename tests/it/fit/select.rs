@@ -7,13 +7,15 @@ use blendfit::gallery::by_name;
 use blendfit::model::Model;
 use blendfit::primitive::{Primitive, Superellipsoid};
 
-/// The report lists the three families, each with finite figures, and the chosen one has the
+/// The report lists the three families and `se` with bending, each with finite figures, and the chosen one has the
 /// least of the criterion the report names (`selected_by`): `two_sided_bic` for a scan seen all
 /// round, `bic` for one view; `all_round` says which the scan is, when the test knows.
 fn assert_lowest_criterion_kept(r: &FitResult, all_round_expected: Option<bool>) {
     let c = &r.report.candidates;
     let names: Vec<&str> = c.iter().map(|c| c.model.as_str()).collect();
     assert_eq!(names, ["se", "se+se", "se+st", "se+bend"], "{c:?}");
+    // The bent `se` is charged for the bend's 3 parameters (b1, b2, b3) on top of `se`'s.
+    assert_eq!(c[3].parameters, c[0].parameters + 3, "{c:?}");
     assert!(c.iter().all(|c| {
         [
             c.bic,
