@@ -243,7 +243,7 @@ pub fn refit(
 
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
 /// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says). A fit
-/// that ends poor ([`restart::is_poor`]) is fitted again with plain springs before `final`
+/// that ends worth retrying ([`restart::worth_retrying`]) is fitted again with plain springs before `final`
 /// ([`Coarse::Plain`]), and that fit is kept when it is better on all the data by both
 /// measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
 /// `auto`, whose comparison with se and se+se guards against a hole the data do not need
@@ -321,7 +321,7 @@ fn fit_kind<'o>(
     if opts.restarts
         && (kind != ModelKind::SeSt || opts.model == ModelKind::Auto)
         && f.stop.is_none()
-        && restart::is_poor(&f.distances(), floor)
+        && restart::worth_retrying(&f.distances(), floor)
     {
         let plain = schedule(Coarse::Plain);
         // A schedule that a global limit stopped before `final` has no full-data fit to compare.
@@ -509,7 +509,7 @@ fn fit_schedule<'o>(
     if restarts
         && kind != ModelKind::SeSt
         && best.stop.is_none()
-        && restart::is_poor(&best.distances(), floor)
+        && restart::worth_retrying(&best.distances(), floor)
     {
         let turned = restart::tilted(&best.model);
         let tries = opening_stages_all(turned, kind, opts, sub, coarse, start);

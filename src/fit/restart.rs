@@ -7,7 +7,7 @@
 //! at 3–5 σ in 5 of 24 cases, while the same fits started from the true model reach 1 σ).
 //!
 //! Whether a fit is poor is read off the data themselves: their noise floor ([`noise_floor`]) is
-//! what a correct model leaves. When the best start's robust RMS is above [`POOR`] times that
+//! what a correct model leaves. When the best start's score is above [`RETRY`] times that
 //! floor, the best model is restarted with its frame turned about each of its axes by ±[`TILT`]
 //! and by twice that ([`tilted`]), through the same stages, and the best of all is kept. Fits at the
 //! noise floor cost nothing more.
@@ -27,6 +27,17 @@ pub const FLOOR_PROBES: usize = 1000;
 /// A fit is poor when its robust RMS exceeds this many noise floors: a correct fit leaves about
 /// one (the floor measures the scatter normal to the surface, which is what the RMS measures).
 pub const POOR: f64 = 1.5;
+
+/// A fit is fitted again (restarted from turned frames, rerun with plain springs) when its
+/// [`score`] exceeds this many noise floors ([`worth_retrying`]): stricter than [`POOR`], which
+/// judges whether a fit explains its data. A retry is kept only when it fits better, so a
+/// retried correct fit costs time, not quality. The noise floor of one view is 0.83–0.99 σ
+/// (measured on one-view scans of the gallery's ten shapes, 6 views each; 0.85–1.47 σ seen all
+/// round, where curvature adds to it), so a correct one-view fit leaves about 1.0–1.2 floors,
+/// and a fit at 1.25–1.5 floors is 1.1–1.5 σ off: a wrong basin as often as noise. Measured
+/// on one-view `se+se` fits of the light bulb, 12 views: within 1.2 σ in 9 → 11 of 12 (with
+/// [`POOR`] as the trigger, views 1 and 4 ended at 1.45 and 1.26 σ without a retry).
+pub const RETRY: f64 = 1.25;
 
 /// A restart replaces the best start only when its score is below this fraction of the best's:
 /// on the subset, scores within a few per cent are a tie, and a tie goes to the start (measured:
@@ -93,9 +104,22 @@ pub const UNEXPLAINED: f64 = 0.01;
 /// [`score`] is above [`POOR`] floors, or more than [`UNEXPLAINED`] of the data are unexplained
 /// (always false without a floor).
 pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
+    exceeds(d, floor, POOR)
+}
+
+/// Whether a fit whose data lie at distances `d` is worth fitting again (the restarts from
+/// turned frames, the plain-spring rerun): as [`is_poor`] with [`RETRY`] floors in place of
+/// [`POOR`].
+pub fn worth_retrying(d: &[f64], floor: Option<f64>) -> bool {
+    exceeds(d, floor, RETRY)
+}
+
+/// Whether the [`score`] of distances `d` is above `floors` noise floors, or more than
+/// [`UNEXPLAINED`] of them are unexplained (always false without a floor).
+fn exceeds(d: &[f64], floor: Option<f64>, floors: f64) -> bool {
     floor.is_some_and(|f| {
         let far = d.iter().filter(|&&x| x > UNEXPLAINED_AT * f).count();
-        score(d, f) > POOR * f || far as f64 > UNEXPLAINED * d.len() as f64
+        score(d, f) > floors * f || far as f64 > UNEXPLAINED * d.len() as f64
     })
 }
 
@@ -154,9 +178,12 @@ mod tests {
         let at = |x: f64| vec![x; 100];
         assert!(!is_poor(&at(1.6), None));
         assert!(is_poor(&at(1.6), Some(1.0)) && !is_poor(&at(1.4), Some(1.0)));
+        // Between RETRY and POOR floors a fit is retried but explains its data.
+        assert!(worth_retrying(&at(1.3), Some(1.0)) && !is_poor(&at(1.3), Some(1.0)));
+        assert!(!worth_retrying(&at(1.2), Some(1.0)) && !worth_retrying(&at(9.0), None));
         let mut few_far = at(1.0);
         few_far[..2].fill(10.0);
-        assert!(is_poor(&few_far, Some(1.0)));
+        assert!(is_poor(&few_far, Some(1.0)) && worth_retrying(&few_far, Some(1.0)));
         few_far[1] = 1.0;
         assert!(!is_poor(&few_far, Some(1.0)));
     }

@@ -431,3 +431,19 @@ fn the_nested_start_recovers_a_one_view_blend_its_own_starts_miss() {
         without.report.rms
     );
 }
+
+/// A one-view fit that ends between `RETRY` (1.25) and `POOR` (1.5) noise floors explains its
+/// data, but is fitted again (restarts, plain springs), and the retry finds the basin: light
+/// bulb blends seen from the views of poses 1 and 4 end within 1.2 σ and Chamfer 0.1 of the
+/// size. (Measured with `POOR` as the trigger: 1.45 σ and 1.26 σ, with no retry; one view's
+/// noise floor is 0.83–0.99 σ, so a correct fit leaves 1.0–1.2 floors.)
+#[test]
+fn a_one_view_fit_short_of_the_noise_floor_is_retried() {
+    let shape = by_name("light_bulb").unwrap();
+    let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
+    let failures: Vec<String> = [1, 4]
+        .into_iter()
+        .filter_map(|seed| one_view_failure("light bulb", &shape, &opts, seed))
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
