@@ -63,7 +63,19 @@ pub fn chart(genus: Genus, mut u: f64, mut v: f64) -> (f64, f64) {
 /// the surface (ε1 = 0.1: u = 1e−3 is already half-way up a cylinder's wall). Applied to models
 /// with a global deformation only: on the undeformed default models the move changed which
 /// local minimum some fits settle in (the full-surface bullet blend recovery then ended above
-/// 1.2 σ), so it stays off there until the chart itself is fixed (see the closing note).
+/// 1.2 σ), so it stays off there until the chart itself is fixed.
+///
+/// What that costs, measured: any exponent just above 1 stops the solves from such nodes. A
+/// full-surface pinched sphere refitted from its true model (ε = 1.0001–1.01 after the refit)
+/// had 527 of 2000 data stuck, a fitting RMS of 11 σ against 2.7 σ to the exact closest points;
+/// a one-view torus's `se+st` fit (ε = 1.0015, 1.002) 259 of 2000, 5.1 σ against 1.1 σ. The
+/// report's distances are exact ([`refine_with_ladder`]), so only the fit's forces suffer. With
+/// the move on every model the outcomes were mixed: YCB Chamfer and the one-view bullet and
+/// light bulb grids unchanged; full-surface pinched spheres 4 → 5 of 6; `auto` on one-view
+/// boxes 6 → 5 of 6 and on one-view tori 4 → 5, asymmetric tori 5 → 4 of 6; `se+se` on the 23
+/// real scans RMS 0.97 → 1.00 % of the diagonal on average and 16 % slower; and two genus
+/// tests failed (a one-view box became a torus; a ring's fit given a sphere's data kept its
+/// hole), their rules having been measured with the stuck matches.
 pub const SEED_NUDGE: f64 = 1e-6;
 
 /// Initial damping of the closest-point Gauss–Newton.
