@@ -33,6 +33,21 @@ pub enum SampleError {
     /// No ray hit the model.
     #[error("no ray hit the model after {0} tries")]
     NoHit(usize),
+    /// More samples asked for than [`MAX_SAMPLES`].
+    #[error("{0} points asked for; at most {MAX_SAMPLES}")]
+    TooMany(usize),
+}
+
+/// Most samples one call draws: 100 million points take 2.4 GB as f64 coordinates alone.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+/// [`SampleError::TooMany`] above [`MAX_SAMPLES`].
+fn check_count(n: usize) -> Result<(), SampleError> {
+    if n > MAX_SAMPLES {
+        Err(SampleError::TooMany(n))
+    } else {
+        Ok(())
+    }
 }
 
 /// A sample with the material point it came from.
@@ -88,6 +103,7 @@ pub fn sample_surface(
     if !(sigma >= 0.0 && sigma.is_finite()) {
         return Err(SampleError::BadNoise(sigma));
     }
+    check_count(n)?;
     let g = fine_grid(model);
     let at = |i: usize, j: usize| g[i * (FINE + 1) + j];
     let mut cdf = Vec::with_capacity(FINE * FINE);
@@ -144,9 +160,14 @@ pub fn sample_view(
     seed: u64,
 ) -> Result<Vec<Sample>, SampleError> {
     let d = Vec3::from(view);
-    if !(d.norm() > 0.0 && d.iter().all(|x| x.is_finite())) {
+    let big = d.amax();
+    if !(big > 0.0 && big.is_finite()) {
         return Err(SampleError::BadView(view));
     }
+    check_count(n)?;
+    // Scaled by its largest component when its norm overflows (that of (1e200, 0, 0) does) or
+    // underflows; otherwise as given, so that every scan drawn before stays the same.
+    let d = if d.norm().is_normal() { d } else { d / big };
     if !(sigma >= 0.0 && sigma.is_finite()) {
         return Err(SampleError::BadNoise(sigma));
     }
@@ -170,6 +191,10 @@ pub fn sample_view(
         }
     }
     let bins = Bins::new(&tris);
+    // A model too large for f64 projections has no finite extent to shoot rays over.
+    if !(bins.lo.0 < bins.hi.0 && bins.lo.1 < bins.hi.1) {
+        return Err(SampleError::NoHit(0));
+    }
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::with_capacity(n);
     let max_tries = 200 * n.max(10);

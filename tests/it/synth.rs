@@ -2,7 +2,7 @@
 
 use blendfit::gallery::gallery;
 use blendfit::primitive::Uv;
-use blendfit::synth::{sample_surface, sample_view};
+use blendfit::synth::{sample_surface, sample_view, SampleError, MAX_SAMPLES};
 
 #[test]
 fn samples_lie_on_the_surface() {
@@ -34,4 +34,26 @@ fn view_samples_are_the_first_hit_along_their_ray() {
             assert!(!occluder, "{name}: hit {:?} is hidden", h.point);
         }
     }
+}
+
+/// A view direction is a direction whatever its length: components whose squares overflow f64
+/// (the norm of (1e200, 0, 0) does) give the samples of the unit vector; a count above
+/// `MAX_SAMPLES` is refused before anything is allocated.
+#[test]
+fn a_huge_view_vector_is_its_direction_and_a_huge_count_is_refused() {
+    let m = blendfit::gallery::by_name("bullet").unwrap();
+    let unit = sample_view(&m, 50, [1.0, 0.0, 0.0], 0.0, 4).unwrap();
+    let huge = sample_view(&m, 50, [1e200, 0.0, 0.0], 0.0, 4).unwrap();
+    assert_eq!(unit, huge);
+    let diag = sample_view(&m, 50, [1.0, 1.0, 1.0], 0.0, 4).unwrap();
+    assert_eq!(
+        diag,
+        sample_view(&m, 50, [1e308, 1e308, 1e308], 0.0, 4).unwrap()
+    );
+    let n = MAX_SAMPLES + 1;
+    assert!(matches!(sample_surface(&m, n, 0.0, 1), Err(SampleError::TooMany(k)) if k == n));
+    assert!(matches!(
+        sample_view(&m, n, [0.0, 0.0, 1.0], 0.0, 1),
+        Err(SampleError::TooMany(_))
+    ));
 }
