@@ -68,6 +68,9 @@ impl MeshFormat {
 pub fn write_mesh(path: &Path, mesh: &TriMesh, overwrite: bool) -> Result<(), IoError> {
     let format = MeshFormat::from_path(path)?;
     validate(path, mesh)?;
+    if matches!(format, MeshFormat::Stl | MeshFormat::Glb) {
+        fits_f32(path, mesh)?;
+    }
     match format {
         MeshFormat::Obj => atomic_write(path, overwrite, |w| obj_body(w, mesh)),
         MeshFormat::Ply => atomic_write(path, overwrite, |w| ply_body(w, mesh)),
@@ -138,6 +141,51 @@ fn validate(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {
         return bad(format!("face {i} {f:?} indexes past the {n} vertices"));
     }
     Ok(())
+}
+
+/// Distinct f32 steps a mesh written in f32 (`.stl`, `.glb`) must span across its bounding-box
+/// diagonal: fewer, and its shape is lost to rounding.
+pub const F32_STEPS: f64 = 1000.0;
+
+/// Whether `mesh` can be stored in f32 coordinates: every |coordinate| ≤ `f32::MAX` (else it
+/// would be written as inf), and its bounding-box diagonal at least [`F32_STEPS`] f32 rounding
+/// steps at its largest coordinate, `max(|c|·ε_f32, smallest subnormal)` (else it would collapse:
+/// a mesh of size 1e−150 rounds to zeros, one of size 1e−3 at 1e6 from the origin to a few
+/// values). `.obj` and `.ply` store f64 and have no such limit.
+fn fits_f32(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for v in &mesh.vertices {
+        lo = lo.inf(v);
+        hi = hi.sup(v);
+    }
+    if mesh.vertices.is_empty() {
+        return Ok(());
+    }
+    let largest = lo.abs().max().max(hi.abs().max());
+    let why = if largest > f32::MAX as f64 {
+        format!(
+            "coordinates up to {largest:e} exceed the f32 range of this format (±{:e}); \
+             write .obj or .ply (f64)",
+            f32::MAX
+        )
+    } else {
+        let step = (largest * f32::EPSILON as f64).max(f32::from_bits(1) as f64);
+        let diagonal = (hi - lo).norm();
+        if diagonal >= F32_STEPS * step {
+            return Ok(());
+        }
+        format!(
+            "a mesh of size {diagonal:e} at coordinates up to {largest:e} is lost to f32 \
+             rounding (step {step:e}) in this format; write .obj or .ply (f64)"
+        )
+    };
+    Err(IoError::InvalidMesh {
+        path: path.to_path_buf(),
+        why,
+    })
 }
 
 fn write_f64s(w: &mut dyn Write, v: &Vector3<f64>) -> std::io::Result<()> {

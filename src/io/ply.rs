@@ -42,6 +42,8 @@ struct Element {
     name: String,
     count: u64,
     props: Vec<Property>,
+    /// The names of `props` (duplicates are refused in O(1) each: a header may list 10⁵ of them).
+    names: std::collections::HashSet<String>,
 }
 
 impl Element {
@@ -205,7 +207,7 @@ impl HeaderBuilder {
         let Some(elem) = self.elements.last_mut() else {
             return Err(bad_header(name, line, "property before any element"));
         };
-        if elem.props.iter().any(|p| p.name == prop.name) {
+        if !elem.names.insert(prop.name.clone()) {
             let why = format!("element '{}' has two properties '{}'", elem.name, prop.name);
             return Err(bad_header(name, line, why));
         }
@@ -263,6 +265,7 @@ fn parse_element(name: &str, line: usize, words: &[&str]) -> Result<Element, IoE
         name: elem.to_string(),
         count,
         props: Vec::new(),
+        names: Default::default(),
     })
 }
 

@@ -11,6 +11,10 @@
 //! * after that, every line must hold numbers in those three columns, else
 //!   [`IoError::BadValue`] (line and column) or [`IoError::CountMismatch`] (too few values);
 //! * a value may be wrapped in double quotes (`"1.5"`), as spreadsheets export it;
+//! * a line without a decimal point whose commas all stand between two digits and whose values
+//!   are separated by whitespace or semicolons (`0,39 -0,56 -0,73`, `0,39;-0,56;-0,73`) has
+//!   decimal commas, which would be read as separators: [`IoError::BadValue`] (line and
+//!   column), not a silent misreading;
 //! * every line must be UTF-8 text.
 
 use nalgebra::Vector3;
@@ -25,6 +29,19 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
     for (line_no, raw) in Lines::new(bytes, 1) {
         text::require_utf8(name, line_no, raw)?;
         let line = raw.split(|&b| b == b'#').next().unwrap_or(&[]);
+        if let Some(column) = decimal_comma(line) {
+            return Err(IoError::BadValue {
+                name: name.to_string(),
+                at: Location::LineColumn {
+                    line: line_no,
+                    column,
+                },
+                token: super::error::token_text(decimal_comma_value(line, column)),
+                why: "a decimal comma (the line also separates values by spaces or ';'); \
+                      write decimals with '.'"
+                    .to_string(),
+            });
+        }
         let toks: Vec<&[u8]> = text::fields(line).map(unquote).collect();
         if toks.is_empty() {
             continue;
@@ -39,6 +56,41 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
         points.push(point(name, line_no, &toks, cols)?);
     }
     Ok(points)
+}
+
+/// The 1-based column (whitespace- or semicolon-separated value) holding a decimal comma, when
+/// the line has them: it has no decimal point, every comma on it stands between two digits
+/// (none separates values, as in `p3, 7e0 ,8,9`; `1.5,2.5` separates two values), and its
+/// values are separated by whitespace or semicolons.
+fn decimal_comma(line: &[u8]) -> Option<usize> {
+    if line.contains(&b'.') {
+        return None;
+    }
+    let digit = |i: usize| line.get(i).is_some_and(|b| b.is_ascii_digit());
+    let mut commas = line.iter().enumerate().filter(|(_, &b)| b == b',');
+    let first = commas.next()?.0;
+    if !std::iter::once(first)
+        .chain(commas.map(|(i, _)| i))
+        .all(|i| i > 0 && digit(i - 1) && digit(i + 1))
+    {
+        return None;
+    }
+    let values: Vec<&[u8]> = line
+        .split(|b| b.is_ascii_whitespace() || *b == b';')
+        .filter(|w| !w.is_empty())
+        .collect();
+    if values.len() < 2 {
+        return None;
+    }
+    values.iter().position(|v| v.contains(&b',')).map(|i| i + 1)
+}
+
+/// The value at 1-based `column` of [`decimal_comma`]'s split.
+fn decimal_comma_value(line: &[u8], column: usize) -> &[u8] {
+    line.split(|b| b.is_ascii_whitespace() || *b == b';')
+        .filter(|w| !w.is_empty())
+        .nth(column - 1)
+        .unwrap_or(&[])
 }
 
 /// A field without its surrounding double quotes, if it has both.

@@ -220,6 +220,38 @@ fn csv_with_header_id_column_and_semicolons() {
     assert!(ok(only_header, CloudFormat::Xyz).cloud.is_empty());
 }
 
+/// Decimal commas (`0,39 -0,56 -0,73`, or `;`-separated) would be read as separators and the
+/// cloud silently misread: refused at the line and value; commas that separate values (with or
+/// without spaces) still read as CSV.
+#[test]
+fn xyz_decimal_commas_are_refused() {
+    for (b, line, column, token) in [
+        (&b"0,39 -0,56 -0,73\n"[..], 1, 1, "0,39"),
+        (&b"x y z\n1 2 3\n-1 2,5 3\n"[..], 3, 2, "2,5"),
+        (&b"1,5;2,5;3,5\n"[..], 1, 1, "1,5"),
+    ] {
+        match err(b, CloudFormat::Xyz) {
+            IoError::BadValue {
+                at: Location::LineColumn { line: l, column: c },
+                token: t,
+                why,
+                ..
+            } => {
+                assert_eq!((l, c, t.as_str()), (line, column, token), "{why}");
+                assert!(why.contains("decimal comma"), "{why}");
+            }
+            e => panic!("{e}"),
+        }
+    }
+    for b in [&b"1,2,3\n"[..], b"1, 2, 3\n", b"1 ,2 ,3\n"] {
+        assert_eq!(xyz(&ok(b, CloudFormat::Xyz)), vec![[1., 2., 3.]]);
+    }
+    assert_eq!(
+        xyz(&ok(b"1.5 2.5,3.5\n", CloudFormat::Xyz)),
+        vec![[1.5, 2.5, 3.5]]
+    );
+}
+
 #[test]
 fn xyz_bad_value_short_line_and_non_utf8() {
     let bad = b"x y z\n1 2 3\n4 five 6\n";

@@ -139,6 +139,34 @@ fn zero_vertices_is_an_empty_cloud() {
     assert!(ok(&b, PLY).cloud.is_empty());
 }
 
+/// A header may list many extra properties (here 20 000, each read once: a header of 250 000
+/// took 52 s when every new name was compared with all before it); a repeated name is still
+/// refused at its line, however far from the first.
+#[test]
+fn many_properties_read_and_a_repeated_one_is_refused() {
+    let extra: String = (0..20_000)
+        .map(|i| format!("property float p{i}\n"))
+        .collect();
+    let props =
+        format!("element vertex 1\nproperty float x\nproperty float y\nproperty float z\n{extra}");
+    let mut b = header("ascii", &props);
+    b.extend(std::iter::repeat_n(b"1 ".as_slice(), 20_003).flatten());
+    b.push(b'\n');
+    assert_eq!(xyz(&ok(&b, PLY)), vec![[1.0, 1.0, 1.0]]);
+    let twice = header("ascii", &format!("{props}property float p7\n"));
+    match parse_cloud(&twice, PLY, "points.ply").unwrap_err() {
+        IoError::BadHeader {
+            at: Location::Line(l),
+            why,
+            ..
+        } => {
+            assert_eq!(l, 2 + 1 + 3 + 20_000 + 1, "{why}");
+            assert!(why.contains("two properties 'p7'"), "{why}");
+        }
+        e => panic!("{e:?}"),
+    }
+}
+
 #[test]
 fn unknown_property_type_names_line_and_type() {
     let b = header(

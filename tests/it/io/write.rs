@@ -234,3 +234,38 @@ fn glb_loads_and_validates_with_the_gltf_crate() {
     assert_eq!(idx, mesh.faces.concat());
     assert_eq!(reader.read_normals().unwrap().count(), 4);
 }
+
+/// `.stl` and `.glb` store f32: a mesh whose coordinates exceed its range, or which is too
+/// small for its distance from the origin to survive its rounding, is refused (nothing written)
+/// instead of being written as inf or collapsed to a point; `.obj` and `.ply` (f64) take both.
+#[test]
+fn f32_formats_refuse_meshes_they_cannot_hold() {
+    let dir = scratch("f32_range");
+    let scaled = |s: f64, shift: f64| {
+        let mut m = tetra(true);
+        for v in &mut m.vertices {
+            *v = *v * s + Vector3::repeat(shift);
+        }
+        m
+    };
+    let cases = [
+        ("huge", scaled(1e150, 0.0)),
+        ("tiny", scaled(1e-150, 0.0)),
+        ("far", scaled(1e-3, 1e6)),
+    ];
+    for (name, mesh) in &cases {
+        for ext in ["stl", "glb"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            match write_mesh(&path, mesh, false) {
+                Err(IoError::InvalidMesh { why, .. }) => assert!(why.contains("f32"), "{why}"),
+                other => panic!("{name}.{ext}: {other:?}"),
+            }
+            assert!(!path.exists(), "{name}.{ext} was written");
+        }
+        for ext in ["obj", "ply"] {
+            write_mesh(&dir.join(format!("{name}.{ext}")), mesh, false).unwrap();
+        }
+    }
+    // At the edge of the rule: 1e6 from the origin, a mesh of size 1e3 is far above it.
+    write_mesh(&dir.join("ok.stl"), &scaled(1.0, 1e6), false).unwrap();
+}
