@@ -184,12 +184,31 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
     Ok(o)
 }
 
-/// Refuses to start a long fit whose outputs would be refused at the end.
-fn check_outputs(paths: &[&Option<PathBuf>], force: bool) -> Result<()> {
-    for p in paths.iter().filter_map(|p| p.as_ref()) {
-        if p.exists() && !force {
+/// Refuses to start a long fit whose outputs would be refused at the end: an existing file
+/// without `--force` (for `--report`, its `index.html`), a `--mesh` of unknown format, or two
+/// outputs at the same path (one would replace the other).
+fn check_outputs(a: &FitArgs) -> Result<()> {
+    let report_page = a.report.as_ref().map(|d| d.join("index.html"));
+    let outputs = [
+        ("--mesh", a.mesh.as_ref()),
+        ("--save", a.save.as_ref()),
+        ("--trace", a.trace.as_ref()),
+        ("--report", report_page.as_ref()),
+    ];
+    let given: Vec<(&str, &PathBuf)> = outputs
+        .into_iter()
+        .filter_map(|(flag, p)| p.map(|p| (flag, p)))
+        .collect();
+    for (k, (flag, p)) in given.iter().enumerate() {
+        if p.exists() && !a.force {
             bail!("{}: already exists (use --force to overwrite)", p.display());
         }
+        if let Some((other, _)) = given[..k].iter().find(|(_, q)| q == p) {
+            bail!("{}: both {other} and {flag} would write it", p.display());
+        }
+    }
+    if let Some(m) = &a.mesh {
+        blendfit::io::MeshFormat::from_path(m).context("--mesh")?;
     }
     Ok(())
 }
@@ -209,7 +228,7 @@ fn output_mesh(s: &str) -> Result<(usize, usize)> {
 pub fn fit(a: FitArgs) -> Result<()> {
     let opts = options(&a)?;
     let mesh_res = output_mesh(&a.mesh_resolution)?;
-    check_outputs(&[&a.mesh, &a.save, &a.trace], a.force)?;
+    check_outputs(&a)?;
     let loaded = read_cloud(&a.input)?;
     let spinner = (!a.quiet && !a.json && std::io::stderr().is_terminal()).then(|| {
         let pb = indicatif::ProgressBar::new_spinner();

@@ -195,16 +195,25 @@ fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitErro
     Ok(r)
 }
 
-/// Removes the points that `mask` marks, unless fewer than [`MIN_POINTS`] would remain; returns
-/// how many were removed.
+/// Removes the points that `mask` marks, unless fewer than [`MIN_POINTS`] would remain or what
+/// remains has no extent (a cloud of four distinct points, three of them taken for a plane);
+/// returns how many were removed.
 fn set_aside(points: &mut Vec<Vec3>, mask: Option<Vec<bool>>) -> usize {
     let Some(mask) = mask else { return 0 };
     let n = mask.iter().filter(|x| **x).count();
     if n == 0 || points.len() - n < MIN_POINTS {
         return 0;
     }
-    let mut marked = mask.iter();
-    points.retain(|_| !marked.next().copied().unwrap_or(false));
+    let kept: Vec<Vec3> = points
+        .iter()
+        .zip(&mask)
+        .filter(|(_, &m)| !m)
+        .map(|(p, _)| *p)
+        .collect();
+    if Normalization::of(&kept).is_none() {
+        return 0;
+    }
+    *points = kept;
     n
 }
 

@@ -180,6 +180,47 @@ fn outputs_are_not_overwritten_without_force() {
     );
 }
 
+/// `fit` refuses, before it reads or fits anything, outputs it could not write at the end:
+/// two outputs at one path (one would replace the other, even with `--force`), a `--mesh` of
+/// unknown format, an existing `--report` page without `--force`. Nothing is written. (The
+/// input here does not exist: the outputs are checked first.)
+#[test]
+fn fit_refuses_outputs_it_cannot_write_before_fitting() {
+    let d = scratch("outputs_first");
+    let ds = d.to_str().unwrap();
+    let input = format!("{ds}/missing.ply");
+    let same = format!("{ds}/same.ply");
+    let report = format!("{ds}/report");
+    std::fs::create_dir_all(&report).unwrap();
+    std::fs::write(format!("{report}/index.html"), "mine").unwrap();
+    for (args, needle) in [
+        (
+            vec!["--save", &same, "--mesh", &same, "--force"],
+            "both --mesh and --save",
+        ),
+        (vec!["--mesh", &format!("{ds}/x.foo")], "--mesh"),
+        (vec!["--report", &report], "--force"),
+    ] {
+        let out = run(&[&["fit", input.as_str()][..], &args].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(
+            err.contains(needle) && !err.contains("missing.ply"),
+            "{args:?}: {err}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(format!("{report}/index.html")).unwrap(),
+        "mine"
+    );
+    let mut left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["report"]);
+}
+
 #[test]
 fn bad_inputs_name_the_file_and_exit_non_zero() {
     let d = scratch("bad");

@@ -27,6 +27,28 @@ fn too_few_and_identical_points_are_typed_errors() {
     ));
 }
 
+/// Four distinct points, 50 copies each: three of them lie on a plane that the support-plane
+/// rule would set aside, which would leave one point (50 copies) with no extent. The plane is
+/// kept instead, and the cloud is fitted (before: `FitError::Degenerate`, "all identical").
+#[test]
+fn a_support_plane_is_not_set_aside_when_what_remains_has_no_extent() {
+    let corners = [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(1.0, 0.0, 0.0),
+        Vector3::new(0.0, 1.0, 0.0),
+        Vector3::new(0.3, 0.3, 1.0),
+    ];
+    let c = cloud(
+        corners
+            .iter()
+            .flat_map(|p| std::iter::repeat_n(*p, 50))
+            .collect(),
+    );
+    let r = fit(&c, &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
+    assert_eq!(r.report.support_plane, 0);
+    assert!(r.report.rms.is_finite());
+}
+
 #[test]
 fn planar_collinear_huge_and_tiny_clouds_give_finite_constrained_fits() {
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(1);
