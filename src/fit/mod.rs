@@ -294,6 +294,8 @@ fn fit_kind<'o>(
         f
     };
     let on_all_data = |f: Fitter<'o>| final_on(f, data, index);
+    // How many noise floors make a fit worth retrying (`restart::retry_floors`).
+    let retry_at = restart::retry_floors(data.len());
     let schedule = |coarse| {
         let mut f = on_all_data(fit_schedule(
             kind,
@@ -301,7 +303,7 @@ fn fit_kind<'o>(
             sub,
             rank_floor,
             coarse,
-            opts.restarts,
+            opts.restarts.then_some(retry_at),
             start,
         ));
         if kind == ModelKind::SeSe && opts.nested_start && f.stop.is_none() {
@@ -330,7 +332,7 @@ fn fit_kind<'o>(
     if opts.restarts
         && (kind != ModelKind::SeSt || opts.model == ModelKind::Auto)
         && f.stop.is_none()
-        && restart::worth_retrying(&f.distances(), floor)
+        && restart::worth_retrying(&f.distances(), floor, retry_at)
     {
         let plain = schedule(Coarse::Plain);
         // A schedule that a global limit stopped before `final` has no full-data fit to compare.
@@ -362,7 +364,7 @@ fn nested_start<'o>(
     coarse: Coarse,
     start: Instant,
 ) -> Option<Fitter<'o>> {
-    let mut f = fit_schedule(ModelKind::Se, opts, sub, floor, coarse, false, start);
+    let mut f = fit_schedule(ModelKind::Se, opts, sub, floor, coarse, None, start);
     if f.stop.is_some() {
         return None;
     }
@@ -482,15 +484,15 @@ enum Coarse {
 }
 
 /// The schedule up to `final` on the subset `sub`: every candidate start through the cheap
-/// stages, the best through `shape`, and with `restarts` a poor best restarted from turned
-/// frames.
+/// stages, the best through `shape`, and with `restarts` = `Some(k)` a best whose score is
+/// above k noise floors restarted from turned frames ([`restart::worth_retrying`]).
 fn fit_schedule<'o>(
     kind: ModelKind,
     opts: &'o FitOptions,
     sub: &[Vec3],
     floor: Option<f64>,
     coarse: Coarse,
-    restarts: bool,
+    restarts: Option<f64>,
     start: Instant,
 ) -> Fitter<'o> {
     let blended = kind != ModelKind::Se;
@@ -515,11 +517,8 @@ fn fit_schedule<'o>(
     let mut best = best_after_shape(starts, sub, floor);
     // A poor best is restarted from turned frames (`restart`). Not for se+st: a restart of a
     // torus would have to repeat the genus change.
-    if restarts
-        && kind != ModelKind::SeSt
-        && best.stop.is_none()
-        && restart::worth_retrying(&best.distances(), floor)
-    {
+    let retry = restarts.filter(|_| kind != ModelKind::SeSt && best.stop.is_none());
+    if retry.is_some_and(|k| restart::worth_retrying(&best.distances(), floor, k)) {
         let turned = restart::tilted(&best.model);
         let tries = opening_stages_all(turned, kind, opts, sub, coarse, start);
         let again = best_after_shape(tries, sub, floor);

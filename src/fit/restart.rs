@@ -8,7 +8,8 @@
 //!
 //! Whether a fit is poor is read off the data themselves: their noise floor ([`noise_floor`]) is
 //! what a correct model leaves. When the best start's score is above [`RETRY`] times that
-//! floor, the best model is restarted with its frame turned about each of its axes by ±[`TILT`]
+//! floor ([`retry_floors`]: [`POOR`] times it on scans denser than the thresholds were measured
+//! on), the best model is restarted with its frame turned about each of its axes by ±[`TILT`]
 //! and by twice that ([`tilted`]), through the same stages, and the best of all is kept. Fits at the
 //! noise floor cost nothing more.
 
@@ -108,10 +109,29 @@ pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
 }
 
 /// Whether a fit whose data lie at distances `d` is worth fitting again (the restarts from
-/// turned frames, the plain-spring rerun): as [`is_poor`] with [`RETRY`] floors in place of
-/// [`POOR`].
-pub fn worth_retrying(d: &[f64], floor: Option<f64>) -> bool {
-    exceeds(d, floor, RETRY)
+/// turned frames, the plain-spring rerun): as [`is_poor`] with `floors` ([`retry_floors`]) in
+/// place of [`POOR`].
+pub fn worth_retrying(d: &[f64], floor: Option<f64>, floors: f64) -> bool {
+    exceeds(d, floor, floors)
+}
+
+/// Most data of a scan whose fits are retried from [`RETRY`] floors; beyond, from [`POOR`].
+pub const RETRY_MAX_POINTS: usize = 2000;
+
+/// The floors above which a fit of `n` data is worth retrying: [`RETRY`] up to
+/// [`RETRY_MAX_POINTS`] data, [`POOR`] beyond. The floor reads low on dense scans: its
+/// neighbourhood of [`FLOOR_K`] neighbours shrinks with the density, and once it spans less than
+/// the noise the least-scatter direction of a blob of noisy points is taken for the normal
+/// (measured floor / σ on the gallery's shapes at 2 000, 20 000 and 100 000 points: one-view box
+/// 0.83, 0.65, 0.42; full-surface sphere 1.10, 0.84, 0.78), so a correct fit of a dense scan
+/// reads as 1.3–2.4 floors, and [`RETRY`] was measured on 2 000-point scans. Measured on the
+/// 100k bench with [`RETRY`] for every size: the same fit (1.0 σ), retried in vain, 8.8 → 14.5 s.
+pub fn retry_floors(n: usize) -> f64 {
+    if n <= RETRY_MAX_POINTS {
+        RETRY
+    } else {
+        POOR
+    }
 }
 
 /// Whether the [`score`] of distances `d` is above `floors` noise floors, or more than
@@ -178,12 +198,16 @@ mod tests {
         let at = |x: f64| vec![x; 100];
         assert!(!is_poor(&at(1.6), None));
         assert!(is_poor(&at(1.6), Some(1.0)) && !is_poor(&at(1.4), Some(1.0)));
-        // Between RETRY and POOR floors a fit is retried but explains its data.
-        assert!(worth_retrying(&at(1.3), Some(1.0)) && !is_poor(&at(1.3), Some(1.0)));
-        assert!(!worth_retrying(&at(1.2), Some(1.0)) && !worth_retrying(&at(9.0), None));
+        // Between RETRY and POOR floors a fit of a 2k scan is retried but explains its data; a
+        // dense scan's is not retried.
+        let (small, dense) = (retry_floors(2000), retry_floors(2001));
+        assert!(worth_retrying(&at(1.3), Some(1.0), small) && !is_poor(&at(1.3), Some(1.0)));
+        assert!(!worth_retrying(&at(1.3), Some(1.0), dense));
+        assert!(!worth_retrying(&at(1.2), Some(1.0), small));
+        assert!(!worth_retrying(&at(9.0), None, small));
         let mut few_far = at(1.0);
         few_far[..2].fill(10.0);
-        assert!(is_poor(&few_far, Some(1.0)) && worth_retrying(&few_far, Some(1.0)));
+        assert!(is_poor(&few_far, Some(1.0)) && worth_retrying(&few_far, Some(1.0), small));
         few_far[1] = 1.0;
         assert!(!is_poor(&few_far, Some(1.0)));
     }
