@@ -96,7 +96,7 @@ pub struct FitOptions {
     /// `se+se`'s (Chamfer of the 65×65 output mesh, mean 1.32 % against 2.38 % of the
     /// diagonal), and only its `se+st` candidate can give a scan of a ring genus 1 (one-view
     /// gallery rings, 5 views × 3 seeds: 24 of 30), for 4–12× the time (the 23 real 2k scans
-    /// 4.25 s against 0.98 s on average; the 2k bench 2.9 s against 0.24 s).
+    /// 4.5 s against 1.0 s on average; the 2k bench 2.8 s against 0.24 s).
     pub model: ModelKind,
     /// Integrator. Default value: `lm` (fewer iterations for the same error, see README).
     pub solver: Solver,
