@@ -252,9 +252,9 @@ pub fn refit(
 
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
 /// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says). A fit
-/// that ends worth retrying ([`restart::worth_retrying`]) is fitted again with plain springs before `final`
-/// ([`Coarse::Plain`]), and that fit is kept when it is better on all the data by both
-/// measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
+/// that ends worth retrying ([`restart::worth_retrying`]) is fitted again with plain springs
+/// before `final` ([`Coarse::Plain`]), and that fit is kept when it is better on all the data
+/// by both measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
 /// `auto`, whose comparison with se and se+se guards against a hole the data do not need
 /// (measured with `--model se+st` alone: a one-view box became a torus; in `auto` one-view scans
 /// of the gallery rings from 5 views × 3 scan seeds end genus 1 in 24 of 30, 20 before, and 20

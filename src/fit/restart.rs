@@ -31,8 +31,8 @@ pub const POOR: f64 = 1.5;
 
 /// A fit is fitted again (restarted from turned frames, rerun with plain springs) when its
 /// [`score`] exceeds this many noise floors ([`worth_retrying`]): stricter than [`POOR`], which
-/// judges whether a fit explains its data. A retry is kept only when it fits better, so a
-/// retried correct fit costs time, not quality. The noise floor of one view is 0.83–0.99 σ
+/// judges whether a fit explains its data. A retry is kept only when it fits the data better
+/// (a retried correct fit mostly costs time). The noise floor of one view is 0.83–0.99 σ
 /// (measured on one-view scans of the gallery's ten shapes, 6 views each; 0.85–1.47 σ seen all
 /// round, where curvature adds to it), so a correct one-view fit leaves about 1.0–1.2 floors,
 /// and a fit at 1.25–1.5 floors is 1.1–1.5 σ off: a wrong basin as often as noise. Measured
