@@ -395,7 +395,6 @@ fn nested_start<'o>(
 /// with `se+se`: by score and RMS alone the nested fit won on the mug and the chain, and their
 /// Chamfer to the full truth went 5.4 → 10.3 % and 2.5 → 3.5 % of the diagonal).
 fn nested_replaces(nested: &[f64], own: &[f64], floor: Option<f64>) -> bool {
-    let rms = |d: &[f64]| (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
     let score = |d: &[f64]| floor.map_or_else(|| rms(d), |fl| restart::score(d, fl));
     !restart::is_poor(nested, floor) && score(nested) < score(own) && rms(nested) < rms(own)
 }
@@ -846,8 +845,7 @@ impl<'o> Fitter<'o> {
             self.opts.robust
         };
         let weights = robust_weights(&dists, robust);
-        self.last_rms =
-            (dists.iter().map(|d| d * d).sum::<f64>() / dists.len().max(1) as f64).sqrt();
+        self.last_rms = rms(&dists);
         let wsum: f64 = weights.iter().sum();
         self.last_wrms = (dists
             .iter()
@@ -1382,7 +1380,11 @@ pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
 
 /// RMS closest-point distance from `points` to the surface of `model` (user units).
 pub fn surface_rms(model: &Model, points: &[Vec3]) -> f64 {
-    let d = surface_distances(model, points);
+    rms(&surface_distances(model, points))
+}
+
+/// Root mean square of distances `d` (0 for none).
+fn rms(d: &[f64]) -> f64 {
     (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt()
 }
 

@@ -105,14 +105,7 @@ pub const UNEXPLAINED: f64 = 0.01;
 /// [`score`] is above [`POOR`] floors, or more than [`UNEXPLAINED`] of the data are unexplained
 /// (always false without a floor).
 pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
-    exceeds(d, floor, POOR)
-}
-
-/// Whether a fit whose data lie at distances `d` is worth fitting again (the restarts from
-/// turned frames, the plain-spring rerun): as [`is_poor`] with `floors` ([`retry_floors`]) in
-/// place of [`POOR`].
-pub fn worth_retrying(d: &[f64], floor: Option<f64>, floors: f64) -> bool {
-    exceeds(d, floor, floors)
+    worth_retrying(d, floor, POOR)
 }
 
 /// Most data of a scan whose fits are retried from [`RETRY`] floors; beyond, from [`POOR`].
@@ -134,9 +127,11 @@ pub fn retry_floors(n: usize) -> f64 {
     }
 }
 
-/// Whether the [`score`] of distances `d` is above `floors` noise floors, or more than
-/// [`UNEXPLAINED`] of them are unexplained (always false without a floor).
-fn exceeds(d: &[f64], floor: Option<f64>, floors: f64) -> bool {
+/// Whether a fit whose data lie at distances `d` is worth fitting again (the restarts from
+/// turned frames, the plain-spring rerun): its [`score`] is above `floors` noise floors
+/// ([`retry_floors`]), or more than [`UNEXPLAINED`] of the data are unexplained (always false
+/// without a floor). [`is_poor`] is this at [`POOR`] floors.
+pub fn worth_retrying(d: &[f64], floor: Option<f64>, floors: f64) -> bool {
     floor.is_some_and(|f| {
         let far = d.iter().filter(|&&x| x > UNEXPLAINED_AT * f).count();
         score(d, f) > floors * f || far as f64 > UNEXPLAINED * d.len() as f64

@@ -153,6 +153,9 @@ pub const F32_STEPS: f64 = 1000.0;
 /// a mesh of size 1e−150 rounds to zeros, one of size 1e−3 at 1e6 from the origin to a few
 /// values). `.obj` and `.ply` store f64 and have no such limit.
 fn fits_f32(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {
+    if mesh.vertices.is_empty() {
+        return Ok(());
+    }
     let (mut lo, mut hi) = (
         Vector3::repeat(f64::INFINITY),
         Vector3::repeat(f64::NEG_INFINITY),
@@ -160,9 +163,6 @@ fn fits_f32(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {
     for v in &mesh.vertices {
         lo = lo.inf(v);
         hi = hi.sup(v);
-    }
-    if mesh.vertices.is_empty() {
-        return Ok(());
     }
     let largest = lo.abs().max().max(hi.abs().max());
     let why = if largest > f32::MAX as f64 {

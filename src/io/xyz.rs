@@ -29,14 +29,14 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
     for (line_no, raw) in Lines::new(bytes, 1) {
         text::require_utf8(name, line_no, raw)?;
         let line = raw.split(|&b| b == b'#').next().unwrap_or(&[]);
-        if let Some(column) = decimal_comma(line) {
+        if let Some((column, value)) = decimal_comma(line) {
             return Err(IoError::BadValue {
                 name: name.to_string(),
                 at: Location::LineColumn {
                     line: line_no,
                     column,
                 },
-                token: super::error::token_text(decimal_comma_value(line, column)),
+                token: super::error::token_text(value),
                 why: "a decimal comma (the line also separates values by spaces or ';'); \
                       write decimals with '.'"
                     .to_string(),
@@ -58,21 +58,22 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
     Ok(points)
 }
 
-/// The 1-based column (whitespace- or semicolon-separated value) holding a decimal comma, when
-/// the line has them: it has no decimal point, every comma on it stands between two digits
-/// (none separates values, as in `p3, 7e0 ,8,9`; `1.5,2.5` separates two values), and its
-/// values are separated by whitespace or semicolons.
-fn decimal_comma(line: &[u8]) -> Option<usize> {
+/// The 1-based column and the value (whitespace- or semicolon-separated) holding a decimal
+/// comma, when the line has them: it has no decimal point, every comma on it stands between two
+/// digits (none separates values, as in `p3, 7e0 ,8,9`; `1.5,2.5` separates two values), and
+/// its values are separated by whitespace or semicolons.
+fn decimal_comma(line: &[u8]) -> Option<(usize, &[u8])> {
     if line.contains(&b'.') {
         return None;
     }
     let digit = |i: usize| line.get(i).is_some_and(|b| b.is_ascii_digit());
-    let mut commas = line.iter().enumerate().filter(|(_, &b)| b == b',');
-    let first = commas.next()?.0;
-    if !std::iter::once(first)
-        .chain(commas.map(|(i, _)| i))
-        .all(|i| i > 0 && digit(i - 1) && digit(i + 1))
-    {
+    let mut commas = line
+        .iter()
+        .enumerate()
+        .filter(|(_, &b)| b == b',')
+        .peekable();
+    commas.peek()?;
+    if !commas.all(|(i, _)| i > 0 && digit(i - 1) && digit(i + 1)) {
         return None;
     }
     let values: Vec<&[u8]> = line
@@ -82,15 +83,8 @@ fn decimal_comma(line: &[u8]) -> Option<usize> {
     if values.len() < 2 {
         return None;
     }
-    values.iter().position(|v| v.contains(&b',')).map(|i| i + 1)
-}
-
-/// The value at 1-based `column` of [`decimal_comma`]'s split.
-fn decimal_comma_value(line: &[u8], column: usize) -> &[u8] {
-    line.split(|b| b.is_ascii_whitespace() || *b == b';')
-        .filter(|w| !w.is_empty())
-        .nth(column - 1)
-        .unwrap_or(&[])
+    let k = values.iter().position(|v| v.contains(&b','))?;
+    Some((k + 1, values[k]))
 }
 
 /// A field without its surrounding double quotes, if it has both.
