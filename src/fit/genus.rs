@@ -33,7 +33,9 @@
 //! does (96 of 96 genus 0), and the one-view rings over scan seeds 1–11 still pass 79 of 88.
 
 use super::correspond::Match;
+use super::param::{ParamId, Part, StageSet};
 use super::solver::Attached;
+use super::stage::{self, Stage};
 use super::Fitter;
 use crate::blend::Shape;
 use crate::math::Vec3;
@@ -206,8 +208,8 @@ impl GenusState {
     }
 }
 
-/// Layout names held fixed by the genus constraints.
-pub fn fixed_params(m: &Model) -> Vec<String> {
+/// The parameters held fixed by the genus constraints.
+pub(crate) fn fixed_params(m: &Model) -> Vec<ParamId> {
     match (&m.shape, m.genus) {
         (
             Shape::Blend {
@@ -215,7 +217,7 @@ pub fn fixed_params(m: &Model) -> Vec<String> {
                 ..
             },
             Genus::Zero,
-        ) => vec!["s1.a4".into(), "s1.a5".into()],
+        ) => vec![ParamId::Hole(Part::S1, 0), ParamId::Hole(Part::S1, 1)],
         (
             Shape::Blend {
                 s1: Primitive::Supertoroid(_),
@@ -224,7 +226,7 @@ pub fn fixed_params(m: &Model) -> Vec<String> {
             },
             Genus::One,
         ) => {
-            vec!["blend.c0".into(), format!("blend.c{}", alpha.n_knots())]
+            vec![ParamId::Control(0), ParamId::Control(alpha.n_knots())]
         }
         _ => Vec::new(),
     }
@@ -262,14 +264,14 @@ pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
 }
 
 /// The genus test after a step; returns an event text when the genus switched.
-pub(crate) fn check(f: &mut Fitter, stage: &str, data: &[Vec3]) -> Option<String> {
+pub(crate) fn check(f: &mut Fitter, stage: Stage, data: &[Vec3]) -> Option<String> {
     let closing = shut_unsupported_hole(f, data);
     let switched = check_switch(f, stage);
     switched.or(closing)
 }
 
 /// The switch tests of [`check`] (pinch and closed hole).
-fn check_switch(f: &mut Fitter, stage: &str) -> Option<String> {
+fn check_switch(f: &mut Fitter, stage: Stage) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         alpha,
@@ -315,7 +317,7 @@ fn check_switch(f: &mut Fitter, stage: &str) -> Option<String> {
 
 /// Snaps to the pinched state (both genus constraints hold), refolds the node mesh for `new`,
 /// and records the event with the refold's own node displacement (zero by construction).
-pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
+pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: Stage, trigger: &str) {
     f.model.genus = Genus::Zero;
     apply_fixed(&mut f.model);
     f.model.genus = Genus::One;
@@ -329,7 +331,7 @@ pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: &str, trigger: &str) {
     let jump = refold_jump(&f.model, old_grid, f.grid);
     f.events.push(super::report::GenusEvent {
         iteration: f.iterations,
-        stage: stage.into(),
+        stage: stage.name().into(),
         genus: new.into(),
         trigger: trigger.into(),
         refold_jump: jump,
@@ -408,8 +410,8 @@ impl TwoSided {
 /// alone, 26 with the hole stage alone, 41 with both.
 pub(crate) fn maybe_open_hole(
     f: &mut Fitter,
-    stage: &str,
-    set: super::StageSet,
+    stage: Stage,
+    set: StageSet,
     data: &[Vec3],
 ) -> Option<String> {
     let Shape::Blend {
@@ -431,7 +433,7 @@ pub(crate) fn maybe_open_hole(
         || (g.pole_trials < POLE_TRIALS
             && g.narrow_hole
             && f.iterations >= g.pole_trial_at + DWELL);
-    let unsupported = set == super::StageSet::All && pole_trial && poles_unsupported(f, data);
+    let unsupported = set == StageSet::All && pole_trial && poles_unsupported(f, data);
     if !dimpled && !unsupported {
         return None;
     }
@@ -455,19 +457,15 @@ pub(crate) fn maybe_open_hole(
     // The trial torus is fitted as an accepted one is (`GenusState::only_unexplained`).
     open.genus_state.hole_accepted = true;
     open.plain_springs = true;
-    if set == super::StageSet::All {
-        open.run_stage_n(
-            "hole",
-            data,
-            super::StageSet::Blend,
-            f.opts.max_stage_iterations,
-        );
+    let max_it = f.opts.max_stage_iterations;
+    if set == StageSet::All {
+        stage::run(&mut open, Stage::Hole, StageSet::Blend, data, max_it);
     }
-    open.run_stage_n("hole", data, set, f.opts.max_stage_iterations);
+    stage::run(&mut open, Stage::Hole, set, data, max_it);
     open.plain_springs = false;
     let mut closed = f.clone();
     closed.genus_state.next_trial = f64::INFINITY;
-    closed.run_stage_n(stage, data, set, f.opts.max_stage_iterations);
+    stage::run(&mut closed, stage, set, data, max_it);
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
     let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
     if eo.beats(&ec) && hole >= HOLE_MIN && !model_is_shell(&open.model) {

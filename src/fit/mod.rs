@@ -20,13 +20,17 @@ pub mod correspond;
 pub mod genus;
 pub mod init;
 pub mod options;
+mod param;
 pub mod report;
 pub mod restart;
 pub mod solver;
+mod stage;
 pub mod view;
 
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver};
 pub use report::{FitReport, StopReason, TraceRecord};
+pub use stage::StageEnd;
+pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
 
 use crate::blend::{BlendFunction, Shape};
 use crate::cloud::PointCloud;
@@ -35,53 +39,19 @@ use crate::math::Vec3;
 use crate::mesh::{NodeGraph, NodeGrid};
 use crate::model::{Genus, Model};
 use crate::pose::Pose;
-use crate::primitive::{Primitive, Superellipsoid, Supertoroid, Uv};
+use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
 use crate::spatial::PointIndex;
 use correspond::Match;
 use init::Normalization;
+use param::{param_ids, Part, StageSet};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rayon::prelude::*;
 use report::{CandidateReport, GenusEvent, ParamReport, StageReport};
-use solver::{Attached, Residual, StepState};
+use solver::{Attached, Residual};
+use stage::Stage;
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
-
-/// Relative energy decrease that counts as progress in `stalled`. (Measured: a best-RMS-with-
-/// patience rule ends the stages of a 20 %-outlier fit too early, because reweighting makes the
-/// RMS drift.)
-pub const STALL_TOL: f64 = 1e-6;
-
-/// The paper's integrator has converged when the model has come to rest: its last
-/// [`STALL_PATIENCE`] steps together moved no matched model point farther than this (normalised
-/// units: 1e−3 of the data's RMS radius).
-pub const REST_MOVE: f64 = 1e-3;
-
-/// Whether the model is at rest (the dynamics' convergence test, see [`REST_MOVE`]). The energy
-/// test of `stalled` does not fit the explicit integrator: its steps are small, and re-matching
-/// and re-weighting change the energy of one iteration more than a step does (measured: it ended
-/// an ε = 0.1 cylinder at 10 σ, where the model was still moving towards the flat ends).
-fn at_rest(moves: &[f64]) -> bool {
-    let n = moves.len();
-    n > STALL_PATIENCE && moves[n - STALL_PATIENCE..].iter().sum::<f64>() < REST_MOVE
-}
-
-/// Iterations over which `stalled` and `at_rest` look back.
-pub const STALL_PATIENCE: usize = 5;
-
-/// Whether a stage's energies (one per iteration) have stopped falling (the LM test): the last
-/// is not lower than the one [`STALL_PATIENCE`] iterations before by the relative amount
-/// [`STALL_TOL`].
-fn stalled(history: &[f64]) -> bool {
-    let n = history.len();
-    n > STALL_PATIENCE && {
-        let then = history[n - 1 - STALL_PATIENCE];
-        then - history[n - 1] <= STALL_TOL * then.abs()
-    }
-}
-
-/// Iterations of the `final` stage that re-anchor every datum at its nearest node.
-pub const FINAL_REFRESH: usize = 3;
 
 /// How many candidate starts of a blend continue from the blend stage into the shape stage.
 pub const SHAPE_STARTS: usize = 2;
@@ -244,9 +214,9 @@ pub fn refit(
     };
     let mut f = Fitter::new(model, opts, start);
     f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
-    f.run_stage("refit", &data, StageSet::All);
+    f.run_stage(Stage::Refit, &data, StageSet::All);
     f.genus_state.node_pull = false;
-    f.run_stage("final", &data, StageSet::All);
+    f.run_stage(Stage::Final, &data, StageSet::All);
     Ok(f.finish(cloud, &data, norm, kind, start))
 }
 
@@ -290,7 +260,7 @@ fn fit_kind<'o>(
         f.adopt_data_index(points, index.clone());
         f.matches.clear();
         f.genus_state.node_pull = false;
-        f.run_stage("final", points, StageSet::All);
+        f.run_stage(Stage::Final, points, StageSet::All);
         f
     };
     let on_all_data = |f: Fitter<'o>| final_on(f, data, index);
@@ -372,16 +342,16 @@ fn nested_start<'o>(
     f.model = init::nested_blend(&single, opts.knots)?;
     // The trace so far holds the single model's parameters: recorded as the blends with the
     // same surfaces, so that every record has the final layout.
-    for (_, _, _, q, _) in &mut f.trace {
+    for t in &mut f.trace {
         let mut m = single.clone();
-        m.set_params(q);
-        *q = init::nested_blend(&m, opts.knots)?.params();
+        m.set_params(&t.q);
+        t.q = init::nested_blend(&m, opts.knots)?.params();
     }
     f.matches.clear();
     f.last_attach = None;
     // The same surface as the se fit's last attachment, so its RMS is the blend's.
-    f.record("split", "nested start: the se fit split into a blend");
-    f.run_stage("split", sub, StageSet::All);
+    f.record(Stage::Split, "nested start: the se fit split into a blend");
+    f.run_stage(Stage::Split, sub, StageSet::All);
     Some(f)
 }
 
@@ -473,7 +443,7 @@ impl FitData {
 }
 
 /// How the data are weighted in the stages before `final` of the default solver (the paper's
-/// dynamics always use plain springs there, see [`Fitter::run_stage_n`]).
+/// dynamics always use plain springs there, see [`stage::StageRun::start`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Coarse {
     /// The fit's robust weights ([`FitOptions::robust`]).
@@ -542,15 +512,15 @@ fn opening_stages<'o>(
     f.coarse = coarse;
     f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
     f.record_initial(sub);
-    f.run_stage("rough", sub, StageSet::Rough);
+    f.run_stage(Stage::Rough, sub, StageSet::Rough);
     if opts.taper || opts.bend {
-        f.run_stage("deform", sub, StageSet::Deform);
+        f.run_stage(Stage::Deform, sub, StageSet::Deform);
     }
     if kind == ModelKind::SeSt {
         f.copy_sizes_to_torus();
     }
     if kind != ModelKind::Se {
-        f.run_stage("blend", sub, StageSet::Blend);
+        f.run_stage(Stage::Blend, sub, StageSet::Blend);
     }
     f
 }
@@ -585,7 +555,7 @@ fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64
     let shaped: Vec<(f64, Fitter<'o>)> = starts
         .into_par_iter()
         .map(|mut f| {
-            f.run_stage("shape", sub, StageSet::All);
+            f.run_stage(Stage::Shape, sub, StageSet::All);
             (f.score(floor), f)
         })
         .collect();
@@ -669,26 +639,30 @@ fn initial_model(
     }
 }
 
-/// One iteration as recorded during the fit (normalised units): stage, RMS, genus, q, event.
-pub(crate) type RawTrace = (String, f64, Genus, Vec<f64>, Option<String>);
-
-/// Which parameters a stage moves.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum StageSet {
-    /// Pose and the sizes of the rough component.
-    Rough,
-    /// Rough + the global deformations (tapering, bending) that the options switch on.
-    Deform,
-    /// Rough + blending function (+ hole sizes in genus 1).
-    Blend,
-    /// Everything not fixed.
-    All,
+/// One iteration as recorded during the fit (normalised units).
+#[derive(Debug, Clone)]
+pub(crate) struct TraceEntry {
+    pub(crate) stage: Stage,
+    /// RMS over the data in use.
+    pub(crate) rms: f64,
+    pub(crate) genus: Genus,
+    /// The parameter vector.
+    pub(crate) q: Vec<f64>,
+    pub(crate) event: Option<String>,
+    /// Set on the last record of a stage: why the stage ended.
+    pub(crate) stage_end: Option<StageEnd>,
 }
 
-/// Whether `opts` switch the deformation parameter `name` ([`Deformation::PARAM_NAMES`]) on:
-/// the tapers with `--deform taper`, the bend's with `--deform bend`.
-fn deformation_on(name: &str, opts: &FitOptions) -> bool {
-    (name.starts_with("taper") && opts.taper) || (name.starts_with("bend") && opts.bend)
+/// One finished stage (normalised units).
+#[derive(Debug, Clone)]
+pub(crate) struct StageRecord {
+    pub(crate) stage: Stage,
+    pub(crate) iterations: usize,
+    /// Data used.
+    pub(crate) points: usize,
+    /// RMS at the end.
+    pub(crate) rms: f64,
+    pub(crate) end: StageEnd,
 }
 
 /// Data slice (address, length), parameters, genus, grid, plain springs, node pulls.
@@ -702,8 +676,8 @@ pub(crate) struct Fitter<'o> {
     pub(crate) opts: &'o FitOptions,
     pub(crate) matches: Vec<Option<Match>>,
     pub(crate) iterations: usize,
-    pub(crate) trace: Vec<RawTrace>,
-    pub(crate) stages: Vec<(String, usize, usize, f64)>,
+    pub(crate) trace: Vec<TraceEntry>,
+    pub(crate) stages: Vec<StageRecord>,
     pub(crate) events: Vec<GenusEvent>,
     pub(crate) stop: Option<StopReason>,
     pub(crate) last_rms: f64,
@@ -754,34 +728,23 @@ impl<'o> Fitter<'o> {
         }
     }
 
-    /// Names of the parameters that `set` moves, minus those fixed by the genus constraints.
+    /// Indices of the parameters that `set` moves ([`StageSet::frees`]), without the
+    /// deformations the options leave off and those fixed by the genus constraints.
     fn active(&self, set: StageSet) -> Vec<usize> {
-        let names = self.model.param_names();
         let rough = if matches!(self.model.shape, Shape::Blend { .. }) {
-            "s2."
+            Part::S2
         } else {
-            "s1."
+            Part::S1
         };
         let fixed = genus::fixed_params(&self.model);
-        names
-            .iter()
+        param_ids(&self.model)
+            .into_iter()
             .enumerate()
-            .filter(|(_, n)| {
-                let pose = n.starts_with("center") || n.starts_with("rotation");
-                let size = n.starts_with(rough)
-                    && (n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3"));
-                let blend = n.starts_with("blend.") || n.ends_with(".a4") || n.ends_with(".a5");
-                if n.starts_with("deform.") && !deformation_on(&n["deform.".len()..], self.opts) {
-                    return false;
-                }
-                match set {
-                    StageSet::Rough => pose || size,
-                    StageSet::Deform => pose || size || n.starts_with("deform."),
-                    StageSet::Blend => pose || size || blend,
-                    StageSet::All => true,
-                }
+            .filter(|(_, id)| {
+                id.switched_on(self.opts.taper, self.opts.bend)
+                    && set.frees(id.group(), rough)
+                    && !fixed.contains(id)
             })
-            .filter(|(_, n)| !fixed.contains(n))
             .map(|(i, _)| i)
             .collect()
     }
@@ -1000,143 +963,31 @@ impl<'o> Fitter<'o> {
     /// report's first frame) shows the model before any step.
     fn record_initial(&mut self, data: &[Vec3]) {
         self.attach(data, true);
-        self.record("initial", "initial model");
+        self.record(Stage::Initial, "initial model");
         self.matches.clear();
     }
 
     /// Appends the current state (last RMS, genus, parameters) to the trace as a record of
     /// `stage` marked with `event`.
-    fn record(&mut self, stage: &str, event: &str) {
-        self.trace.push((
-            stage.into(),
-            self.last_rms,
-            self.model.genus,
-            self.model.params(),
-            Some(event.into()),
-        ));
+    fn record(&mut self, stage: Stage, event: &str) {
+        self.push_trace(stage, Some(event.into()));
     }
 
-    /// Runs one stage until converged, its budget, or a global limit.
-    fn run_stage(&mut self, name: &str, data: &[Vec3], set: StageSet) {
-        self.run_stage_n(name, data, set, self.opts.max_stage_iterations);
+    /// Appends the current state to the trace as a record of `stage` with `event`.
+    fn push_trace(&mut self, stage: Stage, event: Option<String>) {
+        self.trace.push(TraceEntry {
+            stage,
+            rms: self.last_rms,
+            genus: self.model.genus,
+            q: self.model.params(),
+            event,
+            stage_end: None,
+        });
     }
 
-    /// Runs one stage for at most `max_it` iterations.
-    pub(crate) fn run_stage_n(&mut self, name: &str, data: &[Vec3], set: StageSet, max_it: usize) {
-        if self.stop.is_some() {
-            return;
-        }
-        self.matches.truncate(0);
-        let mut st = StepState::INITIAL;
-        let mut history: Vec<f64> = Vec::new();
-        let mut moves: Vec<f64> = Vec::new();
-        let first = self.iterations;
-        let kind = match self.opts.correspondence {
-            Correspondence::Surface => Residual::Projected,
-            Correspondence::Node => Residual::Full,
-        };
-        let lm = self.opts.solver == Solver::Lm;
-        // The trust radius guards the deformation fits, where it was measured to matter (see
-        // `solver::MAX_MOVE`); on the default models it only changed which local minimum real
-        // scans settle in, better for some and worse for others, and slowed the reverse genus
-        // change, so they step freely.
-        // The dynamics' rest test reads how far each step moved: watched without a bound.
-        let trust = if self.opts.taper || self.opts.bend {
-            Some(solver::MAX_MOVE)
-        } else if !lm {
-            Some(f64::INFINITY)
-        } else {
-            None
-        };
-        // The paper's integrator fits the coarse stages with plain springs and weights robustly
-        // only in `final`: its steps are small, and over its many iterations the MAD scale of
-        // the residuals shrinks faster than the model moves, so Cauchy weights starve the parts
-        // still far from the data (measured on an ε = 0.1 cylinder: the weighted RMS fell while
-        // the RMS rose, and 2 of 4 seeds ended at 5–11 σ with the flat ends unfitted).
-        let saved_plain = self.plain_springs;
-        if (!lm || self.coarse == Coarse::Plain) && !matches!(name, "final" | "refit") {
-            self.plain_springs = true;
-        }
-        let mut fails = 0;
-        for it in 0..max_it {
-            if self.out_of_budget() {
-                break;
-            }
-            // Re-anchor every datum at its nearest node each iteration. Measured: a warm start
-            // alone on every 2nd or 3rd iteration ruins the 20 %-outlier fit (inlier RMS 11×
-            // worse) and the hammer scan, for a 10–25 % saving. The `final` stage starts from a
-            // converged subset fit: after FINAL_REFRESH re-anchored iterations its data keep their
-            // warm matches (the nearest node stays the fallback when it is closer); measured on
-            // the suite and the real scans: same quality, 21 % fewer closest-point solves.
-            let refresh = name != "final" || it < FINAL_REFRESH;
-            let attached = self.attach(data, refresh);
-            let active = self.active(set);
-            let project = |m: &mut Model| {
-                m.project(A_MIN, A_MAX);
-                genus::apply_fixed(m);
-            };
-            // The node mesh is watched too (it can refold within a stage: built per step).
-            let probes: Vec<Uv> = match trust {
-                Some(_) => (0..self.grid.n_nodes())
-                    .map(|k| self.grid.node_uv(k))
-                    .collect(),
-                None => Vec::new(),
-            };
-            let watch = trust.map(|radius| solver::Watch {
-                radius,
-                probes: &probes,
-            });
-            let out = solver::step(
-                &mut self.model,
-                &attached,
-                watch,
-                &active,
-                kind,
-                lm,
-                &mut st,
-                &project,
-            );
-            self.iterations += 1;
-            let mut event = if self.opts.genus_change {
-                genus::check(self, name, data)
-            } else {
-                None
-            };
-            if self.opts.genus_change && name != "final" && name != "refit" && event.is_none() {
-                event = genus::maybe_open_hole(self, name, set, data);
-                if event.is_some() {
-                    history.clear(); // energies of the other genus are not comparable
-                    moves.clear();
-                    st = StepState::INITIAL;
-                }
-            }
-            self.trace.push((
-                name.to_string(),
-                self.last_rms,
-                self.model.genus,
-                self.model.params(),
-                event,
-            ));
-            fails = if out.accepted { 0 } else { fails + 1 };
-            history.push(out.e_after);
-            moves.push(out.moved);
-            let stalled = if lm {
-                stalled(&history)
-            } else {
-                at_rest(&moves)
-            };
-            if fails >= 3 || (stalled && !self.genus_state.pending()) {
-                break;
-            }
-        }
-        self.plain_springs = saved_plain;
-        self.attach(data, true);
-        self.stages.push((
-            name.to_string(),
-            self.iterations - first,
-            data.len(),
-            self.last_rms,
-        ));
+    /// Runs one stage until converged, its budget, or a global limit ([`stage::run`]).
+    fn run_stage(&mut self, stage: Stage, data: &[Vec3], set: StageSet) {
+        stage::run(self, stage, set, data, self.opts.max_stage_iterations);
     }
 
     /// Spec §6.6 heuristic: the supertoroid starts with the rough spheroid's extents.
@@ -1202,9 +1053,7 @@ impl<'o> Fitter<'o> {
             .trace
             .iter()
             .enumerate()
-            .map(|(i, (stage, r, g, q, ev))| {
-                trace_record(&self.model, i, stage, r * s, *g, q, ev.clone(), norm)
-            })
+            .map(|(i, t)| trace_record(&self.model, i, t, s, norm))
             .collect();
         let report = FitReport {
             model: kind.name().into(),
@@ -1229,11 +1078,12 @@ impl<'o> Fitter<'o> {
             stages: self
                 .stages
                 .iter()
-                .map(|(name, it, pts, r)| StageReport {
-                    name: name.clone(),
-                    iterations: *it,
-                    points: *pts,
-                    rms: r * s,
+                .map(|r| StageReport {
+                    name: r.stage.name().into(),
+                    iterations: r.iterations,
+                    points: r.points,
+                    rms: r.rms * s,
+                    end: Some(r.end),
                 })
                 .collect(),
             genus_events: self.events.clone(),
@@ -1279,17 +1129,16 @@ impl<'o> Fitter<'o> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The trace record of entry `t` (iteration `iteration`) in user units (`s`: the length scale),
+/// on `model`'s layout.
 fn trace_record(
     model: &Model,
     iteration: usize,
-    stage: &str,
-    rms: f64,
-    g: Genus,
-    q: &[f64],
-    event: Option<String>,
+    t: &TraceEntry,
+    s: f64,
     norm: Normalization,
 ) -> TraceRecord {
+    let (g, q) = (t.genus, &t.q);
     let mut m = model.clone();
     let c_ends;
     let holes;
@@ -1316,12 +1165,13 @@ fn trace_record(
     }
     TraceRecord {
         iteration,
-        stage: stage.into(),
-        rms,
+        stage: t.stage.name().into(),
+        rms: t.rms * s,
         genus: g.into(),
         c_ends,
         holes,
-        event,
+        event: t.event.clone(),
+        stage_end: t.stage_end,
         params: norm.to_user(&m).params(),
     }
 }
@@ -1433,9 +1283,8 @@ pub mod select {
 
     /// How many deformation parameters `opts` switch on (taper 2, bend 3).
     fn deformation_parameters(opts: &FitOptions) -> usize {
-        Deformation::PARAM_NAMES
-            .iter()
-            .filter(|n| deformation_on(n, opts))
+        param::deformation_ids()
+            .filter(|id| id.switched_on(opts.taper, opts.bend))
             .count()
     }
 

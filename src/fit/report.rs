@@ -33,6 +33,9 @@ pub struct StageReport {
     pub points: usize,
     /// RMS residual at the end of the stage (input units).
     pub rms: f64,
+    /// Why the stage ended.
+    #[serde(default)]
+    pub end: Option<crate::fit::StageEnd>,
 }
 
 /// A genus switch.
@@ -159,6 +162,9 @@ pub struct TraceRecord {
     /// Event text, if something happened (genus switch, stage start).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub event: Option<String>,
+    /// On the last record of a stage: why the stage ended.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage_end: Option<crate::fit::StageEnd>,
     /// The model (user units) at this iteration.
     pub params: Vec<f64>,
 }

@@ -22,7 +22,7 @@ use rayon::prelude::*;
 
 /// Trust radius of one step: no matched model point or mesh node may move farther than this
 /// (normalised units, where the data's RMS radius is 1). The fitter uses it for fits with global
-/// deformations only (see `Fitter::run_stage_n`). The frozen-match energy is only a model of the
+/// deformations only (see `stage::StageRun::start`). The frozen-match energy is only a model of the
 /// true energy while points move little compared with the shape: measured, without the bound a
 /// taper step slid every datum along its tangent plane, lowered the frozen energy 3× and sent
 /// the tapered fit to a 13 σ minimum.
