@@ -55,6 +55,17 @@ impl PointCloud {
     }
 }
 
+/// Length of the bounding-box diagonal.
+pub fn bbox_diagonal(p: &[Vector3<f64>]) -> f64 {
+    let lo = p
+        .iter()
+        .fold(Vector3::repeat(f64::INFINITY), |a, x| a.inf(x));
+    let hi = p
+        .iter()
+        .fold(Vector3::repeat(f64::NEG_INFINITY), |a, x| a.sup(x));
+    (hi - lo).norm()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -34,6 +34,7 @@ pub mod mesh;
 pub mod model;
 pub mod pose;
 pub mod primitive;
+pub mod query;
 pub mod render;
 pub mod report;
 pub mod spatial;

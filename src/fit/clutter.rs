@@ -31,7 +31,7 @@ pub fn support_plane(points: &[Vec3], seed: u64) -> Option<Vec<bool>> {
     if n < 30 {
         return None;
     }
-    let diag = super::bbox_diagonal(points);
+    let diag = crate::cloud::bbox_diagonal(points);
     let tol = TOL * diag;
     let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_7ab1e);
     let mut best: Option<(usize, Vec<bool>)> = None;
@@ -149,7 +149,7 @@ pub fn sparse_points(points: &[Vec3]) -> Vec<bool> {
             nn.iter().skip(1).map(|(_, d2)| d2.sqrt()).sum::<f64>() / SPARSE_K as f64
         })
         .collect();
-    let limit = SPARSE_FACTOR * super::median(&spread);
+    let limit = SPARSE_FACTOR * crate::math::stats::median(&spread);
     spread.iter().map(|&s| s > limit).collect()
 }
 

@@ -33,11 +33,12 @@
 //! does (96 of 96 genus 0), and the one-view rings over scan seeds 1–11 still pass 79 of 88.
 
 use super::correspond::Match;
+use super::fitter::Fitter;
 use super::param::{ParamId, Part, StageSet};
 use super::solver::Attached;
 use super::stage::{self, Stage};
-use super::Fitter;
 use crate::blend::Shape;
+use crate::math::stats::MAD_TO_SIGMA;
 use crate::math::Vec3;
 use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
@@ -489,15 +490,15 @@ pub(crate) fn maybe_open_hole(
     None
 }
 
-/// A datum farther from the model than this many robust standard deviations (1.4826 × median
+/// A datum farther from the model than this many robust standard deviations ([`MAD_TO_SIGMA`] × median
 /// distance) is not yet explained by it.
 pub const UNEXPLAINED_K: f64 = 3.0;
 
-/// Distance beyond which a datum is not explained by the model: [`UNEXPLAINED_K`] × 1.4826 ×
+/// Distance beyond which a datum is not explained by the model: [`UNEXPLAINED_K`] × [`MAD_TO_SIGMA`] ×
 /// the median datum distance (0 without data).
 pub(crate) fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
     let d: Vec<f64> = matches.iter().map(|m| m.map_or(0.0, |m| m.dist)).collect();
-    UNEXPLAINED_K * 1.4826 * super::median(&d)
+    UNEXPLAINED_K * MAD_TO_SIGMA * crate::math::stats::median(&d)
 }
 
 /// Attachments pulling every node that no datum claims toward its nearest datum (beyond the
@@ -741,7 +742,10 @@ mod tests {
         let matches = vec![m(1.0), m(2.0), m(3.0), None, m(100.0)];
         // Median of (1, 2, 3, 0, 100) is 2: a far outlier does not move the threshold.
         let t = unexplained_threshold(&matches);
-        assert!((t - UNEXPLAINED_K * 1.4826 * 2.0).abs() < 1e-12, "{t}");
+        assert!(
+            (t - UNEXPLAINED_K * MAD_TO_SIGMA * 2.0).abs() < 1e-12,
+            "{t}"
+        );
         assert_eq!(unexplained_threshold(&[]), 0.0);
     }
 

@@ -7,10 +7,13 @@
 //! with semi-axes `√3·σ` along the principal directions (exact for uniform samples of an
 //! ellipsoid's surface seen as a sphere); the fitter keeps the best after a subset fit.
 
+use super::{FitOptions, ModelKind};
 use crate::blend::{BlendFunction, Shape};
+use crate::deform::Deformation;
 use crate::math::{Mat3, Vec3};
-use crate::model::Model;
-use crate::primitive::Primitive;
+use crate::model::{Genus, Model};
+use crate::pose::Pose;
+use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
 use nalgebra::{Rotation3, UnitQuaternion};
 
 /// The similarity that maps user coordinates to the unit-RMS-radius fitting frame.
@@ -163,6 +166,46 @@ pub fn set_rough_sizes(m: &mut Model, a: [f64; 3]) {
     match &mut m.shape {
         Shape::Single { s1 } => set(s1),
         Shape::Blend { s2, .. } => set(s2),
+    }
+}
+
+/// The paper's initialisation (spec §6.7) at a candidate pose: unit-frame sizes, ε = 1, α ≡ 0,
+/// closed hole, identity deformation.
+pub(crate) fn initial_model(
+    kind: ModelKind,
+    opts: &FitOptions,
+    rot: nalgebra::UnitQuaternion<f64>,
+    a: [f64; 3],
+) -> Model {
+    let se = Superellipsoid {
+        a1: a[0],
+        a2: a[1],
+        a3: a[2],
+        eps1: 1.0,
+        eps2: 1.0,
+    };
+    let alpha = || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
+    let shape = match kind {
+        ModelKind::Se | ModelKind::Auto => Shape::Single {
+            s1: Primitive::Superellipsoid(se),
+        },
+        ModelKind::SeSe => Shape::Blend {
+            s1: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)),
+            s2: Primitive::Superellipsoid(se),
+            alpha: alpha(),
+        },
+        ModelKind::SeSt => Shape::Blend {
+            s1: Primitive::Supertoroid(Supertoroid::closed(1.0, 1.0)),
+            s2: Primitive::Superellipsoid(se),
+            alpha: alpha(),
+        },
+    };
+    Model {
+        pose: Pose::new(Vec3::zeros(), rot),
+        shape,
+        deformation: (opts.taper || opts.bend).then_some(Deformation::IDENTITY),
+        genus: Genus::Zero,
+        displacements: None,
     }
 }
 

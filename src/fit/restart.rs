@@ -71,7 +71,7 @@ pub fn noise_floor(data: &[Vec3], index: &PointIndex) -> Option<f64> {
             least.max(0.0).sqrt()
         })
         .collect();
-    let m = super::median(&spread);
+    let m = crate::math::stats::median(&spread);
     (m.is_finite() && m > 0.0).then_some(m)
 }
 

@@ -1,9 +1,10 @@
 //! The stages of a fit as values: [`Stage`] names one, [`StageRun`] runs it one iteration at a
 //! time (argmin's init / next_iter / terminate), and [`StageEnd`] says why it ended.
 
+use super::fitter::{Coarse, Fitter};
 use super::param::StageSet;
 use super::solver::{self, Residual, StepState};
-use super::{genus, Coarse, Fitter, A_MAX, A_MIN};
+use super::{genus, A_MAX, A_MIN};
 use crate::math::Vec3;
 use crate::model::Model;
 use crate::primitive::Uv;
@@ -289,7 +290,7 @@ impl StageRun {
                 t.stage_end = Some(end);
             }
         }
-        f.stages.push(super::StageRecord {
+        f.stages.push(StageRecord {
             stage: self.stage,
             iterations: f.iterations - self.first,
             points: data.len(),
@@ -311,6 +312,18 @@ pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &[Vec3], ma
         }
     };
     run.finish(f, data, end);
+}
+
+/// One finished stage (normalised units).
+#[derive(Debug, Clone)]
+pub(crate) struct StageRecord {
+    pub(crate) stage: Stage,
+    pub(crate) iterations: usize,
+    /// Data used.
+    pub(crate) points: usize,
+    /// RMS at the end.
+    pub(crate) rms: f64,
+    pub(crate) end: StageEnd,
 }
 
 #[cfg(test)]

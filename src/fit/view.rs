@@ -164,7 +164,7 @@ pub fn data_spacing(data: &[Vec3], index: &PointIndex) -> f64 {
         .iter()
         .filter_map(|p| index.k_nearest(p, 2).get(1).map(|&(_, d2)| d2.sqrt()))
         .collect();
-    super::median(&d)
+    crate::math::stats::median(&d)
 }
 
 /// Whether the ray `origin + t·dir`, t > 0, crosses triangle (a, b, c) (Möller–Trumbore).

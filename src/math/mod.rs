@@ -2,6 +2,7 @@
 
 pub mod angle;
 pub mod spow;
+pub mod stats;
 
 pub use angle::Angle;
 

@@ -1,0 +1,155 @@
+//! What every model family's fit reads of the data: clutter set aside, the data in the fitting
+//! frame, the candidate subset, the k-d tree, the noise floor and the comparison set.
+
+use super::init::Normalization;
+use super::{clutter, restart, FitOptions, MIN_POINTS};
+use crate::cloud::PointCloud;
+use crate::math::Vec3;
+use crate::spatial::PointIndex;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use std::sync::{Arc, OnceLock};
+
+/// Sets a support plane (a table) aside first: it is structure, not noise (see [`clutter`]);
+/// then the isolated points (stray returns) of what is left, as `opts` ask. Returns the points
+/// kept and how many of each kind were set aside.
+pub(crate) fn set_clutter_aside(
+    cloud: &PointCloud,
+    opts: &FitOptions,
+) -> (PointCloud, usize, usize) {
+    let mut pts = cloud.points().to_vec();
+    let n_plane = if opts.remove_support_plane {
+        let mask = clutter::support_plane(&pts, opts.seed);
+        set_aside(&mut pts, mask)
+    } else {
+        0
+    };
+    let n_sparse = if opts.remove_sparse_points {
+        let mask = clutter::sparse_points(&pts);
+        set_aside(&mut pts, Some(mask))
+    } else {
+        0
+    };
+    (
+        PointCloud::from_points_dropping_nonfinite(pts).0,
+        n_plane,
+        n_sparse,
+    )
+}
+
+/// Removes the points that `mask` marks, unless fewer than [`MIN_POINTS`] would remain or what
+/// remains has no extent (a cloud of four distinct points, three of them taken for a plane);
+/// returns how many were removed.
+fn set_aside(points: &mut Vec<Vec3>, mask: Option<Vec<bool>>) -> usize {
+    let Some(mask) = mask else { return 0 };
+    let n = mask.iter().filter(|x| **x).count();
+    if n == 0 || points.len() - n < MIN_POINTS {
+        return 0;
+    }
+    let kept: Vec<Vec3> = points
+        .iter()
+        .zip(&mask)
+        .filter(|(_, &m)| !m)
+        .map(|(p, _)| *p)
+        .collect();
+    if Normalization::of(&kept).is_none() {
+        return 0;
+    }
+    *points = kept;
+    n
+}
+
+/// The data of one fit in the fitting frame and what every model family's fit reads of them:
+/// the candidate subset, the k-d tree over all the data (for the noise floor and the fitter that
+/// runs `final`) and their noise floor ([`restart::noise_floor`]). Built once per fit and
+/// shared by `auto`'s candidates.
+pub(crate) struct FitData {
+    /// All the data, normalised.
+    pub(crate) data: Vec<Vec3>,
+    /// The candidate subset ([`subset_indices`]).
+    pub(crate) sub: Vec<Vec3>,
+    /// k-d tree over `data`.
+    pub(crate) index: Arc<PointIndex>,
+    /// Noise floor of `data`.
+    pub(crate) floor: Option<f64>,
+    /// The seed of the subset and of the comparison set.
+    pub(crate) seed: u64,
+    /// The comparison set ([`FitData::compare`]), built on first use.
+    pub(crate) compare: OnceLock<Option<CompareSet>>,
+}
+
+/// A seeded random [`COMPARE_MAX`] of the data ([`sample_indices`]) with its k-d tree.
+pub(crate) struct CompareSet {
+    /// Indices into the data, sorted.
+    pub(crate) idx: Vec<usize>,
+    /// The data at `idx`.
+    pub(crate) points: Vec<Vec3>,
+    /// k-d tree over `points`.
+    pub(crate) index: Arc<PointIndex>,
+}
+
+/// Most data the nested start's `final` runs on before it is compared with the blend's own fit
+/// (`nested_replaces`): the score of 20 000 data is known to about 0.5 % (the RMS of m
+/// Gaussian residuals has a relative standard error of 1/√(2m)), far closer than the fits that
+/// are compared differ, and `final` on all of a large scan is the fit's costliest stage. The
+/// kept fit then runs `final` on all the data.
+pub const COMPARE_MAX: usize = 20_000;
+
+impl FitData {
+    pub(crate) fn new(cloud: &PointCloud, norm: Normalization, seed: u64) -> Self {
+        let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
+        let sub = subset_indices(data.len(), seed)
+            .into_iter()
+            .map(|i| data[i])
+            .collect();
+        let index = Arc::new(PointIndex::new(&data));
+        let floor = restart::noise_floor(&data, &index);
+        Self {
+            data,
+            sub,
+            index,
+            floor,
+            seed,
+            compare: OnceLock::new(),
+        }
+    }
+
+    /// Where the nested start is compared with the blend's own fit: a seeded [`COMPARE_MAX`] of
+    /// the data when there are more, `None` for all the data (built on first use: only `se+se`
+    /// asks).
+    pub(crate) fn compare(&self) -> Option<&CompareSet> {
+        self.compare
+            .get_or_init(|| {
+                let n = self.data.len();
+                (n > COMPARE_MAX).then(|| {
+                    let idx = sample_indices(n, COMPARE_MAX, self.seed.wrapping_add(1));
+                    let points: Vec<Vec3> = idx.iter().map(|&i| self.data[i]).collect();
+                    let index = Arc::new(PointIndex::new(&points));
+                    CompareSet { idx, points, index }
+                })
+            })
+            .as_ref()
+    }
+}
+
+/// Most points in the candidate subset (beyond the paper, which uses 1/10 of any cloud): the
+/// subset only picks the start and shapes the model roughly for `final`, and 2000 points pin a
+/// model of ≤ 31 parameters well; beyond 20 000 points the search then costs the same for any n
+/// and only `final` grows with n (measured on the 100k bench: 24.5 s → 4.1 s, rms 1.11e-2 →
+/// 1.05e-2 for noise σ = 1e-2). Clouds of ≤ 20 000 points are unaffected.
+pub const SUBSET_MAX: usize = 2000;
+
+/// A seeded random 1/10 of the indices (at least min(n, 200), at most [`SUBSET_MAX`]), sorted.
+fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
+    sample_indices(n, (n / 10).max(n.min(200)).min(SUBSET_MAX), seed)
+}
+
+/// A seeded random k of the indices 0..n (all of them for k ≥ n), sorted.
+fn sample_indices(n: usize, k: usize, seed: u64) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..n).collect();
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    idx.shuffle(&mut r);
+    idx.truncate(k);
+    idx.sort_unstable();
+    idx
+}

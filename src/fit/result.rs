@@ -1,0 +1,245 @@
+//! The result of a fit: the model in user units, the report (built here, once) and the trace.
+
+use super::correspond;
+use super::fitter::{Fitter, TraceEntry};
+use super::init::{self, Normalization};
+use super::param::StageSet;
+use super::report::{ParamReport, StageReport};
+use super::solver::{self, Residual};
+use super::{view, FitReport, ModelKind, Solver, StopReason, TraceRecord};
+use crate::blend::Shape;
+use crate::cloud::{bbox_diagonal, PointCloud};
+use crate::math::stats::{median, MAD_TO_SIGMA};
+use crate::math::Vec3;
+use crate::mesh::NodeGrid;
+use crate::model::Model;
+use crate::primitive::Primitive;
+use std::time::Instant;
+
+/// A fitted model with its report and per-iteration trace.
+#[derive(Debug, Clone)]
+pub struct FitResult {
+    /// The model in user units.
+    pub model: Model,
+    /// The node grid (resolution and final folding).
+    pub grid: NodeGrid,
+    /// The report.
+    pub report: FitReport,
+    /// One record per iteration.
+    pub trace: Vec<TraceRecord>,
+    /// How the model and the data cover each other at the end.
+    pub coverage: Coverage,
+}
+
+/// How a fitted model and its data cover each other (input units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coverage {
+    /// Mean distance from a datum to the model (the report's `rms` is the root mean square).
+    pub data_to_surface: f64,
+    /// Mean distance from the model's surface to the nearest datum, area-weighted
+    /// ([`view::surface_to_data`] on a 33×33 node mesh of the model).
+    pub surface_to_data: f64,
+    /// Length of the mean outward normal at the data's matches ([`view::view_strength`]): about 0
+    /// for a scan seen all round, above [`view::VIEW_MIN`] for one view.
+    pub view_strength: f64,
+}
+
+impl Coverage {
+    /// The symmetric mean distance between data and model, `(data_to_surface +
+    /// surface_to_data) / 2` (a Chamfer distance between the data and the model's surface).
+    pub fn two_sided(&self) -> f64 {
+        0.5 * (self.data_to_surface + self.surface_to_data)
+    }
+}
+
+/// Node mesh resolution of [`Coverage::surface_to_data`].
+const COVERAGE_MESH: usize = 33;
+
+impl Fitter<'_> {
+    /// Final figures in user units.
+    pub(crate) fn finish(
+        mut self,
+        cloud: &PointCloud,
+        data: &[Vec3],
+        norm: Normalization,
+        kind: ModelKind,
+        start: Instant,
+    ) -> FitResult {
+        // The report's matches: the last attachment's (or a fresh one), refined to the exact
+        // closest points, and kept as the attachment the standard errors are computed from.
+        let nodes = self.grid.node_positions(&self.model);
+        if !self.attach_is_current(data) {
+            self.update_matches(data, true, &nodes);
+        }
+        correspond::refine_with_ladder(&self.model, self.grid, data, &mut self.matches);
+        let normals = crate::mesh::vertex_normals(&nodes, &self.grid.faces());
+        self.weigh(data, nodes, true);
+        let s = norm.scale;
+        let d: Vec<f64> = self
+            .matches
+            .iter()
+            .map(|m| m.map_or(0.0, |m| m.dist) * s)
+            .collect();
+        let n = d.len() as f64;
+        let coverage = {
+            let fine = NodeGrid::new(COVERAGE_MESH, COVERAGE_MESH, self.model.genus)
+                .expect("a valid resolution")
+                .to_trimesh(&self.model);
+            let index = self.data_index(data);
+            Coverage {
+                data_to_surface: d.iter().sum::<f64>() / n.max(1.0),
+                surface_to_data: view::surface_to_data(&fine, &index) * s,
+                view_strength: view::view_strength(self.grid, &normals, &self.matches),
+            }
+        };
+        let mse = d.iter().map(|x| x * x).sum::<f64>() / n;
+        let rms = mse.sqrt();
+        let diag = bbox_diagonal(cloud.points());
+        let scale_med = MAD_TO_SIGMA * median(&d);
+        let outliers = d
+            .iter()
+            .filter(|&&x| x > 3.0 * 2.5 * scale_med.max(1e-300))
+            .count();
+        let parameters = self.parameter_report(data, norm);
+        let user = norm.to_user(&self.model);
+        let trace = self
+            .trace
+            .iter()
+            .enumerate()
+            .map(|(i, t)| trace_record(&self.model, i, t, s, norm))
+            .collect();
+        let report = FitReport {
+            model: kind.name().into(),
+            genus: self.model.genus.into(),
+            points: cloud.len(),
+            dropped: 0,
+            outliers,
+            support_plane: 0,
+            sparse: 0,
+            rms,
+            rms_pct: 100.0 * rms / diag.max(1e-300),
+            mse_pct: 100.0 * mse / (s * s),
+            iterations: self.iterations,
+            seconds: start.elapsed().as_secs_f64(),
+            stop_reason: self.stop.unwrap_or(StopReason::Converged),
+            solver: match self.opts.solver {
+                Solver::Lm => "lm".into(),
+                Solver::Dynamics => "dynamics".into(),
+            },
+            parameters,
+            shape_parameters: self.model.shape.n_params(),
+            stages: self
+                .stages
+                .iter()
+                .map(|r| StageReport {
+                    name: r.stage.name().into(),
+                    iterations: r.iterations,
+                    points: r.points,
+                    rms: r.rms * s,
+                    end: Some(r.end),
+                })
+                .collect(),
+            genus_events: self.events.clone(),
+            candidates: Vec::new(),
+            selected_by: None,
+        };
+        FitResult {
+            model: user,
+            grid: self.grid,
+            report,
+            trace,
+            coverage,
+        }
+    }
+
+    /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
+    pub(crate) fn parameter_report(
+        &mut self,
+        data: &[Vec3],
+        norm: Normalization,
+    ) -> Vec<ParamReport> {
+        let attached = self.attach_current(data);
+        let active = self.active(StageSet::All);
+        let (h, _, e) =
+            solver::normal_equations(&self.model, &attached, &active, Residual::Projected);
+        let dof = (attached.len() as f64 - active.len() as f64).max(1.0);
+        let sigma2 = 2.0 * e / dof;
+        let cov = solver::pseudo_inverse(&h) * sigma2;
+        let user = norm.to_user(&self.model);
+        let names = user.param_names();
+        let values = user.params();
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                let unit = param_unit(n);
+                let k = active.iter().position(|&a| a == i);
+                let factor = if unit == "length" { norm.scale } else { 1.0 };
+                ParamReport {
+                    name: n.clone(),
+                    value: values[i],
+                    std_error: k.map(|k| cov[(k, k)].max(0.0).sqrt() * factor),
+                    unit: unit.into(),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The trace record of entry `t` (iteration `iteration`) in user units (`s`: the length scale),
+/// on `model`'s layout.
+fn trace_record(
+    model: &Model,
+    iteration: usize,
+    t: &TraceEntry,
+    s: f64,
+    norm: Normalization,
+) -> TraceRecord {
+    let (g, q) = (t.genus, &t.q);
+    let mut m = model.clone();
+    let c_ends;
+    let holes;
+    if m.params().len() == q.len() {
+        m.set_params(q);
+        m.genus = g;
+    }
+    match &m.shape {
+        Shape::Blend { s1, alpha, .. } => {
+            let c = alpha.controls();
+            c_ends = Some([c[0], c[c.len() - 1]]);
+            holes = match s1 {
+                Primitive::Supertoroid(t) => Some([t.a4, t.a5]),
+                _ => None,
+            };
+        }
+        Shape::Single { s1 } => {
+            c_ends = None;
+            holes = match s1 {
+                Primitive::Supertoroid(t) => Some([t.a4, t.a5]),
+                _ => None,
+            };
+        }
+    }
+    TraceRecord {
+        iteration,
+        stage: t.stage.name().into(),
+        rms: t.rms * s,
+        genus: g.into(),
+        c_ends,
+        holes,
+        event: t.event.clone(),
+        stage_end: t.stage_end,
+        params: norm.to_user(&m).params(),
+    }
+}
+
+/// The unit of a layout parameter: `length`, `rad` or `1`.
+pub fn param_unit(name: &str) -> &'static str {
+    if init::is_length(name) {
+        "length"
+    } else if name.starts_with("blend.knot") {
+        "rad"
+    } else {
+        "1"
+    }
+}

@@ -1,0 +1,126 @@
+//! `--model auto`: fit `se`, `se+se` and `se+st`, keep the lowest Bayesian information
+//! criterion `BIC = m ln(e²) + p ln m` (m points, p = the paper's shape-parameter count
+//! plus the deformation parameters switched on),
+//! which charges each extra parameter ln m against the gain in the error e. The default
+//! model.
+//!
+//! The error e is the RMS of the data-to-model distances on a one-view scan, and the
+//! two-sided distance ([`Coverage::two_sided`]: the mean of the data-to-model and the
+//! model-to-data distances) on a scan that every candidate sees as all round
+//! ([`Coverage::view_strength`] ≤ [`view::VIEW_MIN`]). The data-to-model error cannot see
+//! model surface that no datum supports (a brim, an inward fold, a blend's second component
+//! grown where no data are); on a scan seen all round every part of the true surface has
+//! data near it, so the two-sided distance charges for such surface, while on one view the
+//! hidden side has no data by nature. Measured on the 9 full YCB scans (Chamfer of the
+//! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (README,
+//! `selected_by`).
+//!
+//! When the options switch no deformation on, a fourth candidate is `se` with bending
+//! ([`BENT_SE`]): curved objects (a banana, a bent rod) are one bent superellipsoid, which no
+//! undeformed family is. Its p counts the bend's 3 parameters too (every candidate's p counts
+//! the deformation parameters its options switch on). Measured: one-view scans of the
+//! gallery's bent rod from 6 random poses 1 → 6 of 6 within 1.2 σ and Chamfer 0.1 of the
+//! size; YCB Chamfer mean 1.41 → 1.32 % (banana full 2.08 → 0.52 %, the rest within 0.01).
+//! Its cost is high where bending cannot explain the data, because the fit is then poor and
+//! restarts: the 2k bench 1.26 → 2.9 s, the 23 real 2k scans 2.79 → 4.25 s on average.
+//! Without its restarts the bent rod passed 4 of 6 (bench 1.55 s); started from the `se`
+//! candidate's fit (bend 0, both x axes) 1 of 6.
+
+use super::init::Normalization;
+use super::prepare::FitData;
+use super::report::CandidateReport;
+use super::schedule::fit_kind;
+use super::{param, view, FitOptions, FitResult, ModelKind, StopReason};
+use crate::cloud::PointCloud;
+use std::time::Instant;
+
+/// The report's model name of `auto`'s bent candidate: `se` fitted with `--deform bend`.
+pub const BENT_SE: &str = "se+bend";
+
+/// How many deformation parameters `opts` switch on (taper 2, bend 3).
+fn deformation_parameters(opts: &FitOptions) -> usize {
+    param::deformation_ids()
+        .filter(|id| id.switched_on(opts.taper, opts.bend))
+        .count()
+}
+
+/// Runs the candidates and returns the chosen fit with every candidate's figures.
+pub fn auto(
+    cloud: &PointCloud,
+    opts: &FitOptions,
+    norm: Normalization,
+    start: Instant,
+) -> FitResult {
+    // The limits are for the whole fit: each candidate gets what the ones before it left,
+    // and a candidate that a limit stops ends the search.
+    let prepared = FitData::new(cloud, norm, opts.seed);
+    let mut results: Vec<FitResult> = Vec::new();
+    // The parameter count p each candidate is charged for.
+    let mut charged: Vec<usize> = Vec::new();
+    let mut left = opts.max_iterations;
+    let mut stop = None;
+    let mut kinds = vec![
+        (ModelKind::Se, false),
+        (ModelKind::SeSe, false),
+        (ModelKind::SeSt, false),
+    ];
+    if !opts.taper && !opts.bend {
+        kinds.push((ModelKind::Se, true));
+    }
+    for (k, bent) in kinds {
+        let o = FitOptions {
+            max_iterations: left,
+            ..opts.clone()
+        }
+        .with_deform(opts.taper, opts.bend || bent);
+        let mut r = fit_kind(cloud, &prepared, &o, k, norm, start);
+        if bent {
+            r.report.model = BENT_SE.into();
+        }
+        left = left.saturating_sub(r.report.iterations);
+        let limited = r.report.stop_reason != StopReason::Converged;
+        if limited {
+            stop = Some(r.report.stop_reason);
+        }
+        charged.push(r.report.shape_parameters + deformation_parameters(&o));
+        results.push(r);
+        if limited || left == 0 {
+            break;
+        }
+    }
+    let m = cloud.len() as f64;
+    // The BIC of an error figure e (input units) for a candidate charged for p parameters.
+    let bic_of = |e: f64, p: usize| {
+        m * (e * e / (norm.scale * norm.scale)).max(1e-300).ln() + p as f64 * m.ln()
+    };
+    let candidates: Vec<CandidateReport> = results
+        .iter()
+        .zip(&charged)
+        .map(|(r, &p)| CandidateReport {
+            model: r.report.model.clone(),
+            genus: r.report.genus,
+            rms: r.report.rms,
+            parameters: p,
+            bic: bic_of(r.report.rms, p),
+            two_sided: r.coverage.two_sided(),
+            two_sided_bic: bic_of(r.coverage.two_sided(), p),
+            surface_to_data: r.coverage.surface_to_data,
+        })
+        .collect();
+    let all_round = results
+        .iter()
+        .all(|r| r.coverage.view_strength <= view::VIEW_MIN);
+    let score = |c: &CandidateReport| if all_round { c.two_sided_bic } else { c.bic };
+    let best = (0..results.len())
+        .min_by(|&a, &b| score(&candidates[a]).total_cmp(&score(&candidates[b])))
+        .expect("at least one candidate");
+    let mut chosen = results.swap_remove(best);
+    chosen.report.iterations += results.iter().map(|r| r.report.iterations).sum::<usize>();
+    if let Some(reason) = stop {
+        chosen.report.stop_reason = reason;
+    }
+    chosen.report.candidates = candidates;
+    chosen.report.selected_by = Some(if all_round { "two_sided_bic" } else { "bic" }.into());
+    chosen.report.seconds = start.elapsed().as_secs_f64();
+    chosen
+}

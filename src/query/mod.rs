@@ -1,0 +1,3 @@
+//! Geometric queries: distances from points to a model's surface ([`surface`]).
+
+pub mod surface;
