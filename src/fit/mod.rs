@@ -30,6 +30,7 @@ mod schedule;
 pub mod select;
 pub mod solver;
 mod stage;
+mod trial;
 pub mod view;
 
 pub use crate::cloud::bbox_diagonal;

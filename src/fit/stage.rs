@@ -255,7 +255,7 @@ impl StageRun {
             None
         };
         if f.opts.genus_change && self.stage.may_open_hole() && event.is_none() {
-            event = genus::maybe_open_hole(f, self.stage, self.set, data);
+            event = super::trial::maybe_open_hole(f, self.stage, self.set, data);
             if event.is_some() {
                 self.history.clear(); // energies of the other genus are not comparable
                 self.moves.clear();
