@@ -7,5 +7,6 @@ mod it {
     pub mod io;
     pub mod render;
     pub mod report;
+    pub mod safety;
     pub mod synth;
 }

@@ -1,6 +1,6 @@
 //! `fit`, `demo`, `experiments`.
 
-use super::{ensure_dir, parse_res};
+use super::{check_folder_files, ensure_dir, parse_res};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{
@@ -184,28 +184,31 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
     Ok(o)
 }
 
-/// Refuses to start a long fit whose outputs would be refused at the end: an existing file
-/// without `--force` (for `--report`, its `index.html`), a `--mesh` of unknown format, or two
-/// outputs at the same path (one would replace the other).
+/// Refuses to start a long fit whose outputs would be refused at the end: an output that is
+/// the input or another output (compared as files, not strings; refused even with `--force`),
+/// an existing file or link without `--force` (for `--report`, its `index.html`), a folder
+/// that does not exist or takes no files, or a `--mesh` of unknown format.
 fn check_outputs(a: &FitArgs) -> Result<()> {
     let report_page = a.report.as_ref().map(|d| d.join("index.html"));
-    let outputs = [
-        ("--mesh", a.mesh.as_ref()),
-        ("--save", a.save.as_ref()),
-        ("--trace", a.trace.as_ref()),
-        ("--report", report_page.as_ref()),
+    let files = [
+        ("--mesh", a.mesh.as_deref()),
+        ("--save", a.save.as_deref()),
+        ("--trace", a.trace.as_deref()),
     ];
-    let given: Vec<(&str, &PathBuf)> = outputs
+    let files: Vec<(&str, &Path)> = files
         .into_iter()
         .filter_map(|(flag, p)| p.map(|p| (flag, p)))
         .collect();
-    for (k, (flag, p)) in given.iter().enumerate() {
-        if p.exists() && !a.force {
-            bail!("{}: already exists (use --force to overwrite)", p.display());
-        }
-        if let Some((other, _)) = given[..k].iter().find(|(_, q)| q == p) {
-            bail!("{}: both {other} and {flag} would write it", p.display());
-        }
+    let mut all = files.clone();
+    if let Some(page) = &report_page {
+        all.push(("--report", page));
+    }
+    blendfit::io::check_distinct(&[("input", a.input.as_path())], &all)?;
+    for (_, p) in &files {
+        blendfit::io::check_output(p, a.force)?;
+    }
+    if let Some(dir) = &a.report {
+        blendfit::report::check_report_dir(dir, a.force).context("--report")?;
     }
     if let Some(m) = &a.mesh {
         blendfit::io::MeshFormat::from_path(m).context("--mesh")?;
@@ -354,6 +357,15 @@ fn fit_model_cloud(
 }
 
 pub fn demo(a: DemoArgs) -> Result<()> {
+    let files = [
+        "scan.ply",
+        "fit.obj",
+        "fit.json",
+        "trace.jsonl",
+        "report.json",
+    ];
+    check_folder_files(&a.output, &files, a.force)?;
+    blendfit::report::check_report_dir(&a.output.join("report"), a.force)?;
     ensure_dir(&a.output)?;
     let truth = blendfit::gallery::by_name("bullet").expect("gallery has a bullet");
     let cloud = fit_model_cloud(&truth, 2000, None, 0.005 * truth.size(), 1)?;
@@ -458,6 +470,7 @@ fn thumbnail(r: &FitResult, cloud: &PointCloud, caption: String) -> Result<Figur
 }
 
 pub fn experiments(a: ExperimentArgs) -> Result<()> {
+    blendfit::io::check_output_folder(&a.output)?;
     ensure_dir(&a.output)?;
     println!(
         "{:<16} {:>7} {:>9} {:>9} {:>6} {:>3} {:>6} {:>6} {:>8} {:>5} | paper: {:>6} {:>5} {:>5}",

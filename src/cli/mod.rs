@@ -6,7 +6,7 @@ mod shapes;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Blended deformable models (DeCarlo & Metaxas 1996): fit superellipsoid/supertoroid blends to
 /// 3-D range data, and make, mesh and sample such models.
@@ -83,4 +83,29 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3]> {
 /// Creates a directory (and parents); fine if it exists.
 pub fn ensure_dir(d: &PathBuf) -> Result<()> {
     std::fs::create_dir_all(d).with_context(|| format!("{}: cannot create directory", d.display()))
+}
+
+/// Checks, before any work, that no output is an input or another output (refused even with
+/// `--force`), and that each output can be written: its folder exists and takes files, and it
+/// does not exist unless `force`. Items are `(name, path)`, the name as the user gave it
+/// (a flag, or "input").
+pub fn check_paths(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)], force: bool) -> Result<()> {
+    blendfit::io::check_distinct(inputs, outputs)?;
+    for (_, p) in outputs {
+        blendfit::io::check_output(p, force)?;
+    }
+    Ok(())
+}
+
+/// Checks, before any work, that `dir` can be made or written into and that none of `files`
+/// (names inside it) exists unless `force`, so a command that writes several files does not
+/// write some of them and then stop at one that exists.
+pub fn check_folder_files(dir: &Path, files: &[impl AsRef<Path>], force: bool) -> Result<()> {
+    blendfit::io::check_output_folder(dir)?;
+    if dir.is_dir() {
+        for f in files {
+            blendfit::io::check_output(&dir.join(f), force)?;
+        }
+    }
+    Ok(())
 }

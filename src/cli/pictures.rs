@@ -1,12 +1,11 @@
 //! `render`, `plot`, and the HTML report of `fit --report`.
 
-use super::{parse_res, parse_vec3};
+use super::{check_paths, parse_res, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
-use blendfit::fit::TraceRecord;
 use blendfit::io::model_file::ModelFile;
-use blendfit::io::{read_cloud, write_bytes, write_text};
+use blendfit::io::{read_cloud, read_trace, write_bytes, write_text};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Model;
 use blendfit::render::plot::PlotOptions;
@@ -100,6 +99,10 @@ fn scene_images(
 }
 
 pub fn render_cmd(a: RenderArgs) -> Result<()> {
+    let mut inputs = vec![("model", a.model.as_path())];
+    inputs.extend(a.points.as_deref().map(|p| ("--points", p)));
+    inputs.extend(a.trace.as_deref().map(|p| ("--trace", p)));
+    check_paths(&inputs, &[("-o", &a.output)], a.force)?;
     let f = ModelFile::read(&a.model)?;
     let (w, h) = parse_res(&a.size).context("--size")?;
     let mut opts = RenderOptions::DEFAULT.with_size(w as u32, h as u32)?;
@@ -147,21 +150,8 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// Reads a `fit --trace` JSON-lines file.
-fn read_trace(path: &Path) -> Result<Vec<TraceRecord>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(k, l)| {
-            serde_json::from_str(l)
-                .with_context(|| format!("{}:{}: not a trace record", path.display(), k + 1))
-        })
-        .collect()
-}
-
 pub fn plot_cmd(a: PlotArgs) -> Result<()> {
+    check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
     let f = ModelFile::read(&a.model)?;
     let Some(plot) = alpha_plot_of(&f.model, &PlotOptions::DEFAULT) else {
         bail!(

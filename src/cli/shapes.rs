@@ -1,6 +1,6 @@
 //! `mesh`, `sample`, `gallery`.
 
-use super::{ensure_dir, parse_res, parse_vec3};
+use super::{check_folder_files, check_paths, ensure_dir, parse_res, parse_vec3};
 use anyhow::{Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
@@ -63,6 +63,7 @@ pub struct GalleryArgs {
 }
 
 pub fn mesh(a: MeshArgs) -> Result<()> {
+    check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
     let mut f = ModelFile::read(&a.model)?;
     if let Some(r) = &a.resolution {
         let (nu, nv) = parse_res(r)?;
@@ -84,6 +85,7 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 }
 
 pub fn sample(a: SampleArgs) -> Result<()> {
+    check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
     let f = ModelFile::read(&a.model)?;
     let samples = match &a.view {
         Some(v) => synth::sample_view(
@@ -103,6 +105,11 @@ pub fn sample(a: SampleArgs) -> Result<()> {
 }
 
 pub fn gallery(a: GalleryArgs) -> Result<()> {
+    let files: Vec<String> = blendfit::gallery::gallery()
+        .iter()
+        .flat_map(|(name, _)| [format!("{name}.json"), format!("{name}.obj")])
+        .collect();
+    check_folder_files(&a.output, &files, a.force)?;
     ensure_dir(&a.output)?;
     for (name, model) in blendfit::gallery::gallery() {
         let file = ModelFile::new(model, MeshResolution { nu: 33, nv: 33 });

@@ -162,6 +162,48 @@ pub enum IoError {
         /// The count found.
         found: u64,
     },
+    /// The file is larger than the reader accepts (see [`crate::io::limits`]).
+    #[error("{}: {size} bytes, more than the {limit} bytes a {what} may have", path.display())]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its size in bytes.
+        size: u64,
+        /// The most this reader reads, in bytes.
+        limit: u64,
+        /// What kind of file it was read as ("point cloud", "model file", "trace").
+        what: &'static str,
+    },
+    /// An output's folder does not exist, or is not a folder.
+    #[error("{}: cannot write there: {folder} {why}", path.display())]
+    NoFolder {
+        /// The output file.
+        path: PathBuf,
+        /// The folder that should hold it.
+        folder: String,
+        /// "does not exist" or "is not a folder".
+        why: &'static str,
+    },
+    /// An output would replace one of the command's inputs (refused even with `--force`).
+    #[error("{}: {output} would overwrite the input {}", path.display(), input.display())]
+    OutputIsInput {
+        /// The output as given.
+        path: PathBuf,
+        /// What the caller calls this output (e.g. "--mesh").
+        output: String,
+        /// The input it resolves to.
+        input: PathBuf,
+    },
+    /// Two outputs resolve to one file: the second would replace the first.
+    #[error("{}: both {first} and {second} would write this file", path.display())]
+    OutputsCollide {
+        /// The second output as given.
+        path: PathBuf,
+        /// What the caller calls the first output.
+        first: String,
+        /// What the caller calls the second output.
+        second: String,
+    },
     /// A mesh handed to a writer breaks the [`crate::mesh::TriMesh`] invariants.
     #[error("{}: cannot write this mesh: {why}", path.display())]
     InvalidMesh {

@@ -35,15 +35,18 @@
 
 mod error;
 mod gltf;
+pub mod limits;
 mod lzf;
 mod mesh_out;
 pub mod model_file;
 mod obj;
+mod paths;
 mod pcd;
 mod ply;
 mod scalar;
 mod stl;
 mod text;
+mod trace;
 mod write;
 mod xyz;
 
@@ -53,6 +56,8 @@ use crate::cloud::PointCloud;
 
 pub use error::{IoError, Location};
 pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat, MESH_EXTENSIONS};
+pub use paths::{check_distinct, check_output, check_output_folder, same_file};
+pub use trace::{parse_trace, read_trace};
 pub use write::{write_bytes, write_text};
 
 /// A point-cloud file format the readers understand.
@@ -116,7 +121,7 @@ pub struct LoadedCloud {
 /// [`IoError::UnknownFormat`], then whatever [`parse_cloud`] reports. `name` in parse errors
 /// is the path as given.
 pub fn read_cloud(path: &Path) -> Result<LoadedCloud, IoError> {
-    let bytes = read_file(path)?;
+    let bytes = read_regular_file(path, limits::MAX_CLOUD_BYTES, "point cloud")?;
     let format = CloudFormat::from_path(path)?;
     parse_cloud(&bytes, format, &path.display().to_string())
 }
@@ -145,16 +150,26 @@ pub fn parse_cloud(bytes: &[u8], format: CloudFormat, name: &str) -> Result<Load
     })
 }
 
-/// Reads a whole regular file, mapping failures to the path-level errors.
-fn read_file(path: &Path) -> Result<Vec<u8>, IoError> {
+/// Reads a whole regular file of at most `limit` bytes; `what` names the kind of file in the
+/// [`IoError::TooLarge`] message.
+///
+/// What is not a regular file (a FIFO, a device, a socket) is refused before it is opened, so
+/// a reader never blocks on a pipe nor reads `/dev/zero` until memory runs out. A file that
+/// grows past `limit` while it is read is refused too: at most `limit + 1` bytes are read.
+///
+/// Errors: [`IoError::NotFound`], [`IoError::IsDirectory`], [`IoError::Unsupported`],
+/// [`IoError::TooLarge`], [`IoError::Unreadable`].
+pub fn read_regular_file(path: &Path, limit: u64, what: &'static str) -> Result<Vec<u8>, IoError> {
+    use std::io::Read;
+    let unreadable = |source| IoError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
     let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => IoError::NotFound {
             path: path.to_path_buf(),
         },
-        _ => IoError::Unreadable {
-            path: path.to_path_buf(),
-            source: e,
-        },
+        _ => unreadable(e),
     })?;
     if meta.is_dir() {
         return Err(IoError::IsDirectory {
@@ -167,8 +182,22 @@ fn read_file(path: &Path) -> Result<Vec<u8>, IoError> {
             what: "reading a device, FIFO or socket (not a regular file)".to_string(),
         });
     }
-    std::fs::read(path).map_err(|e| IoError::Unreadable {
+    let too_large = |size| IoError::TooLarge {
         path: path.to_path_buf(),
-        source: e,
-    })
+        size,
+        limit,
+        what,
+    };
+    if meta.len() > limit {
+        return Err(too_large(meta.len()));
+    }
+    let file = std::fs::File::open(path).map_err(unreadable)?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(unreadable)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(bytes.len() as u64));
+    }
+    Ok(bytes)
 }

@@ -65,14 +65,11 @@ pub struct ModelFile {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelFileError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
-    Read {
-        /// File name.
-        path: String,
-        /// The OS error.
-        source: std::io::Error,
-    },
+    /// The file could not be read: missing, not a regular file (a FIFO, a device), larger
+    /// than [`MAX_MODEL_FILE_BYTES`](crate::io::limits::MAX_MODEL_FILE_BYTES), or refused by
+    /// the operating system. The error names the file.
+    #[error(transparent)]
+    Read(crate::io::IoError),
     /// Not valid JSON, or a field of the wrong type / unknown field.
     #[error("{path}: line {line}, column {column}: {message}")]
     Syntax {
@@ -162,13 +159,16 @@ impl ModelFile {
         Ok(f)
     }
 
-    /// Reads and validates a model file.
+    /// Reads and validates a model file (a regular file of at most
+    /// [`MAX_MODEL_FILE_BYTES`](crate::io::limits::MAX_MODEL_FILE_BYTES)).
     pub fn read(path: &std::path::Path) -> Result<Self, ModelFileError> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| ModelFileError::Read {
-            path: name.clone(),
-            source,
-        })?;
+        let bytes = crate::io::read_regular_file(
+            path,
+            crate::io::limits::MAX_MODEL_FILE_BYTES,
+            "model file",
+        )
+        .map_err(ModelFileError::Read)?;
         let text = String::from_utf8_lossy(&bytes);
         Self::parse(&text, &name)
     }

@@ -1,16 +1,18 @@
-//! Safe output: no silent overwrite, and no half-written file after an interruption.
+//! Safe output: no silent overwrite, no half-written file, no write through a planted link.
 //!
-//! Every writer goes through [`atomic_write`]: the bytes go to a hidden temporary file in
-//! the destination's directory (`.NAME.blendfit-PID-N.tmp`), which is flushed, synced and
-//! then moved into place. Without `overwrite` the move is a hard link, which fails if the
-//! destination appeared meanwhile (no race between the check and the move); on file systems
-//! without hard links it falls back to check-then-rename. The temporary file is removed on
-//! every error path (and on a panic inside the writer, by a drop guard).
+//! Every writer goes through [`atomic_write`]: the bytes go to a temporary file in the
+//! destination's folder, created exclusively (`O_EXCL`, so a symbolic link or file planted at
+//! its name is never followed or reused) under a random name `.NAME.XXXXXX.blendfit.tmp`
+//! (the `tempfile` crate), flushed, synced and moved into place:
+//! - without `overwrite`, by a move that fails if the destination exists (`renameat2`
+//!   `RENAME_NOREPLACE`, or a hard link), so a file or link that appears meanwhile is kept;
+//! - with `overwrite`, by `rename`, which replaces the destination's directory entry: a
+//!   symbolic link planted there is replaced, never followed.
+//!
+//! The temporary file is removed on every error path and on a panic inside the writer.
 
-use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::error::IoError;
 
@@ -28,21 +30,6 @@ pub fn write_bytes(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), IoE
     atomic_write(path, overwrite, |w| w.write_all(bytes))
 }
 
-/// Removes the temporary file unless disarmed.
-struct TempGuard {
-    path: Option<PathBuf>,
-}
-
-impl Drop for TempGuard {
-    fn drop(&mut self) {
-        if let Some(p) = self.path.take() {
-            let _ = std::fs::remove_file(p);
-        }
-    }
-}
-
-static COUNTER: AtomicUsize = AtomicUsize::new(0);
-
 fn unwritable(path: &Path, source: std::io::Error) -> IoError {
     IoError::Unwritable {
         path: path.to_path_buf(),
@@ -50,34 +37,17 @@ fn unwritable(path: &Path, source: std::io::Error) -> IoError {
     }
 }
 
-/// Creates a fresh temporary file next to `path`.
-fn create_temp(path: &Path) -> Result<(PathBuf, File), IoError> {
-    let dir = match path.parent() {
+/// The folder a path's file lives in (`.` for a bare file name).
+pub(crate) fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
-    };
-    let base = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".to_string());
-    let mut last_err = None;
-    for _ in 0..16 {
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let tmp = dir.join(format!(".{base}.blendfit-{}-{n}.tmp", std::process::id()));
-        match OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(f) => return Ok((tmp, f)),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last_err = Some(e),
-            Err(e) => return Err(unwritable(path, e)),
-        }
     }
-    Err(unwritable(
-        path,
-        last_err.unwrap_or_else(|| std::io::Error::other("no temp name")),
-    ))
 }
 
-/// Checks the destination before any byte is written.
-fn check_destination(path: &Path, overwrite: bool) -> Result<(), IoError> {
+/// Checks the destination's own entry (not what a link there points to) before any byte is
+/// written: a folder is refused, an existing file or link is refused unless `overwrite`.
+pub(crate) fn check_destination(path: &Path, overwrite: bool) -> Result<(), IoError> {
     match std::fs::symlink_metadata(path) {
         Ok(m) if m.is_dir() => Err(IoError::IsDirectory {
             path: path.to_path_buf(),
@@ -96,31 +66,43 @@ pub(crate) fn atomic_write(
     body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), IoError> {
     check_destination(path, overwrite)?;
-    let (tmp, file) = create_temp(path)?;
-    let mut guard = TempGuard {
-        path: Some(tmp.clone()),
-    };
-    let mut w = BufWriter::new(file);
-    body(&mut w).map_err(|e| unwritable(path, e))?;
-    let file = w
-        .into_inner()
-        .map_err(|e| unwritable(path, e.into_error()))?;
-    file.sync_all().map_err(|e| unwritable(path, e))?;
-    drop(file);
+    let base = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".to_string());
+    let prefix = format!(".{base}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".blendfit.tmp");
+    // The mode a plain `File::create` gives (0666 less the umask), not tempfile's private 0600:
+    // an output is the user's file, not a secret.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder
+        .tempfile_in(folder_of(path))
+        .map_err(|e| unwritable(path, e))?;
+    {
+        let mut w = BufWriter::new(tmp.as_file_mut());
+        body(&mut w).map_err(|e| unwritable(path, e))?;
+        w.flush().map_err(|e| unwritable(path, e))?;
+    }
+    tmp.as_file().sync_all().map_err(|e| unwritable(path, e))?;
     if overwrite {
-        std::fs::rename(&tmp, path).map_err(|e| unwritable(path, e))?;
-        guard.path = None;
+        tmp.persist(path).map_err(|e| unwritable(path, e.error))?;
         return Ok(());
     }
-    match std::fs::hard_link(&tmp, path) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(IoError::AlreadyExists {
-            path: path.to_path_buf(),
-        }),
-        Err(_) => {
+    match tmp.persist_noclobber(path) {
+        Ok(_) => Ok(()),
+        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => {
+            Err(IoError::AlreadyExists {
+                path: path.to_path_buf(),
+            })
+        }
+        // A file system with neither RENAME_NOREPLACE nor hard links: check, then rename.
+        Err(e) => {
             check_destination(path, false)?;
-            std::fs::rename(&tmp, path).map_err(|e| unwritable(path, e))?;
-            guard.path = None;
+            e.file
+                .persist(path)
+                .map_err(|e| unwritable(path, e.error))?;
             Ok(())
         }
     }

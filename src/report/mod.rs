@@ -31,7 +31,7 @@
 mod base64;
 mod html;
 
-use std::io::Write;
+use crate::io::IoError;
 use std::path::{Path, PathBuf};
 
 pub use html::render_html;
@@ -122,7 +122,10 @@ pub enum ReportError {
         /// The existing file.
         path: PathBuf,
     },
-    /// Creating the directory or writing / renaming a file at `path` failed.
+    /// Writing `index.html` failed (the error names the file).
+    #[error(transparent)]
+    Write(IoError),
+    /// Creating the directory at `path` failed.
     #[error("cannot write {path}: {source}")]
     Io {
         /// The directory or file that could not be written.
@@ -132,34 +135,34 @@ pub enum ReportError {
     },
 }
 
+/// Checks, before any work, that [`write_report`] could write `dir/index.html`: `dir` is a
+/// folder or can be made, takes new files, and holds no `index.html` unless `overwrite`.
+///
+/// Errors: those of [`crate::io::check_output_folder`] and [`crate::io::check_output`].
+pub fn check_report_dir(dir: &Path, overwrite: bool) -> Result<(), IoError> {
+    crate::io::check_output_folder(dir)?;
+    if dir.is_dir() {
+        crate::io::check_output(&dir.join("index.html"), overwrite)?;
+    }
+    Ok(())
+}
+
 /// Writes `report` as `dir/index.html` and returns that path.
 ///
 /// Creates `dir` (and parents) if missing. If `dir/index.html` already exists the call fails
-/// with [`ReportError::Exists`] unless `overwrite` is true. The page is written to a temporary
-/// file in `dir` and renamed over `index.html`, so readers never see a half-written report.
+/// with [`ReportError::Exists`] unless `overwrite` is true. The page is written like every
+/// other output ([`crate::io::write_text`]): to an exclusively created temporary file in `dir`
+/// that is moved into place, so readers never see a half-written report and a link planted
+/// in `dir` is never written through.
 pub fn write_report(dir: &Path, report: &Report, overwrite: bool) -> Result<PathBuf, ReportError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| ReportError::Io { path, source }
-    };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     let target = dir.join("index.html");
-    if target.exists() && !overwrite {
-        return Err(ReportError::Exists { path: target });
-    }
-    let tmp = dir.join(format!(".index.html.tmp-{}", std::process::id()));
-    let html = render_html(report);
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(html.as_bytes())?;
-        f.sync_all()
-    });
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(&tmp)(e));
-    }
-    if let Err(e) = std::fs::rename(&tmp, &target) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(&target)(e));
-    }
+    crate::io::write_text(&target, &render_html(report), overwrite).map_err(|e| match e {
+        IoError::AlreadyExists { path } => ReportError::Exists { path },
+        e => ReportError::Write(e),
+    })?;
     Ok(target)
 }

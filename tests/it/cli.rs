@@ -249,15 +249,15 @@ fn bad_inputs_name_the_file_and_exit_non_zero() {
         );
         assert!(!err.contains("panicked"), "no panic");
     }
-    // A missing model file: the OS's reason once (the error chain repeated it before).
+    // A missing model file: the reason once (the error chain repeated it before), in the
+    // words of a missing point cloud.
     let out = run(&["mesh", &format!("{ds}/missing.json"), "-o", "x.obj"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success() && err.contains("missing.json"),
         "{err}"
     );
-    let reason = std::io::Error::from_raw_os_error(2).to_string(); // ENOENT
-    assert_eq!(err.matches(reason.as_str()).count(), 1, "{err}");
+    assert_eq!(err.matches("no such file").count(), 1, "{err}");
 }
 
 #[test]
