@@ -8,7 +8,7 @@ use blendfit::fit::{
 };
 use blendfit::io::model_file::{MeshResolution, ModelFile};
 use blendfit::io::{read_cloud, write_mesh, write_text};
-use blendfit::mesh::NodeGrid;
+use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::model::Genus;
 use blendfit::render::{render, RenderOptions, Scene};
 use blendfit::report::{point_radius_for, Figure, FigureKind, Report, Table, TableRow};
@@ -16,6 +16,12 @@ use blendfit::synth;
 use clap::Args;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+
+/// The `--grid` default, [`FitOptions::DEFAULT_GRID`] as `NUxNV`.
+fn default_grid() -> String {
+    let (nu, nv) = FitOptions::DEFAULT_GRID;
+    format!("{nu}x{nv}")
+}
 
 /// `blendfit fit INPUT [options]`
 #[derive(Args)]
@@ -36,10 +42,10 @@ pub struct FitArgs {
     #[arg(long)]
     deform: Option<String>,
     /// Knot count L of the blending function.
-    #[arg(long, default_value_t = 9)]
+    #[arg(long, default_value_t = FitOptions::DEFAULT_KNOTS)]
     knots: usize,
     /// Node mesh NUxNV.
-    #[arg(long, default_value = "17x17")]
+    #[arg(long, default_value_t = default_grid())]
     grid: String,
     /// Robust weights: cauchy or none.
     #[arg(long, default_value = "cauchy")]
@@ -147,7 +153,9 @@ fn options(a: &FitArgs) -> Result<FitOptions> {
         s => bail!("--correspondence '{s}': expected surface or node"),
     };
     let robust = match a.robust.as_str() {
-        "cauchy" => Robust::Cauchy { k: 2.5 },
+        "cauchy" => Robust::Cauchy {
+            k: FitOptions::DEFAULT_CAUCHY_K,
+        },
         "none" => Robust::None,
         s => bail!("--robust '{s}': expected cauchy or none"),
     };
@@ -453,7 +461,7 @@ const FIGURE6: [Experiment; 3] = [
 /// The final fit from the default view, for the index page.
 fn thumbnail(r: &FitResult, cloud: &PointCloud, caption: String) -> Result<Figure> {
     let model = &r.model;
-    let mesh = blendfit::mesh::NodeGrid::new(41, 41, model.genus)
+    let mesh = blendfit::mesh::NodeGrid::new(PICTURE_RESOLUTION, PICTURE_RESOLUTION, model.genus)
         .expect("valid grid")
         .to_trimesh(model);
     let pts = cloud.points();

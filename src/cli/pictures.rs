@@ -6,7 +6,7 @@ use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
 use blendfit::io::model_file::ModelFile;
 use blendfit::io::{read_cloud, read_trace, write_bytes, write_text};
-use blendfit::mesh::NodeGrid;
+use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::model::Model;
 use blendfit::render::plot::PlotOptions;
 use blendfit::render::{render, render_views, Image, RenderOptions, Scene};
@@ -69,7 +69,7 @@ fn scene_images(
     opts: &RenderOptions,
     views: usize,
 ) -> Image {
-    let mesh = NodeGrid::new(41, 41, model.genus)
+    let mesh = NodeGrid::new(PICTURE_RESOLUTION, PICTURE_RESOLUTION, model.genus)
         .expect("valid grid")
         .to_trimesh(model);
     let mut scene = Scene::with_mesh(&mesh);

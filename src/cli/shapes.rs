@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
 use blendfit::io::{write_cloud_ply, write_mesh, write_text};
-use blendfit::mesh::NodeGrid;
+use blendfit::mesh::{NodeGrid, GALLERY_RESOLUTION};
 use blendfit::synth;
 use clap::Args;
 use std::path::PathBuf;
@@ -112,13 +112,19 @@ pub fn gallery(a: GalleryArgs) -> Result<()> {
     check_folder_files(&a.output, &files, a.force)?;
     ensure_dir(&a.output)?;
     for (name, model) in blendfit::gallery::gallery() {
-        let file = ModelFile::new(model, MeshResolution { nu: 33, nv: 33 });
+        let file = ModelFile::new(
+            model,
+            MeshResolution {
+                nu: GALLERY_RESOLUTION,
+                nv: GALLERY_RESOLUTION,
+            },
+        );
         write_text(
             &a.output.join(format!("{name}.json")),
             &file.to_json(),
             a.force,
         )?;
-        let grid = NodeGrid::new(33, 33, file.model.genus)?;
+        let grid = NodeGrid::new(GALLERY_RESOLUTION, GALLERY_RESOLUTION, file.model.genus)?;
         write_mesh(
             &a.output.join(format!("{name}.obj")),
             &grid.to_trimesh(&file.model),

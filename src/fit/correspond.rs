@@ -110,7 +110,11 @@ pub enum Solve {
 /// [`closest_point`] solved as `solve` says.
 pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solve) -> Match {
     let exact = solve == Solve::Exact;
-    let iterations = if exact { LADDER_ITERATIONS } else { 12 };
+    let iterations = if exact {
+        LADDER_ITERATIONS
+    } else {
+        CP_ITERATIONS
+    };
     let point_tol = 1e-12 * (1.0 + z.norm());
     let (mut u, mut v) = (u0, v0);
     let rot = model.pose.rotation_matrix();
@@ -162,8 +166,8 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
         let try_step = |du: f64, dv: f64| {
             let (nu, nv) = chart(
                 model.genus,
-                u + du.clamp(-0.2, 0.2),
-                v + dv.clamp(-0.2, 0.2),
+                u + du.clamp(-MAX_UV_STEP, MAX_UV_STEP),
+                v + dv.clamp(-MAX_UV_STEP, MAX_UV_STEP),
             );
             let ne = model.tangents_in(&rot, &Uv::new(nu, nv));
             let nphi = (ne.x - z).norm_squared();
@@ -210,13 +214,13 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
                 (nu - u).abs() + (wrap_pi(nv - v)).abs() < 1e-10
             };
             (u, v, e, phi) = (nu, nv, ne, nphi);
-            mu = (mu / 3.0).max(1e-9);
+            mu = (mu / CP_MU_DOWN).max(CP_MU_MIN);
             if small {
                 break;
             }
         } else {
-            mu *= 10.0;
-            if mu > 1e6 {
+            mu *= CP_MU_UP;
+            if mu > CP_MU_GIVE_UP {
                 break;
             }
         }
@@ -224,20 +228,40 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
     finish(&e, z, u, v)
 }
 
+/// Closest-point iterations of a warm-started search (the exact ladder search runs
+/// `LADDER_ITERATIONS`): a warm start is near its answer, and Gauss–Newton converges in a few.
+pub const CP_ITERATIONS: usize = 12;
+
+/// Largest change of u or v in one closest-point step (rad): a Gauss–Newton step beyond it
+/// leaves the region where the local quadratic model of the distance holds.
+pub const MAX_UV_STEP: f64 = 0.2;
+/// Damping divisor after an accepted closest-point step.
+pub const CP_MU_DOWN: f64 = 3.0;
+/// Smallest damping after an accepted closest-point step.
+pub const CP_MU_MIN: f64 = 1e-9;
+/// Damping factor after a rejected closest-point step.
+pub const CP_MU_UP: f64 = 10.0;
+/// Damping beyond which the search gives up: the step is then ~10⁻⁶ of Gauss–Newton's, too small
+/// to move the point measurably.
+pub const CP_MU_GIVE_UP: f64 = 1e6;
+/// The pattern search on the logarithm of an offset from a singular line works within this
+/// distance of the line (rad), where the tangent floor distorts the Gauss–Newton step.
+pub const LOG_OFFSET_MAX: f64 = 0.2;
+
 /// The singular lines of u: where `sin u` or `cos u` is 0.
 const U_LINES: [f64; 3] = [0.0, FRAC_PI_2, -FRAC_PI_2];
 /// The singular lines of v (±π both: v is wrapped to (−π, π]).
 const V_LINES: [f64; 5] = [0.0, FRAC_PI_2, PI, -FRAC_PI_2, -PI];
 
 /// The steps of θ that scale its offset from the nearest of `lines` by `e^{±s}`, for an offset
-/// of at most 0.2 rad (none on a line or farther from it).
+/// of at most [`LOG_OFFSET_MAX`] (none on a line or farther from it).
 fn log_steps(theta: f64, lines: &[f64], s: f64) -> Option<[f64; 2]> {
     let c = lines
         .iter()
         .copied()
         .min_by(|a, b| (theta - a).abs().total_cmp(&(theta - b).abs()))?;
     let off = theta - c;
-    (off != 0.0 && off.abs() <= 0.2).then(|| [off * s.exp_m1(), off * (-s).exp_m1()])
+    (off != 0.0 && off.abs() <= LOG_OFFSET_MAX).then(|| [off * s.exp_m1(), off * (-s).exp_m1()])
 }
 
 fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {

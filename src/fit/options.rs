@@ -141,20 +141,33 @@ pub struct FitOptions {
 }
 
 impl FitOptions {
+    /// Default knot count L of the blending function ([`FitOptions::knots`]).
+    pub const DEFAULT_KNOTS: usize = 9;
+    /// Default node mesh (nu, nv) ([`FitOptions::grid`]).
+    pub const DEFAULT_GRID: (usize, usize) = (17, 17);
+    /// Default scale factor k of the Cauchy weights (`c = k·1.4826·MAD`, [`Robust::Cauchy`]).
+    pub const DEFAULT_CAUCHY_K: f64 = 2.5;
+    /// Default iteration budget of one stage ([`FitOptions::max_stage_iterations`]).
+    pub const DEFAULT_MAX_STAGE_ITERATIONS: usize = 100;
+    /// Default iteration budget of the whole fit ([`FitOptions::max_iterations`]).
+    pub const DEFAULT_MAX_ITERATIONS: usize = 2000;
+
     /// The defaults (each field's doc states its default).
     pub const DEFAULT: Self = Self {
         model: ModelKind::Auto,
         solver: Solver::Lm,
         correspondence: Correspondence::Surface,
-        knots: 9,
-        grid: (17, 17),
+        knots: Self::DEFAULT_KNOTS,
+        grid: Self::DEFAULT_GRID,
         taper: false,
         bend: false,
         seed: 0,
-        max_stage_iterations: 100,
-        max_iterations: 2000,
+        max_stage_iterations: Self::DEFAULT_MAX_STAGE_ITERATIONS,
+        max_iterations: Self::DEFAULT_MAX_ITERATIONS,
         max_seconds: None,
-        robust: Robust::Cauchy { k: 2.5 },
+        robust: Robust::Cauchy {
+            k: Self::DEFAULT_CAUCHY_K,
+        },
         genus_change: true,
         remove_support_plane: true,
         remove_sparse_points: true,

@@ -6,7 +6,7 @@ use super::init::{self, Normalization};
 use super::param::StageSet;
 use super::report::{ParamReport, StageReport};
 use super::solver::{self, Residual};
-use super::{view, FitReport, ModelKind, Solver, StopReason, TraceRecord};
+use super::{view, FitOptions, FitReport, ModelKind, Solver, StopReason, TraceRecord};
 use crate::blend::Shape;
 use crate::cloud::{bbox_diagonal, PointCloud};
 use crate::math::stats::{median, MAD_TO_SIGMA};
@@ -37,7 +37,7 @@ pub struct Coverage {
     /// Mean distance from a datum to the model (the report's `rms` is the root mean square).
     pub data_to_surface: f64,
     /// Mean distance from the model's surface to the nearest datum, area-weighted
-    /// ([`view::surface_to_data`] on a 33×33 node mesh of the model).
+    /// ([`view::surface_to_data`] on a [`crate::mesh::SEARCH_RESOLUTION`]² node mesh of the model).
     pub surface_to_data: f64,
     /// Length of the mean outward normal at the data's matches ([`view::view_strength`]): about 0
     /// for a scan seen all round, above [`view::VIEW_MIN`] for one view.
@@ -52,8 +52,13 @@ impl Coverage {
     }
 }
 
+/// A datum counts as an outlier in the report beyond this many Cauchy scales `c` (the robust
+/// weight has fallen to 0.1 there). The scale is that of [`FitOptions::DEFAULT_CAUCHY_K`]
+/// whatever `--robust` says.
+pub const OUTLIER_K: f64 = 3.0;
+
 /// Node mesh resolution of [`Coverage::surface_to_data`].
-const COVERAGE_MESH: usize = 33;
+const COVERAGE_MESH: usize = crate::mesh::SEARCH_RESOLUTION;
 
 impl Fitter<'_> {
     /// Final figures in user units.
@@ -98,7 +103,7 @@ impl Fitter<'_> {
         let scale_med = MAD_TO_SIGMA * median(&d);
         let outliers = d
             .iter()
-            .filter(|&&x| x > 3.0 * 2.5 * scale_med.max(1e-300))
+            .filter(|&&x| x > OUTLIER_K * FitOptions::DEFAULT_CAUCHY_K * scale_med.max(1e-300))
             .count();
         let parameters = self.parameter_report(data, norm);
         let user = norm.to_user(&self.model);

@@ -7,8 +7,8 @@
 //! `H = Σ_j w_j Λ_jᵀ P_j Λ_j`.
 //!
 //! * Dynamics (the paper): `D q̇ = f_q` with Jacobi-scaled damping `D = diag(H) + λ`, explicit
-//!   Euler `q ← Π(q + Δt q̇)`, Δt grown ×1.2 on acceptance (E did not increase), halved otherwise.
-//! * Levenberg–Marquardt: `(H + μ diag(H) + λ I) δ = f_q`, μ ÷3 on acceptance, ×4 otherwise.
+//!   Euler `q ← Π(q + Δt q̇)`, Δt grown ×[`DT_GROW`] on acceptance (E did not increase), ×[`DT_SHRINK`] otherwise.
+//! * Levenberg–Marquardt: `(H + μ diag(H) + λ I) δ = f_q`, μ ÷[`LM_MU_DOWN`] on acceptance, ×[`LM_MU_UP`] otherwise.
 //!
 //! A step may be watched ([`Watch`]): one that would move a matched model point or a probe
 //! farther than the radius is shortened to it (same direction) before the energy test.
@@ -27,6 +27,30 @@ use rayon::prelude::*;
 /// taper step slid every datum along its tangent plane, lowered the frozen energy 3× and sent
 /// the tapered fit to a 13 σ minimum.
 pub const MAX_MOVE: f64 = 0.1;
+
+/// Step attempts per iteration before the frozen problem counts as at its minimum: with
+/// [`LM_MU_UP`] they span a damping range of 4¹² ≈ 1.7·10⁷ (the dynamics: Δt down by 2¹²).
+pub const STEP_TRIES: usize = 12;
+/// LM damping factor after a rejected step (or a failed Cholesky): large enough that a few
+/// rejections reach a gradient-descent-like step.
+pub const LM_MU_UP: f64 = 4.0;
+/// LM damping divisor after an accepted step: lowered more slowly than it rises, so an accepted
+/// step is not followed at once by a rejected one.
+pub const LM_MU_DOWN: f64 = 3.0;
+/// Smallest LM damping: keeps `H + μ diag(H)` away from singular where H is rank-deficient.
+pub const LM_MU_MIN: f64 = 1e-12;
+/// Euler time-step growth after an accepted step (the paper's adaptive Euler).
+pub const DT_GROW: f64 = 1.2;
+/// Euler time-step factor after a rejected step.
+pub const DT_SHRINK: f64 = 0.5;
+/// Largest Euler time step: with Jacobi scaling a step of 1 is the full diagonal Newton step.
+pub const DT_MAX: f64 = 1.0;
+/// A step clipped to the trust radius is shortened to this fraction of it, so that the
+/// re-measured move lies safely within the radius.
+pub const CLIP_MARGIN: f64 = 0.9;
+/// Regularisation λ of the normal matrix relative to its mean diagonal: keeps fixed-direction
+/// (zero-curvature) parameters from giving an infinite step.
+pub const LAMBDA_REL: f64 = 1e-9;
 
 /// Data per parallel work item; sums run over chunks in a fixed order (determinism).
 const CHUNK: usize = 256;
@@ -239,9 +263,9 @@ pub fn step(
     let (h, g, e0) = normal_equations_at(model, data, &points, active, kind);
     let m = active.len();
     let trace = (0..m).map(|k| h[(k, k)]).sum::<f64>();
-    let lambda = 1e-9 * trace / m.max(1) as f64 + 1e-300;
+    let lambda = LAMBDA_REL * trace / m.max(1) as f64 + 1e-300;
     let q0 = model.params();
-    for _ in 0..12 {
+    for _ in 0..STEP_TRIES {
         let delta = if lm {
             let mut a = h.clone();
             for k in 0..m {
@@ -250,7 +274,7 @@ pub fn step(
             match a.cholesky() {
                 Some(c) => c.solve(&g),
                 None => {
-                    st.mu *= 4.0;
+                    st.mu *= LM_MU_UP;
                     continue;
                 }
             }
@@ -263,7 +287,7 @@ pub fn step(
             moved = max_move(model, &trial, data, w.probes);
             if moved > w.radius {
                 // Clip the step to the trust radius (same direction, no change of damping).
-                let scale = 0.9 * w.radius / moved;
+                let scale = CLIP_MARGIN * w.radius / moved;
                 trial = trial_model(model, &q0, active, &delta, scale, project);
                 moved = max_move(model, &trial, data, w.probes);
             }
@@ -273,9 +297,9 @@ pub fn step(
         if e1.is_finite() && e1 <= e0 && within {
             *model = trial;
             if lm {
-                st.mu = (st.mu / 3.0).max(1e-12);
+                st.mu = (st.mu / LM_MU_DOWN).max(LM_MU_MIN);
             } else {
-                st.dt = (st.dt * 1.2).min(1.0);
+                st.dt = (st.dt * DT_GROW).min(DT_MAX);
             }
             return StepOutcome {
                 e_before: e0,
@@ -285,9 +309,9 @@ pub fn step(
             };
         }
         if lm {
-            st.mu *= 4.0;
+            st.mu *= LM_MU_UP;
         } else {
-            st.dt *= 0.5;
+            st.dt *= DT_SHRINK;
         }
     }
     // No decrease even with heavy damping: the frozen problem is at its minimum. Start the next

@@ -4,14 +4,15 @@ use crate::fit::correspond;
 use crate::fit::Correspondence;
 use crate::math::stats::rms;
 use crate::math::Vec3;
-use crate::mesh::NodeGrid;
+use crate::mesh::{NodeGrid, SEARCH_RESOLUTION};
 use crate::model::Model;
 
 /// Closest-point distance of every point to the surface of `model` (user units), searched from
-/// the nearest node of a 33×33 mesh and refined from its seed ladders
+/// the nearest node of a [`SEARCH_RESOLUTION`]² mesh and refined from its seed ladders
 /// ([`correspond::refine_with_ladder`]).
 pub fn surface_distances(model: &Model, points: &[Vec3]) -> Vec<f64> {
-    let grid = NodeGrid::new(33, 33, model.genus).expect("valid grid");
+    let grid =
+        NodeGrid::new(SEARCH_RESOLUTION, SEARCH_RESOLUTION, model.genus).expect("valid grid");
     let mut m = Vec::new();
     correspond::correspond(
         model,

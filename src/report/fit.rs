@@ -20,7 +20,7 @@ const FRAME: (u32, u32) = (360, 300);
 /// Height of the α(u) panel under a frame (pixels).
 const ALPHA_H: u32 = 220;
 /// Mesh resolution of the rendered models.
-const MESH: usize = 41;
+const MESH: usize = crate::mesh::PICTURE_RESOLUTION;
 /// Quantile of the distances at which the colour scale saturates.
 const COLOR_QUANTILE: f64 = 0.95;
 
