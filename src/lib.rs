@@ -37,7 +37,6 @@ pub mod primitive;
 pub mod query;
 pub mod render;
 pub mod report;
-pub mod spatial;
 pub mod synth;
 
 #[cfg(test)]

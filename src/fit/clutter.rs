@@ -141,7 +141,7 @@ pub fn sparse_points(points: &[Vec3]) -> Vec<bool> {
     if n <= 2 * SPARSE_K {
         return vec![false; n];
     }
-    let index = crate::spatial::PointIndex::new(points);
+    let index = crate::query::nearest::PointIndex::new(points);
     let spread: Vec<f64> = points
         .par_iter()
         .map(|p| {

@@ -13,7 +13,7 @@ use crate::math::Vec3;
 use crate::mesh::{NodeGraph, NodeGrid};
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
-use crate::spatial::PointIndex;
+use crate::query::nearest::PointIndex;
 use std::sync::Arc;
 use std::time::Instant;
 

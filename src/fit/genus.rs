@@ -43,7 +43,7 @@ use crate::math::Vec3;
 use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
-use crate::spatial::PointIndex;
+use crate::query::nearest::PointIndex;
 
 /// Weight of a node→datum pull relative to a datum's spring (1): weak, so that data dominate
 /// wherever they are and the pulls only act where no datum claims the surface.

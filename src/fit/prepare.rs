@@ -5,7 +5,7 @@ use super::init::Normalization;
 use super::{clutter, restart, FitOptions, MIN_POINTS};
 use crate::cloud::PointCloud;
 use crate::math::Vec3;
-use crate::spatial::PointIndex;
+use crate::query::nearest::PointIndex;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use std::sync::{Arc, OnceLock};

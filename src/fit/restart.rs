@@ -15,7 +15,7 @@
 
 use crate::math::Vec3;
 use crate::model::Model;
-use crate::spatial::PointIndex;
+use crate::query::nearest::PointIndex;
 use nalgebra::UnitQuaternion;
 use rayon::prelude::*;
 

@@ -13,7 +13,7 @@ use crate::math::stats::rms;
 use crate::math::Vec3;
 use crate::model::Model;
 use crate::primitive::Primitive;
-use crate::spatial::PointIndex;
+use crate::query::nearest::PointIndex;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;

@@ -34,7 +34,7 @@ use super::correspond::Match;
 use super::solver::Attached;
 use crate::math::Vec3;
 use crate::mesh::NodeGrid;
-use crate::spatial::PointIndex;
+use crate::query::nearest::PointIndex;
 
 /// Least length of the mean outward normal at the data for a scan to count as one view: midway
 /// between a closed surface sampled all round (≈ 0) and a sphere seen from one side (2/3).

@@ -111,7 +111,7 @@ mod tests {
     use super::*;
     use crate::model::Model;
     use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
-    use crate::spatial::PointIndex;
+    use crate::query::nearest::PointIndex;
     use rand::{Rng, SeedableRng};
 
     fn random_point(r: &mut impl Rng, scale: f64) -> Vec3 {

@@ -30,7 +30,7 @@ pub(crate) fn scan(
 /// `../shared/tools/score_mesh.py`, which the team's evaluation uses).
 pub(crate) fn chamfer(a: &[nalgebra::Vector3<f64>], b: &[nalgebra::Vector3<f64>]) -> f64 {
     let one = |x: &[nalgebra::Vector3<f64>], y: &[nalgebra::Vector3<f64>]| {
-        let idx = blendfit::spatial::PointIndex::new(y);
+        let idx = blendfit::query::nearest::PointIndex::new(y);
         x.iter()
             .map(|p| idx.nearest(p).unwrap().1.sqrt())
             .sum::<f64>()
