@@ -7,11 +7,11 @@
 //! cargo run --release --example baseline > before.txt
 //! ```
 
+use blendfit::cloud::PointCloud;
 use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver};
 use blendfit::gallery::by_name;
 use blendfit::model::Model;
 use blendfit::synth;
-use blendfit::cloud::PointCloud;
 
 fn scan(model: &Model, n: usize, view: Option<[f64; 3]>, noise: f64, seed: u64) -> PointCloud {
     let sigma = noise * model.size();

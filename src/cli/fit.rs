@@ -291,8 +291,7 @@ fn write_outputs(
     force: bool,
 ) -> Result<()> {
     if let Some(p) = mesh {
-        let grid = NodeGrid::new(nu, nv, r.grid.genus()).context("--mesh-resolution")?;
-        write_mesh(p, &grid.to_trimesh(&r.model), force)?;
+        write_mesh(p, &r.mesh_at(nu, nv).context("--mesh-resolution")?, force)?;
     }
     if let Some(p) = save {
         let f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });

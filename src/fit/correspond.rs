@@ -73,6 +73,7 @@ pub fn max_walk_steps(grid: NodeGrid) -> usize {
 /// Node mode with `walk` (the graph of `grid`): a datum with a previous match finds its node by a
 /// mesh walk from the previous node ([`NodeSearch::walk_or_nearest`]), so an iteration costs
 /// O(n + nodes) once the shape is rough; data without one use the k-d tree.
+#[cfg(test)]
 pub fn correspond(
     model: &Model,
     grid: NodeGrid,

@@ -501,6 +501,14 @@ mod tests {
     }
 
     #[test]
+    fn refold_moves_no_node() {
+        let m = crate::gallery::by_name("pinched_sphere").unwrap();
+        let g0 = NodeGrid::new(16, 12, Genus::Zero).unwrap();
+        let g1 = g0.refold(Genus::One);
+        assert!(refold_jump(&m, g0, g1) < 1e-12);
+    }
+
+    #[test]
     fn the_shrinking_bound_halves_the_hole_and_snaps_shut() {
         assert_eq!(shrink_bound(3.0), 2.0);
         assert_eq!(shrink_bound(1.0 + 1.5 * HOLE_SNAP), 1.0);

@@ -46,7 +46,7 @@ impl Normalization {
     }
 
     /// Maps a model fitted in the normalised frame back to user units.
-    pub fn to_user(&self, m: &Model) -> Model {
+    pub fn to_user(self, m: &Model) -> Model {
         scale_model(m, self.scale, self.centroid)
     }
 }
@@ -154,19 +154,6 @@ pub fn nested_blend(single: &Model, knots: usize) -> Option<Model> {
         },
         ..single.clone()
     })
-}
-
-/// Sets the sizes a1..a3 of the component that the rough stage fits (s2 of a blend, s1 otherwise).
-pub fn set_rough_sizes(m: &mut Model, a: [f64; 3]) {
-    let set = |p: &mut Primitive| {
-        let mut q = p.params();
-        q[..3].copy_from_slice(&a);
-        p.set_params(&q);
-    };
-    match &mut m.shape {
-        Shape::Single { s1 } => set(s1),
-        Shape::Blend { s2, .. } => set(s2),
-    }
 }
 
 /// The paper's initialisation (spec §6.7) at a candidate pose: unit-frame sizes, ε = 1, α ≡ 0,

@@ -2,36 +2,36 @@
 //!
 //! [`fit`] is the one-shot entry point. Pipeline:
 //! 1. normalise the data (unit RMS radius, spec §6.7);
-//! 2. for each candidate start ([`init::candidate_frames`]): `rough` (pose + s2 sizes) →
+//! 2. for each candidate start (`init::candidate_frames`): `rough` (pose + s2 sizes) →
 //!    `blend` (+ blending function) on a seeded 1/10 subset (at most [`SUBSET_MAX`] points);
 //!    then `shape` (everything) for all starts of `se` and `se+st`, or for the
 //!    [`SHAPE_STARTS`] `se+se` starts with the lowest robust subset RMS;
 //! 3. keep the candidate with the lowest robust subset RMS and run `final` with all data;
 //!    for `se+se` also fit the nested start (the `se` fit split into a blend,
-//!    [`init::nested_blend`]) through `final`, and keep it when it explains the data better
+//!    `init::nested_blend`) through `final`, and keep it when it explains the data better
 //!    (`nested_start`);
 //! 4. map back to user units, compute error figures and standard errors.
 //!
-//! Each iteration: correspondences ([`correspond`]) → frozen-match step ([`solver::step`]) →
-//! projection onto the constraints → genus test ([`genus`]).
+//! Each iteration: correspondences (`correspond`) → frozen-match step (`solver::step`) →
+//! projection onto the constraints → genus test (`genus`).
 
-pub mod clutter;
-pub mod correspond;
+pub(crate) mod clutter;
+pub(crate) mod correspond;
 mod fitter;
-pub mod genus;
-pub mod init;
+pub(crate) mod genus;
+pub(crate) mod init;
 pub mod options;
 mod param;
 mod prepare;
 pub mod report;
-pub mod restart;
+pub(crate) mod restart;
 mod result;
 mod schedule;
-pub mod select;
-pub mod solver;
+pub(crate) mod select;
+pub(crate) mod solver;
 mod stage;
 mod trial;
-pub mod view;
+pub(crate) mod view;
 
 pub use crate::cloud::bbox_diagonal;
 pub use crate::query::surface::{surface_distances, surface_rms};
@@ -40,6 +40,7 @@ pub use prepare::{COMPARE_MAX, SUBSET_MAX};
 pub use report::{FitReport, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
 pub use schedule::{refit, SHAPE_STARTS};
+pub use select::BENT_SE;
 pub use stage::StageEnd;
 pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
 

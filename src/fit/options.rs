@@ -13,7 +13,7 @@ pub enum ModelKind {
     /// Supertoroid + superellipsoid blend (`se+st`), genus 0 at the start.
     SeSt,
     /// Fit the candidates and keep the one with the lowest BIC, of the two-sided data↔model
-    /// distance on a scan seen all round and of the RMS on one view (see [`crate::fit::select`]).
+    /// distance on a scan seen all round and of the RMS on one view (see `fit::select`).
     Auto,
 }
 
@@ -122,21 +122,21 @@ pub struct FitOptions {
     pub robust: Robust,
     /// Allow the automatic genus change for `se+st`. Default value: true.
     pub genus_change: bool,
-    /// Set a support plane (table) aside before fitting ([`crate::fit::clutter`]). Default value: true.
+    /// Set a support plane (table) aside before fitting (`fit::clutter`). Default value: true.
     pub remove_support_plane: bool,
-    /// Set isolated points aside before fitting ([`crate::fit::clutter::sparse_points`]).
+    /// Set isolated points aside before fitting (`fit::clutter::sparse_points`).
     /// Default value: true.
     pub remove_sparse_points: bool,
     /// On one-view scans, pull model surface that faces the sensor but has no data toward the
-    /// data ([`crate::fit::view`]). Default value: true.
+    /// data (`fit::view`). Default value: true.
     pub visibility: bool,
-    /// Restart a poor best start from turned frames ([`crate::fit::restart`]), and fit a poor
-    /// result again with plain springs before `final` (`fit_kind` in [`crate::fit`]). Default
+    /// Restart a poor best start from turned frames (`fit::restart`), and fit a poor
+    /// result again with plain springs before `final` (`fit_kind` in [`crate::fit`](mod@crate::fit)). Default
     /// value: true.
     pub restarts: bool,
     /// For `se+se`, also fit from the nested start (the `se` fit split into a blend,
-    /// [`crate::fit::init::nested_blend`]) and keep that fit when it explains the data better
-    /// (`fit_kind` in [`crate::fit`]). Default value: true.
+    /// `fit::init::nested_blend`) and keep that fit when it explains the data better
+    /// (`fit_kind` in [`crate::fit`](mod@crate::fit)). Default value: true.
     pub nested_start: bool,
 }
 

@@ -69,7 +69,7 @@ pub enum StopReason {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CandidateReport {
     /// Model family (`se`, `se+se`, `se+st`, or `se+bend`: `se` with bending,
-    /// [`crate::fit::select::BENT_SE`]).
+    /// [`crate::fit::BENT_SE`]).
     pub model: String,
     /// Genus at the end.
     pub genus: u8,
@@ -108,7 +108,7 @@ pub struct FitReport {
     /// Points of a support plane (a table under the object) set aside before fitting; not in
     /// `points`, `rms` or `mse_pct`. 0 when none was found or `--keep-planes` was given.
     pub support_plane: usize,
-    /// Isolated points (stray returns far from every other point, [`crate::fit::clutter::sparse_points`])
+    /// Isolated points (stray returns far from every other point, `fit::clutter::sparse_points`)
     /// set aside before fitting; like `support_plane`, not in `points`, `rms` or `mse_pct`.
     /// 0 with `--keep-sparse`.
     #[serde(default)]

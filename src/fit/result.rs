@@ -11,7 +11,7 @@ use crate::blend::Shape;
 use crate::cloud::{bbox_diagonal, PointCloud};
 use crate::math::stats::{median, MAD_TO_SIGMA};
 use crate::math::Vec3;
-use crate::mesh::NodeGrid;
+use crate::mesh::{GridError, NodeGrid, TriMesh};
 use crate::model::Model;
 use crate::primitive::Primitive;
 use std::time::Instant;
@@ -31,16 +31,25 @@ pub struct FitResult {
     pub coverage: Coverage,
 }
 
+impl FitResult {
+    /// The fitted surface as a triangle mesh on an `nu × nv` node grid folded for the fitted
+    /// genus (what `blendfit fit --mesh` writes; 65 × 65 there). Fails for a resolution that no
+    /// grid has ([`crate::mesh::GridError`]).
+    pub fn mesh_at(&self, nu: usize, nv: usize) -> Result<TriMesh, GridError> {
+        Ok(NodeGrid::new(nu, nv, self.grid.genus())?.to_trimesh(&self.model))
+    }
+}
+
 /// How a fitted model and its data cover each other (input units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coverage {
     /// Mean distance from a datum to the model (the report's `rms` is the root mean square).
     pub data_to_surface: f64,
     /// Mean distance from the model's surface to the nearest datum, area-weighted
-    /// ([`view::surface_to_data`] on a [`crate::mesh::SEARCH_RESOLUTION`]² node mesh of the model).
+    /// (`view::surface_to_data` on a [`crate::mesh::SEARCH_RESOLUTION`]² node mesh of the model).
     pub surface_to_data: f64,
-    /// Length of the mean outward normal at the data's matches ([`view::view_strength`]): about 0
-    /// for a scan seen all round, above [`view::VIEW_MIN`] for one view.
+    /// Length of the mean outward normal at the data's matches (`view::view_strength`): about 0
+    /// for a scan seen all round, above `view::VIEW_MIN` for one view.
     pub view_strength: f64,
 }
 

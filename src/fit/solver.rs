@@ -100,6 +100,7 @@ fn residual_of(model: &Model, rot: &Mat3, a: &Attached, p: &MaterialPoint, kind:
 }
 
 /// Frozen-correspondence energy ½ Σ w ‖P r‖².
+#[cfg(test)]
 pub fn energy(model: &Model, data: &[Attached], kind: Residual) -> f64 {
     energy_at(model, data, &material_points(data), kind)
 }
@@ -224,7 +225,8 @@ impl StepState {
 
 /// Result of one step attempt.
 pub struct StepOutcome {
-    /// Energy before the step (frozen matches).
+    /// Energy before the step (frozen matches); read by the solver's tests.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub e_before: f64,
     /// Energy after (equal to before if no step was accepted).
     pub e_after: f64,

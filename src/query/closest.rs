@@ -314,7 +314,7 @@ pub fn ladder_seeds(grid: NodeGrid) -> Vec<(f64, f64)> {
 pub const LADDER_ITERATIONS: usize = 100;
 
 /// Improves every match by a Gauss–Newton solve from its nearest [`ladder_seeds`] seed, keeping
-/// the closer of the two: the exact distances of a fit's report (and of [`super::surface_distances`]),
+/// the closer of the two: the exact distances of a fit's report (and of [`super::surface::surface_distances`]),
 /// which are never larger than the matches they start from. Not used while fitting: fitting
 /// with these matches was measured worse (YCB Chamfer to the full truth, mean 1.92 % → 2.88 %:
 /// the fit then shapes thin features of small exponents to reach data).

@@ -5,8 +5,7 @@ use super::fit::{scan, surface_chamfer};
 use blendfit::blend::Shape;
 use blendfit::fit::{fit, FitOptions, ModelKind};
 use blendfit::gallery::by_name;
-use blendfit::mesh::NodeGrid;
-use blendfit::model::{Genus, Model};
+use blendfit::model::Model;
 use blendfit::pose::Pose;
 use blendfit::primitive::{Primitive, Supertoroid};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -194,14 +193,6 @@ fn switching_off_genus_change_keeps_genus_zero() {
     let r = fit(&cloud, &se_st().with_genus_change(false)).unwrap();
     assert_eq!(r.report.genus, 0);
     assert!(r.report.genus_events.is_empty());
-}
-
-#[test]
-fn refold_moves_no_node() {
-    let m = by_name("pinched_sphere").unwrap();
-    let g0 = NodeGrid::new(16, 12, Genus::Zero).unwrap();
-    let g1 = g0.refold(Genus::One);
-    assert!(blendfit::fit::genus::refold_jump(&m, g0, g1) < 1e-12);
 }
 
 /// Without the unsupported-hole rule the ring opened its hole to a4 ≈ 400 and covered the sphere

@@ -313,7 +313,7 @@ fn auto_fits_a_one_view_bent_rod_with_its_bent_candidate() {
             "auto, one-view bent pose {seed}: {}, rms/σ {rms:.2}, chamfer {c:.4}",
             r.report.model
         );
-        if r.report.model != blendfit::fit::select::BENT_SE || rms >= 1.2 || c >= 0.1 {
+        if r.report.model != blendfit::fit::BENT_SE || rms >= 1.2 || c >= 0.1 {
             failures.push(format!(
                 "pose {seed}: {} rms/σ {rms:.2} chamfer {c:.4}",
                 r.report.model
