@@ -1,6 +1,7 @@
 //! The one integration-test binary: one module per area.
 
 mod it {
+    pub mod batch;
     pub mod cli;
     pub mod fit;
     pub mod genus;

@@ -7,7 +7,7 @@ use blendfit::fit::{
     self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver,
 };
 use blendfit::io::model_file::{MeshResolution, ModelFile};
-use blendfit::io::{read_cloud, write_mesh, write_text};
+use blendfit::io::{read_cloud, write_mesh, write_text, LoadedCloud};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Genus;
 use blendfit::render::{render, RenderOptions, Scene};
@@ -22,6 +22,34 @@ use std::path::{Path, PathBuf};
 pub struct FitArgs {
     /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj or .stl.
     input: PathBuf,
+    #[command(flatten)]
+    flags: FitFlags,
+    /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
+    #[arg(long)]
+    mesh: Option<PathBuf>,
+    /// Write the model file that `blendfit mesh` reads.
+    #[arg(long)]
+    save: Option<PathBuf>,
+    /// Print exactly one JSON object (the report) on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Write an HTML report (renders, α(u), convergence, residuals) into this folder.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write one JSON line per iteration.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// No progress indicator and no summary.
+    #[arg(long)]
+    quiet: bool,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// The options that choose how a scan is fitted, shared by `fit` and `batch`.
+#[derive(Args, Clone)]
+pub struct FitFlags {
     /// Model: se, se+se, se+st or auto (all three and, without --deform, se with bending; the
     /// lowest BIC kept; see the README).
     #[arg(long, default_value = "auto")]
@@ -65,25 +93,10 @@ pub struct FitArgs {
     /// the README).
     #[arg(long)]
     no_nested_start: bool,
-    /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
-    #[arg(long)]
-    mesh: Option<PathBuf>,
     /// Resolution NUxNV of the mesh that `--mesh` writes and `--save` records (the fitted
     /// surface evaluated on a finer node grid than the fit's `--grid`).
     #[arg(long, default_value = OUTPUT_MESH)]
-    mesh_resolution: String,
-    /// Write the model file that `blendfit mesh` reads.
-    #[arg(long)]
-    save: Option<PathBuf>,
-    /// Print exactly one JSON object (the report) on stdout.
-    #[arg(long)]
-    json: bool,
-    /// Write an HTML report (renders, α(u), convergence, residuals) into this folder.
-    #[arg(long)]
-    report: Option<PathBuf>,
-    /// Write one JSON line per iteration.
-    #[arg(long)]
-    trace: Option<PathBuf>,
+    pub(super) mesh_resolution: String,
     /// Random seed (data subset).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -93,12 +106,6 @@ pub struct FitArgs {
     /// Stop after this many iterations in all.
     #[arg(long)]
     max_iterations: Option<usize>,
-    /// No progress indicator and no summary.
-    #[arg(long)]
-    quiet: bool,
-    /// Overwrite existing output files.
-    #[arg(long)]
-    force: bool,
 }
 
 /// `blendfit demo [-o DIR]`
@@ -133,7 +140,8 @@ pub struct ExperimentArgs {
     force: bool,
 }
 
-fn options(a: &FitArgs) -> Result<FitOptions> {
+/// The library's options for these flags (validated).
+pub fn options(a: &FitFlags) -> Result<FitOptions> {
     let model = ModelKind::parse(&a.model)
         .with_context(|| format!("--model '{}': expected se, se+se, se+st or auto", a.model))?;
     let solver = match a.solver.as_str() {
@@ -222,15 +230,16 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
 /// faceted and adds its chord error to any mesh-to-surface distance (README, "Output mesh").
 const OUTPUT_MESH: &str = "65x65";
 
-fn output_mesh(s: &str) -> Result<(usize, usize)> {
+/// The output mesh resolution `NUxNV` of `--mesh-resolution`, checked.
+pub(super) fn output_mesh(s: &str) -> Result<(usize, usize)> {
     let (nu, nv) = parse_res(s).context("--mesh-resolution")?;
     NodeGrid::new(nu, nv, Genus::Zero).context("--mesh-resolution")?;
     Ok((nu, nv))
 }
 
 pub fn fit(a: FitArgs) -> Result<()> {
-    let opts = options(&a)?;
-    let mesh_res = output_mesh(&a.mesh_resolution)?;
+    let opts = options(&a.flags)?;
+    let mesh_res = output_mesh(&a.flags.mesh_resolution)?;
     check_outputs(&a)?;
     let loaded = read_cloud(&a.input)?;
     let spinner = (!a.quiet && !a.json && std::io::stderr().is_terminal()).then(|| {
@@ -243,12 +252,11 @@ pub fn fit(a: FitArgs) -> Result<()> {
         pb.enable_steady_tick(std::time::Duration::from_millis(100));
         pb
     });
-    let result = fit::fit(&loaded.cloud, &opts).with_context(|| format!("{}", a.input.display()));
+    let result = fit_loaded(&loaded, &opts, &a.input);
     if let Some(pb) = spinner {
         pb.finish_and_clear();
     }
-    let mut result = result?;
-    result.report.dropped = loaded.dropped_nonfinite;
+    let result = result?;
     write_outputs(
         &result,
         a.mesh.as_deref(),
@@ -274,7 +282,19 @@ pub fn fit(a: FitArgs) -> Result<()> {
     Ok(())
 }
 
-fn write_outputs(
+/// Fits a scan read from `input` as `fit` does: the report counts the points the reader
+/// dropped, and an error names the file.
+pub(super) fn fit_loaded(
+    loaded: &LoadedCloud,
+    opts: &FitOptions,
+    input: &Path,
+) -> Result<FitResult> {
+    let mut r = fit::fit(&loaded.cloud, opts).with_context(|| input.display().to_string())?;
+    r.report.dropped = loaded.dropped_nonfinite;
+    Ok(r)
+}
+
+pub(super) fn write_outputs(
     r: &FitResult,
     mesh: Option<&Path>,
     save: Option<&Path>,

@@ -1,5 +1,6 @@
 //! Subcommands: parse arguments, call the library, print.
 
+mod batch;
 mod fit;
 mod pictures;
 mod shapes;
@@ -21,6 +22,9 @@ struct Cli {
 enum Command {
     /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL).
     Fit(fit::FitArgs),
+    /// Fit many scans (files, folders, globs): a model file and mesh per scan, a summary
+    /// (summary.jsonl, summary.csv), resume on a second run.
+    Batch(batch::BatchArgs),
     /// Generate a scan, fit it, write model, mesh and report to a folder (no input needed).
     Demo(fit::DemoArgs),
     /// The paper's Figure 6 experiments side by side with the paper's numbers, plus real scans.
@@ -41,6 +45,7 @@ enum Command {
 pub fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Fit(a) => fit::fit(a),
+        Command::Batch(a) => batch::batch(a),
         Command::Demo(a) => fit::demo(a),
         Command::Experiments(a) => fit::experiments(a),
         Command::Mesh(a) => shapes::mesh(a),
