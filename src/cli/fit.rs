@@ -40,7 +40,7 @@ pub struct FitArgs {
     #[arg(long)]
     trace: Option<PathBuf>,
     /// No progress indicator and no summary.
-    #[arg(long)]
+    #[arg(short, long)]
     quiet: bool,
     /// Overwrite existing output files.
     #[arg(long)]

@@ -6,7 +6,7 @@ mod pictures;
 mod shapes;
 
 use anyhow::{bail, Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
 /// Blended deformable models (DeCarlo & Metaxas 1996): fit superellipsoid/supertoroid blends to
@@ -39,6 +39,14 @@ enum Command {
     Render(pictures::RenderArgs),
     /// Plot a model's blending function α(u) to SVG or PNG.
     Plot(pictures::PlotArgs),
+    /// Print a shell completion script on stdout, e.g. `blendfit completions bash >
+    /// ~/.local/share/bash-completion/completions/blendfit`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) on stdout, e.g. `blendfit man | man -l -`.
+    Man,
 }
 
 /// Runs the command line.
@@ -53,6 +61,18 @@ pub fn run() -> Result<()> {
         Command::Gallery(a) => shapes::gallery(a),
         Command::Render(a) => pictures::render_cmd(a),
         Command::Plot(a) => pictures::plot_cmd(a),
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "blendfit",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
+        Command::Man => clap_mangen::Man::new(Cli::command())
+            .render(&mut std::io::stdout())
+            .context("writing the manual page"),
     }
 }
 

@@ -544,3 +544,45 @@ fn visibility_and_restart_switches_are_accepted() {
     let out = run(&["fit", &pts, "--no-such-switch"]);
     assert!(!out.status.success());
 }
+
+/// Completion scripts and the manual page come from the real flags (clap_complete,
+/// clap_mangen), so they name every subcommand, `batch` included; `fit -q` is `--quiet`.
+#[test]
+fn completions_man_page_and_short_quiet() {
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let out = run(&["completions", shell]);
+        assert!(out.status.success(), "{shell}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            text.contains("batch") && text.contains("mesh-resolution"),
+            "{shell}"
+        );
+    }
+    assert!(!run(&["completions", "tcsh"]).status.success());
+    let man = run(&["man"]);
+    let text = String::from_utf8_lossy(&man.stdout);
+    assert!(
+        man.status.success() && text.contains(".TH blendfit 1"),
+        "{text}"
+    );
+    assert!(text.contains("batch"));
+    let d = gallery_in("short_quiet");
+    let ds = d.to_str().unwrap();
+    let pts = format!("{ds}/p.ply");
+    let s = run(&[
+        "sample",
+        &format!("{ds}/sphere.json"),
+        "-o",
+        &pts,
+        "--points",
+        "300",
+    ]);
+    assert!(s.status.success());
+    let out = run(&["fit", &pts, "--model", "se", "-q"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stdout.is_empty(), "-q prints no summary");
+}
