@@ -1,11 +1,12 @@
 //! Subcommands: parse arguments, call the library, print.
 
+mod batch;
 mod fit;
 mod pictures;
 mod shapes;
 
 use anyhow::{bail, Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
 /// Blended deformable models (DeCarlo & Metaxas 1996): fit superellipsoid/supertoroid blends to
@@ -21,6 +22,9 @@ struct Cli {
 enum Command {
     /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL).
     Fit(fit::FitArgs),
+    /// Fit many scans (files, folders, globs): a model file and mesh per scan, a summary
+    /// (summary.jsonl, summary.csv), resume on a second run.
+    Batch(batch::BatchArgs),
     /// Generate a scan, fit it, write model, mesh and report to a folder (no input needed).
     Demo(fit::DemoArgs),
     /// The paper's Figure 6 experiments side by side with the paper's numbers, plus real scans.
@@ -35,12 +39,21 @@ enum Command {
     Render(pictures::RenderArgs),
     /// Plot a model's blending function α(u) to SVG or PNG.
     Plot(pictures::PlotArgs),
+    /// Print a shell completion script on stdout, e.g. `blendfit completions bash >
+    /// ~/.local/share/bash-completion/completions/blendfit`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) on stdout, e.g. `blendfit man | man -l -`.
+    Man,
 }
 
 /// Runs the command line.
 pub fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Fit(a) => fit::fit(a),
+        Command::Batch(a) => batch::batch(a),
         Command::Demo(a) => fit::demo(a),
         Command::Experiments(a) => fit::experiments(a),
         Command::Mesh(a) => shapes::mesh(a),
@@ -48,6 +61,18 @@ pub fn run() -> Result<()> {
         Command::Gallery(a) => shapes::gallery(a),
         Command::Render(a) => pictures::render_cmd(a),
         Command::Plot(a) => pictures::plot_cmd(a),
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "blendfit",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
+        Command::Man => clap_mangen::Man::new(Cli::command())
+            .render(&mut std::io::stdout())
+            .context("writing the manual page"),
     }
 }
 
