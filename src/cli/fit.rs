@@ -88,7 +88,7 @@ pub struct FitFlags {
     #[arg(long)]
     keep_sparse: bool,
     /// Do not pull unseen model surface back toward the data on one-view scans (free-space
-    /// pulls and the data leash, see the README).
+    /// pulls and the data leash, see docs/decisions.md).
     #[arg(long)]
     no_visibility: bool,
     /// Do not restart a poor fit from turned frames, nor fit it again with plain springs (see
@@ -96,7 +96,7 @@ pub struct FitFlags {
     #[arg(long)]
     no_restarts: bool,
     /// For `se+se`, do not also fit from the `se` fit split into a blend (the nested start, see
-    /// the README).
+    /// docs/decisions.md).
     #[arg(long)]
     no_nested_start: bool,
     /// Resolution NUxNV of the mesh that `--mesh` writes and `--save` records (the fitted
@@ -235,7 +235,7 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
 /// The default output mesh resolution of `fit` (and `demo`, `experiments`): 65×65 nodes. A
 /// mesh's chord error falls as the square of its node spacing, 16× from the fitter's 17×17
 /// node mesh to 65×65 (4 034 vertices on a sphere); the 17×17 mesh of a fit is visibly
-/// faceted and adds its chord error to any mesh-to-surface distance (README, "Output mesh").
+/// faceted and adds its chord error to any mesh-to-surface distance (docs/decisions.md, "Output mesh at 65×65").
 const OUTPUT_MESH: &str = "65x65";
 
 /// The output mesh resolution `NUxNV` of `--mesh-resolution`, checked.

@@ -98,7 +98,7 @@ pub struct FitOptions {
     /// gallery rings, 5 views × 3 seeds: 24 of 30), for 4–12× the time (the 23 real 2k scans
     /// 4.5 s against 1.0 s on average; the 2k bench 2.8 s against 0.24 s).
     pub model: ModelKind,
-    /// Integrator. Default value: `lm` (fewer iterations for the same error, see README).
+    /// Integrator. Default value: `lm` (fewer iterations for the same error, see docs/decisions.md).
     pub solver: Solver,
     /// Correspondence mode. Default value: `surface`.
     pub correspondence: Correspondence,

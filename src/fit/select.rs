@@ -12,7 +12,7 @@
 //! grown where no data are); on a scan seen all round every part of the true surface has
 //! data near it, so the two-sided distance charges for such surface, while on one view the
 //! hidden side has no data by nature. Measured on the 9 full YCB scans (Chamfer of the
-//! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (README,
+//! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (docs/decisions.md,
 //! `selected_by`).
 //!
 //! When the options switch no deformation on, a fourth candidate is `se` with bending
