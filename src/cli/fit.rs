@@ -92,7 +92,7 @@ pub struct FitFlags {
     #[arg(long)]
     no_visibility: bool,
     /// Do not restart a poor fit from turned frames, nor fit it again with plain springs (see
-    /// the README).
+    /// docs/decisions.md).
     #[arg(long)]
     no_restarts: bool,
     /// For `se+se`, do not also fit from the `se` fit split into a blend (the nested start, see

@@ -91,14 +91,17 @@ fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitErro
     let (kept, n_plane, n_sparse) = prepare::set_clutter_aside(cloud, opts);
     let cloud = &kept;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
-    let mut r = if opts.model == ModelKind::Auto {
-        select::auto(cloud, opts, norm, start)
+    let (fitted, selection) = if opts.model == ModelKind::Auto {
+        let (f, s) = select::auto(cloud, opts, norm, start);
+        (f, Some(s))
     } else {
         let prepared = prepare::FitData::new(cloud, norm, opts.seed);
-        schedule::fit_kind(cloud, &prepared, opts, opts.model, norm, start)
+        let f = schedule::fit_kind(cloud, &prepared, opts, opts.model, norm, start);
+        (f, None)
     };
-    r.report.support_plane = n_plane;
-    r.report.sparse = n_sparse;
-    r.report.outliers += n_plane + n_sparse;
-    Ok(r)
+    let set_aside = result::SetAside {
+        plane: n_plane,
+        sparse: n_sparse,
+    };
+    Ok(result::build(fitted, set_aside, selection, start))
 }

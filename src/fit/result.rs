@@ -4,7 +4,7 @@ use super::correspond;
 use super::fitter::{Fitter, TraceEntry};
 use super::init::{self, Normalization};
 use super::param::StageSet;
-use super::report::{ParamReport, StageReport};
+use super::report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use super::solver::{self, Residual};
 use super::{view, FitOptions, FitReport, ModelKind, Solver, StopReason, TraceRecord};
 use crate::blend::Shape;
@@ -61,6 +61,103 @@ impl Coverage {
     }
 }
 
+/// One model family's finished fit in user units, before its report ([`build`]).
+pub(crate) struct Fitted {
+    pub(crate) model: Model,
+    pub(crate) grid: NodeGrid,
+    pub(crate) trace: Vec<TraceRecord>,
+    pub(crate) coverage: Coverage,
+    pub(crate) figures: Figures,
+}
+
+/// What the report says of one fitter's fit alone (the [`FitReport`] fields of the same names).
+pub(crate) struct Figures {
+    pub(crate) model: &'static str,
+    pub(crate) genus: u8,
+    pub(crate) points: usize,
+    /// Outliers among `points` (without the points set aside).
+    pub(crate) outliers: usize,
+    pub(crate) rms: f64,
+    pub(crate) rms_pct: f64,
+    pub(crate) mse_pct: f64,
+    pub(crate) iterations: usize,
+    pub(crate) stop_reason: StopReason,
+    pub(crate) solver: &'static str,
+    pub(crate) parameters: Vec<ParamReport>,
+    pub(crate) shape_parameters: usize,
+    pub(crate) stages: Vec<StageReport>,
+    pub(crate) genus_events: Vec<GenusEvent>,
+}
+
+/// Points set aside before fitting ([`super::prepare::set_clutter_aside`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct SetAside {
+    /// Points of a support plane.
+    pub(crate) plane: usize,
+    /// Isolated points.
+    pub(crate) sparse: usize,
+}
+
+/// What `auto` chose by ([`super::select::auto`]).
+pub(crate) struct Selection {
+    pub(crate) candidates: Vec<CandidateReport>,
+    pub(crate) selected_by: &'static str,
+    /// Iterations of every candidate together.
+    pub(crate) iterations: usize,
+    /// The limit that ended the search, if one did.
+    pub(crate) stop: Option<StopReason>,
+}
+
+/// The one place a [`FitReport`] is built: the kept fit's figures, the points set aside, and
+/// with `auto` its selection; `seconds` since `start`. `dropped` is 0 here: what was dropped is
+/// known to the reader of the file ([`crate::io::LoadedCloud::dropped_nonfinite`]).
+pub(crate) fn build(
+    fitted: Fitted,
+    set_aside: SetAside,
+    selection: Option<Selection>,
+    start: Instant,
+) -> FitResult {
+    let f = fitted.figures;
+    let (candidates, selected_by, iterations, stop_reason) = match selection {
+        Some(s) => (
+            s.candidates,
+            Some(s.selected_by.to_string()),
+            s.iterations,
+            s.stop.unwrap_or(f.stop_reason),
+        ),
+        None => (Vec::new(), None, f.iterations, f.stop_reason),
+    };
+    let report = FitReport {
+        model: f.model.into(),
+        genus: f.genus,
+        points: f.points,
+        dropped: 0,
+        outliers: f.outliers + set_aside.plane + set_aside.sparse,
+        support_plane: set_aside.plane,
+        sparse: set_aside.sparse,
+        rms: f.rms,
+        rms_pct: f.rms_pct,
+        mse_pct: f.mse_pct,
+        iterations,
+        seconds: start.elapsed().as_secs_f64(),
+        stop_reason,
+        solver: f.solver.into(),
+        parameters: f.parameters,
+        shape_parameters: f.shape_parameters,
+        stages: f.stages,
+        genus_events: f.genus_events,
+        candidates,
+        selected_by,
+    };
+    FitResult {
+        model: fitted.model,
+        grid: fitted.grid,
+        report,
+        trace: fitted.trace,
+        coverage: fitted.coverage,
+    }
+}
+
 /// A datum counts as an outlier in the report beyond this many Cauchy scales `c` (the robust
 /// weight has fallen to 0.1 there). The scale is that of [`FitOptions::DEFAULT_CAUCHY_K`]
 /// whatever `--robust` says.
@@ -70,15 +167,14 @@ pub const OUTLIER_K: f64 = 3.0;
 const COVERAGE_MESH: usize = crate::mesh::SEARCH_RESOLUTION;
 
 impl Fitter<'_> {
-    /// Final figures in user units.
+    /// The fit's final figures in user units ([`Fitted`]).
     pub(crate) fn finish(
         mut self,
         cloud: &PointCloud,
         data: &[Vec3],
         norm: Normalization,
         kind: ModelKind,
-        start: Instant,
-    ) -> FitResult {
+    ) -> Fitted {
         // The report's matches: the last attachment's (or a fresh one), refined to the exact
         // closest points, and kept as the attachment the standard errors are computed from.
         let nodes = self.grid.node_positions(&self.model);
@@ -122,23 +218,19 @@ impl Fitter<'_> {
             .enumerate()
             .map(|(i, t)| trace_record(&self.model, i, t, s, norm))
             .collect();
-        let report = FitReport {
-            model: kind.name().into(),
+        let figures = Figures {
+            model: kind.name(),
             genus: self.model.genus.into(),
             points: cloud.len(),
-            dropped: 0,
             outliers,
-            support_plane: 0,
-            sparse: 0,
             rms,
             rms_pct: 100.0 * rms / diag.max(1e-300),
             mse_pct: 100.0 * mse / (s * s),
             iterations: self.iterations,
-            seconds: start.elapsed().as_secs_f64(),
             stop_reason: self.stop.unwrap_or(StopReason::Converged),
             solver: match self.opts.solver {
-                Solver::Lm => "lm".into(),
-                Solver::Dynamics => "dynamics".into(),
+                Solver::Lm => "lm",
+                Solver::Dynamics => "dynamics",
             },
             parameters,
             shape_parameters: self.model.shape.n_params(),
@@ -154,15 +246,13 @@ impl Fitter<'_> {
                 })
                 .collect(),
             genus_events: self.events.clone(),
-            candidates: Vec::new(),
-            selected_by: None,
         };
-        FitResult {
+        Fitted {
             model: user,
             grid: self.grid,
-            report,
             trace,
             coverage,
+            figures,
         }
     }
 

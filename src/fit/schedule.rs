@@ -5,6 +5,7 @@ use super::fitter::{Coarse, Fitter};
 use super::init::{self, Normalization};
 use super::param::StageSet;
 use super::prepare::FitData;
+use super::result::{self, Fitted, SetAside};
 use super::stage::Stage;
 use super::{restart, FitError, FitOptions, FitResult, ModelKind, MIN_POINTS};
 use crate::blend::Shape;
@@ -51,7 +52,8 @@ pub fn refit(
     f.run_stage(Stage::Refit, &data, StageSet::All);
     f.genus_state.node_pull = false;
     f.run_stage(Stage::Final, &data, StageSet::All);
-    Ok(f.finish(cloud, &data, norm, kind, start))
+    let fitted = f.finish(cloud, &data, norm, kind);
+    Ok(result::build(fitted, SetAside::default(), None, start))
 }
 
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
@@ -78,7 +80,7 @@ pub(crate) fn fit_kind<'o>(
     kind: ModelKind,
     norm: Normalization,
     start: Instant,
-) -> FitResult {
+) -> Fitted {
     let FitData {
         data,
         sub,
@@ -145,7 +147,7 @@ pub(crate) fn fit_kind<'o>(
             f = plain;
         }
     }
-    f.finish(cloud, data, norm, kind, start)
+    f.finish(cloud, data, norm, kind)
 }
 
 /// The nested start of `se+se` on the subset `sub`: the `se` schedule ([`fit_schedule`],

@@ -29,8 +29,9 @@
 use super::init::Normalization;
 use super::prepare::FitData;
 use super::report::CandidateReport;
+use super::result::{Fitted, Selection};
 use super::schedule::fit_kind;
-use super::{param, view, FitOptions, FitResult, ModelKind, StopReason};
+use super::{param, view, FitOptions, ModelKind, StopReason};
 use crate::cloud::PointCloud;
 use std::time::Instant;
 
@@ -44,17 +45,17 @@ fn deformation_parameters(opts: &FitOptions) -> usize {
         .count()
 }
 
-/// Runs the candidates and returns the chosen fit with every candidate's figures.
-pub fn auto(
+/// Runs the candidates and returns the chosen fit with what it was chosen by.
+pub(crate) fn auto(
     cloud: &PointCloud,
     opts: &FitOptions,
     norm: Normalization,
     start: Instant,
-) -> FitResult {
+) -> (Fitted, Selection) {
     // The limits are for the whole fit: each candidate gets what the ones before it left,
     // and a candidate that a limit stops ends the search.
     let prepared = FitData::new(cloud, norm, opts.seed);
-    let mut results: Vec<FitResult> = Vec::new();
+    let mut results: Vec<Fitted> = Vec::new();
     // The parameter count p each candidate is charged for.
     let mut charged: Vec<usize> = Vec::new();
     let mut left = opts.max_iterations;
@@ -75,14 +76,14 @@ pub fn auto(
         .with_deform(opts.taper, opts.bend || bent);
         let mut r = fit_kind(cloud, &prepared, &o, k, norm, start);
         if bent {
-            r.report.model = BENT_SE.into();
+            r.figures.model = BENT_SE;
         }
-        left = left.saturating_sub(r.report.iterations);
-        let limited = r.report.stop_reason != StopReason::Converged;
+        left = left.saturating_sub(r.figures.iterations);
+        let limited = r.figures.stop_reason != StopReason::Converged;
         if limited {
-            stop = Some(r.report.stop_reason);
+            stop = Some(r.figures.stop_reason);
         }
-        charged.push(r.report.shape_parameters + deformation_parameters(&o));
+        charged.push(r.figures.shape_parameters + deformation_parameters(&o));
         results.push(r);
         if limited || left == 0 {
             break;
@@ -97,11 +98,11 @@ pub fn auto(
         .iter()
         .zip(&charged)
         .map(|(r, &p)| CandidateReport {
-            model: r.report.model.clone(),
-            genus: r.report.genus,
-            rms: r.report.rms,
+            model: r.figures.model.into(),
+            genus: r.figures.genus,
+            rms: r.figures.rms,
             parameters: p,
-            bic: bic_of(r.report.rms, p),
+            bic: bic_of(r.figures.rms, p),
             two_sided: r.coverage.two_sided(),
             two_sided_bic: bic_of(r.coverage.two_sided(), p),
             surface_to_data: r.coverage.surface_to_data,
@@ -114,13 +115,13 @@ pub fn auto(
     let best = (0..results.len())
         .min_by(|&a, &b| score(&candidates[a]).total_cmp(&score(&candidates[b])))
         .expect("at least one candidate");
-    let mut chosen = results.swap_remove(best);
-    chosen.report.iterations += results.iter().map(|r| r.report.iterations).sum::<usize>();
-    if let Some(reason) = stop {
-        chosen.report.stop_reason = reason;
-    }
-    chosen.report.candidates = candidates;
-    chosen.report.selected_by = Some(if all_round { "two_sided_bic" } else { "bic" }.into());
-    chosen.report.seconds = start.elapsed().as_secs_f64();
-    chosen
+    let iterations = results.iter().map(|r| r.figures.iterations).sum::<usize>();
+    let chosen = results.swap_remove(best);
+    let selection = Selection {
+        candidates,
+        selected_by: if all_round { "two_sided_bic" } else { "bic" },
+        iterations,
+        stop,
+    };
+    (chosen, selection)
 }
