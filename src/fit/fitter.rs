@@ -3,6 +3,7 @@
 
 use super::correspond::{self, Match};
 use super::param::{param_ids, Part, StageSet};
+use super::prepare::DataSet;
 use super::report::GenusEvent;
 use super::solver::Attached;
 use super::stage::{self, Stage, StageEnd, StageRecord};
@@ -13,8 +14,6 @@ use crate::math::Vec3;
 use crate::mesh::{NodeGraph, NodeGrid};
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
-use crate::query::nearest::PointIndex;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// How the data are weighted in the stages before `final` of the default solver (the paper's
@@ -25,12 +24,6 @@ pub(crate) enum Coarse {
     Robust,
     /// Plain springs: every datum pulls with weight 1.
     Plain,
-}
-
-/// What the caches over a data set are keyed by: the slice's address and length (the data of a
-/// fit do not move or change while it runs).
-fn data_key(data: &[Vec3]) -> (usize, usize) {
-    (data.as_ptr() as usize, data.len())
 }
 
 /// One iteration as recorded during the fit (normalised units).
@@ -47,8 +40,8 @@ pub(crate) struct TraceEntry {
     pub(crate) stage_end: Option<StageEnd>,
 }
 
-/// Data slice (address, length), parameters, genus, grid, plain springs, node pulls.
-type AttachKey = ((usize, usize), Vec<f64>, Genus, NodeGrid, bool, bool);
+/// Data set ([`DataSet::id`]), parameters, genus, grid, plain springs, node pulls.
+type AttachKey = (u64, Vec<f64>, Genus, NodeGrid, bool, bool);
 
 /// The stateful fitter (one model, one schedule).
 #[derive(Clone)]
@@ -75,10 +68,6 @@ pub(crate) struct Fitter<'o> {
     /// The last [`Self::attach`] result with the state it was computed for (reused by the
     /// report, which would otherwise redo the stage's last correspondence search).
     pub(crate) last_attach: Option<(AttachKey, Vec<Attached>)>,
-    /// Cached k-d tree over the data in use, keyed by the slice's address and length.
-    pub(crate) data_index: Option<((usize, usize), Arc<PointIndex>)>,
-    /// Cached median data spacing ([`view::data_spacing`]), keyed as `data_index`.
-    pub(crate) data_spacing: Option<((usize, usize), f64)>,
     pub(crate) genus_state: genus::GenusState,
     pub(crate) start: Instant,
 }
@@ -103,8 +92,6 @@ impl<'o> Fitter<'o> {
             coarse: Coarse::Robust,
             graph: None,
             last_attach: None,
-            data_index: None,
-            data_spacing: None,
             genus_state: genus::GenusState::default(),
             start,
         }
@@ -145,7 +132,7 @@ impl<'o> Fitter<'o> {
     }
 
     /// Current matches with robust weights.
-    pub(crate) fn attach(&mut self, data: &[Vec3], refresh: bool) -> Vec<Attached> {
+    pub(crate) fn attach(&mut self, data: &DataSet, refresh: bool) -> Vec<Attached> {
         let nodes = self.grid.node_positions(&self.model);
         self.update_matches(data, refresh, &nodes);
         self.weigh(data, nodes, refresh)
@@ -180,7 +167,7 @@ impl<'o> Fitter<'o> {
     /// pulls (`nodes`: the model's node positions); with `refresh`, kept as the last attachment.
     pub(crate) fn weigh(
         &mut self,
-        data: &[Vec3],
+        data: &DataSet,
         nodes: Vec<Vec3>,
         refresh: bool,
     ) -> Vec<Attached> {
@@ -216,7 +203,7 @@ impl<'o> Fitter<'o> {
             .collect();
         if self.genus_state.node_pull {
             let only_unexplained = self.genus_state.only_unexplained(self.model.genus);
-            let index = self.data_index(data);
+            let index = data.index();
             out.extend(genus::unclaimed_node_pulls(
                 &self.model,
                 self.grid,
@@ -246,9 +233,9 @@ impl<'o> Fitter<'o> {
     }
 
     /// What an attachment depends on besides the previous matches.
-    pub(crate) fn attach_key(&self, data: &[Vec3]) -> AttachKey {
+    pub(crate) fn attach_key(&self, data: &DataSet) -> AttachKey {
         (
-            data_key(data),
+            data.id(),
             self.model.params(),
             self.model.genus,
             self.grid,
@@ -259,7 +246,7 @@ impl<'o> Fitter<'o> {
 
     /// [`Self::attach`] with refresh, or its last result when nothing it depends on has changed
     /// since (the model after a stage's closing attachment).
-    pub(crate) fn attach_current(&mut self, data: &[Vec3]) -> Vec<Attached> {
+    pub(crate) fn attach_current(&mut self, data: &DataSet) -> Vec<Attached> {
         match &self.last_attach {
             Some((_, a)) if self.attach_is_current(data) => a.clone(),
             _ => self.attach(data, true),
@@ -267,7 +254,7 @@ impl<'o> Fitter<'o> {
     }
 
     /// Whether the last attachment was computed for the current state and `data`.
-    pub(crate) fn attach_is_current(&self, data: &[Vec3]) -> bool {
+    pub(crate) fn attach_is_current(&self, data: &DataSet) -> bool {
         self.matches.len() == data.len()
             && self
                 .last_attach
@@ -278,22 +265,14 @@ impl<'o> Fitter<'o> {
     /// The pulls of the visibility rules ([`view`]): every node farther than [`view::LEASH`]
     /// from the data, and on a one-view scan every node the sensor would have seen without a
     /// datum near it. `nodes` are the model's node positions.
-    pub(crate) fn visibility_pulls(&mut self, data: &[Vec3], nodes: Vec<Vec3>) -> Vec<Attached> {
+    pub(crate) fn visibility_pulls(&mut self, data: &DataSet, nodes: Vec<Vec3>) -> Vec<Attached> {
         let mesh = self.grid.trimesh_at(nodes);
-        let index = self.data_index(data);
+        let index = data.index();
         let mut out = view::far_node_pulls(&mesh.vertices, self.grid, data, &index, view::LEASH);
         let Some(v) = view::estimate(self.grid, &mesh.normals, &self.matches) else {
             return out;
         };
-        let key = data_key(data);
-        let spacing = match self.data_spacing {
-            Some((k, s)) if k == key => s,
-            _ => {
-                let s = view::data_spacing(data, &index);
-                self.data_spacing = Some((key, s));
-                s
-            }
-        };
+        let spacing = data.spacing();
         let reach = view::SPACING_K * spacing + genus::unexplained_threshold(&self.matches);
         out.extend(view::unseen_front_pulls(
             &v,
@@ -327,28 +306,9 @@ impl<'o> Fitter<'o> {
         }
     }
 
-    /// Takes `index`, built over `data`, as the cached k-d tree of `data`.
-    pub(crate) fn adopt_data_index(&mut self, data: &[Vec3], index: Arc<PointIndex>) {
-        self.data_index = Some((data_key(data), index));
-    }
-
-    /// A k-d tree over `data`, built once per data set (the data do not move; rebuilding it every
-    /// iteration was the node pulls' main cost).
-    pub(crate) fn data_index(&mut self, data: &[Vec3]) -> Arc<PointIndex> {
-        let key = data_key(data);
-        match &self.data_index {
-            Some((k, idx)) if *k == key => idx.clone(),
-            _ => {
-                let idx = Arc::new(PointIndex::new(data));
-                self.data_index = Some((key, idx.clone()));
-                idx
-            }
-        }
-    }
-
     /// Records the starting state as trace entry 0 (stage `initial`), so that the trace (and the
     /// report's first frame) shows the model before any step.
-    pub(crate) fn record_initial(&mut self, data: &[Vec3]) {
+    pub(crate) fn record_initial(&mut self, data: &DataSet) {
         self.attach(data, true);
         self.record(Stage::Initial, "initial model");
         self.matches.clear();
@@ -373,7 +333,7 @@ impl<'o> Fitter<'o> {
     }
 
     /// Runs one stage until converged, its budget, or a global limit ([`stage::run`]).
-    pub(crate) fn run_stage(&mut self, stage: Stage, data: &[Vec3], set: StageSet) {
+    pub(crate) fn run_stage(&mut self, stage: Stage, data: &DataSet, set: StageSet) {
         stage::run(self, stage, set, data, self.opts.max_stage_iterations);
     }
 

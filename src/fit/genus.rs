@@ -35,6 +35,7 @@
 use super::correspond::Match;
 use super::fitter::Fitter;
 use super::param::{ParamId, Part};
+use super::prepare::DataSet;
 use super::solver::Attached;
 use super::stage::Stage;
 use crate::blend::Shape;
@@ -197,7 +198,7 @@ pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
 }
 
 /// The genus test after a step; returns an event text when the genus switched.
-pub(crate) fn check(f: &mut Fitter, stage: Stage, data: &[Vec3]) -> Option<String> {
+pub(crate) fn check(f: &mut Fitter, stage: Stage, data: &DataSet) -> Option<String> {
     let closing = shut_unsupported_hole(f, data);
     let switched = check_switch(f, stage);
     switched.or(closing)
@@ -291,7 +292,7 @@ pub(crate) fn unexplained_threshold(matches: &[Option<Match>]) -> f64 {
 pub fn unclaimed_node_pulls(
     m: &Model,
     grid: NodeGrid,
-    data: &[Vec3],
+    data: &DataSet,
     index: &PointIndex,
     matches: &[Option<Match>],
     only_unexplained: bool,
@@ -348,7 +349,7 @@ pub const HOLE_SNAP: f64 = 1e-3;
 ///   at acceptance). A refit's initial torus is the caller's and is left to the data (applied
 ///   there, the reverse-transition test's ring was shut at the dwell's end and its sphere ended
 ///   at Chamfer 0.0210 of the size, over that test's 0.02).
-fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
+fn hole_unsupported(f: &mut Fitter, data: &DataSet) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         ..
@@ -379,7 +380,7 @@ fn hole_unsupported(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
     let rim: Vec<Vec3> = (0..grid.nv())
         .map(|j| m.position(&grid.uv(grid.nu() - 1, j)))
         .collect();
-    let index = f.data_index(data);
+    let index = data.index();
     let gap = rim
         .iter()
         .map(|x| index.nearest(x).map_or(f64::INFINITY, |(_, d2)| d2.sqrt()))
@@ -413,7 +414,7 @@ fn shrink_bound(a: f64) -> f64 {
 /// bounds on a4, a5 (from their current values, [`shrink_bound`]) and clamps them, so that the
 /// hole shuts and the reverse rule of [`check`] fires; the bounds are released as soon as the
 /// hole is supported again. Returns a trace text when the shutting starts.
-fn shut_unsupported_hole(f: &mut Fitter, data: &[Vec3]) -> Option<String> {
+fn shut_unsupported_hole(f: &mut Fitter, data: &DataSet) -> Option<String> {
     if f.model.genus != Genus::One || f.genus_state.since_switch < DWELL {
         f.genus_state.hole_cap = None;
         return None;
@@ -463,7 +464,11 @@ mod tests {
             .collect();
         let opts = crate::fit::FitOptions::DEFAULT;
         let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
-        assert_eq!(hole_unsupported(&mut f, &own), None, "a ring's own data");
+        assert_eq!(
+            hole_unsupported(&mut f, &DataSet::new(own.clone())),
+            None,
+            "a ring's own data"
+        );
 
         // A ball of radius 0.3 of the hole's half-width at the centre, 10 % of the data.
         let Shape::Blend {
@@ -482,7 +487,7 @@ mod tests {
                 .apply(&(0.3 * hx * Vec3::new(r * t.cos(), r * t.sin(), z)))
         }));
         let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
-        let why = hole_unsupported(&mut f, &filled).expect("data fill the hole");
+        let why = hole_unsupported(&mut f, &DataSet::new(filled)).expect("data fill the hole");
         assert!(why.starts_with("data in the passage"), "{why}");
 
         // Only the data farther from the axis than the ring's centre line.
@@ -496,7 +501,7 @@ mod tests {
             .copied()
             .collect();
         let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
-        let why = hole_unsupported(&mut f, &outer).expect("no data near the rim");
+        let why = hole_unsupported(&mut f, &DataSet::new(outer)).expect("no data near the rim");
         assert!(why.starts_with("rim spans empty space"), "{why}");
     }
 

@@ -2,12 +2,13 @@
 //! frame, the candidate subset, the k-d tree, the noise floor and the comparison set.
 
 use super::init::Normalization;
-use super::{clutter, restart, FitOptions, MIN_POINTS};
+use super::{clutter, restart, view, FitOptions, MIN_POINTS};
 use crate::cloud::PointCloud;
 use crate::math::Vec3;
 use crate::query::nearest::PointIndex;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 
 /// Sets a support plane (a table) aside first: it is structure, not noise (see [`clutter`]);
@@ -59,17 +60,76 @@ fn set_aside(points: &mut Vec<Vec3>, mask: Option<Vec<bool>>) -> usize {
     n
 }
 
+/// One data set of a fit in the fitting frame (all the data, the candidate subset, the
+/// comparison set) with what is computed over it once, on first use, and shared by every fitter
+/// that runs on it: its k-d tree and its median spacing. Caches are keyed by its [`DataSet::id`],
+/// unique per data set made in this process.
+pub(crate) struct DataSet {
+    id: u64,
+    points: Vec<Vec3>,
+    index: OnceLock<Arc<PointIndex>>,
+    spacing: OnceLock<f64>,
+}
+
+impl DataSet {
+    /// The data set of `points`.
+    pub(crate) fn new(points: Vec<Vec3>) -> Self {
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        Self {
+            id: NEXT.fetch_add(1, Ordering::Relaxed),
+            points,
+            index: OnceLock::new(),
+            spacing: OnceLock::new(),
+        }
+    }
+
+    /// The data set of `points` with `index`, a k-d tree already built over them.
+    pub(crate) fn with_index(points: Vec<Vec3>, index: Arc<PointIndex>) -> Self {
+        let d = Self::new(points);
+        assert!(
+            d.index.set(index).is_ok(),
+            "a new data set has no index yet"
+        );
+        d
+    }
+
+    /// What identifies the data set in the fitter's caches.
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// The k-d tree over the points (built once; the data do not move while a fit runs).
+    pub(crate) fn index(&self) -> Arc<PointIndex> {
+        self.index
+            .get_or_init(|| Arc::new(PointIndex::new(&self.points)))
+            .clone()
+    }
+
+    /// The median data spacing ([`view::data_spacing`]), computed once.
+    pub(crate) fn spacing(&self) -> f64 {
+        *self
+            .spacing
+            .get_or_init(|| view::data_spacing(&self.points, &self.index()))
+    }
+}
+
+impl std::ops::Deref for DataSet {
+    type Target = [Vec3];
+
+    fn deref(&self) -> &[Vec3] {
+        &self.points
+    }
+}
+
 /// The data of one fit in the fitting frame and what every model family's fit reads of them:
 /// the candidate subset, the k-d tree over all the data (for the noise floor and the fitter that
 /// runs `final`) and their noise floor ([`restart::noise_floor`]). Built once per fit and
 /// shared by `auto`'s candidates.
 pub(crate) struct FitData {
     /// All the data, normalised.
-    pub(crate) data: Vec<Vec3>,
+    pub(crate) data: DataSet,
     /// The candidate subset ([`subset_indices`]).
-    pub(crate) sub: Vec<Vec3>,
-    /// k-d tree over `data`.
-    pub(crate) index: Arc<PointIndex>,
+    pub(crate) sub: DataSet,
     /// Noise floor of `data`.
     pub(crate) floor: Option<f64>,
     /// The seed of the subset and of the comparison set.
@@ -83,9 +143,7 @@ pub(crate) struct CompareSet {
     /// Indices into the data, sorted.
     pub(crate) idx: Vec<usize>,
     /// The data at `idx`.
-    pub(crate) points: Vec<Vec3>,
-    /// k-d tree over `points`.
-    pub(crate) index: Arc<PointIndex>,
+    pub(crate) points: DataSet,
 }
 
 /// Most data the nested start's `final` runs on before it is compared with the blend's own fit
@@ -105,9 +163,8 @@ impl FitData {
         let index = Arc::new(PointIndex::new(&data));
         let floor = restart::noise_floor(&data, &index);
         Self {
-            data,
-            sub,
-            index,
+            data: DataSet::with_index(data, index),
+            sub: DataSet::new(sub),
             floor,
             seed,
             compare: OnceLock::new(),
@@ -125,7 +182,8 @@ impl FitData {
                     let idx = sample_indices(n, COMPARE_MAX, self.seed.wrapping_add(1));
                     let points: Vec<Vec3> = idx.iter().map(|&i| self.data[i]).collect();
                     let index = Arc::new(PointIndex::new(&points));
-                    CompareSet { idx, points, index }
+                    let points = DataSet::with_index(points, index);
+                    CompareSet { idx, points }
                 })
             })
             .as_ref()

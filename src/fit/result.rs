@@ -4,13 +4,13 @@ use super::correspond;
 use super::fitter::{Fitter, TraceEntry};
 use super::init::{self, Normalization};
 use super::param::StageSet;
+use super::prepare::DataSet;
 use super::report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use super::solver::{self, Residual};
 use super::{view, FitOptions, FitReport, ModelKind, Solver, StopReason, TraceRecord};
 use crate::blend::Shape;
 use crate::cloud::{bbox_diagonal, PointCloud};
 use crate::math::stats::{median, MAD_TO_SIGMA};
-use crate::math::Vec3;
 use crate::mesh::{GridError, NodeGrid, TriMesh};
 use crate::model::Model;
 use crate::primitive::Primitive;
@@ -171,7 +171,7 @@ impl Fitter<'_> {
     pub(crate) fn finish(
         mut self,
         cloud: &PointCloud,
-        data: &[Vec3],
+        data: &DataSet,
         norm: Normalization,
         kind: ModelKind,
     ) -> Fitted {
@@ -195,7 +195,7 @@ impl Fitter<'_> {
             let fine = NodeGrid::new(COVERAGE_MESH, COVERAGE_MESH, self.model.genus)
                 .expect("a valid resolution")
                 .to_trimesh(&self.model);
-            let index = self.data_index(data);
+            let index = data.index();
             Coverage {
                 data_to_surface: d.iter().sum::<f64>() / n.max(1.0),
                 surface_to_data: view::surface_to_data(&fine, &index) * s,
@@ -259,7 +259,7 @@ impl Fitter<'_> {
     /// Named parameters (user units) with standard errors `sqrt(σ² (H⁺)_ii)`, σ² = Σ r²/(m − p).
     pub(crate) fn parameter_report(
         &mut self,
-        data: &[Vec3],
+        data: &DataSet,
         norm: Normalization,
     ) -> Vec<ParamReport> {
         let attached = self.attach_current(data);

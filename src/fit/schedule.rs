@@ -4,19 +4,16 @@
 use super::fitter::{Coarse, Fitter};
 use super::init::{self, Normalization};
 use super::param::StageSet;
-use super::prepare::FitData;
+use super::prepare::{DataSet, FitData};
 use super::result::{self, Fitted, SetAside};
 use super::stage::Stage;
 use super::{restart, FitError, FitOptions, FitResult, ModelKind, MIN_POINTS};
 use crate::blend::Shape;
 use crate::cloud::PointCloud;
 use crate::math::stats::rms;
-use crate::math::Vec3;
 use crate::model::Model;
 use crate::primitive::Primitive;
-use crate::query::nearest::PointIndex;
 use rayon::prelude::*;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// How many candidate starts of a blend continue from the blend stage into the shape stage.
@@ -37,7 +34,7 @@ pub fn refit(
         .map_err(|e| FitError::BadModel(e.to_string()))?;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let start = Instant::now();
-    let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
+    let data = DataSet::new(cloud.points().iter().map(|p| norm.forward(p)).collect());
     let model = init::scale_model(initial, 1.0 / norm.scale, -norm.centroid / norm.scale);
     let kind = match &model.shape {
         Shape::Single { .. } => ModelKind::Se,
@@ -82,24 +79,19 @@ pub(crate) fn fit_kind<'o>(
     start: Instant,
 ) -> Fitted {
     let FitData {
-        data,
-        sub,
-        index,
-        floor,
-        ..
+        data, sub, floor, ..
     } = prepared;
-    let (data, floor) = (data.as_slice(), *floor);
+    let floor = *floor;
     // Starts are compared on the data's own noise scale (`restart::score`); se+st's keep the
     // robust RMS, which its genus rules were measured with.
     let rank_floor = if kind == ModelKind::SeSt { None } else { floor };
-    let final_on = |mut f: Fitter<'o>, points: &[Vec3], index: &Arc<PointIndex>| {
-        f.adopt_data_index(points, index.clone());
+    let final_on = |mut f: Fitter<'o>, points: &DataSet| {
         f.matches.clear();
         f.genus_state.node_pull = false;
         f.run_stage(Stage::Final, points, StageSet::All);
         f
     };
-    let on_all_data = |f: Fitter<'o>| final_on(f, data, index);
+    let on_all_data = |f: Fitter<'o>| final_on(f, data);
     // How many noise floors make a fit worth retrying (`restart::retry_floors`).
     let retry_at = restart::retry_floors(data.len());
     let schedule = |coarse| {
@@ -120,7 +112,7 @@ pub(crate) fn fit_kind<'o>(
                 let (n, own) = match compare {
                     None => (on_all_data(n), d),
                     Some(c) => (
-                        final_on(n, &c.points, &c.index),
+                        final_on(n, &c.points),
                         c.idx.iter().map(|&i| d[i]).collect(),
                     ),
                 };
@@ -165,7 +157,7 @@ pub(crate) fn fit_kind<'o>(
 /// fitted within 1.2 σ and Chamfer 0.1 of the size (pose 1: 3.8 σ → 1.03 σ).
 fn nested_start<'o>(
     opts: &'o FitOptions,
-    sub: &[Vec3],
+    sub: &DataSet,
     floor: Option<f64>,
     coarse: Coarse,
     start: Instant,
@@ -211,7 +203,7 @@ fn nested_replaces(nested: &[f64], own: &[f64], floor: Option<f64>) -> bool {
 fn fit_schedule<'o>(
     kind: ModelKind,
     opts: &'o FitOptions,
-    sub: &[Vec3],
+    sub: &DataSet,
     floor: Option<f64>,
     coarse: Coarse,
     restarts: Option<f64>,
@@ -257,7 +249,7 @@ fn opening_stages<'o>(
     model: Model,
     kind: ModelKind,
     opts: &'o FitOptions,
-    sub: &[Vec3],
+    sub: &DataSet,
     coarse: Coarse,
     start: Instant,
 ) -> Fitter<'o> {
@@ -286,7 +278,7 @@ fn opening_stages_all<'o>(
     models: impl IntoIterator<Item = Model>,
     kind: ModelKind,
     opts: &'o FitOptions,
-    sub: &[Vec3],
+    sub: &DataSet,
     coarse: Coarse,
     start: Instant,
 ) -> Vec<Fitter<'o>> {
@@ -304,7 +296,7 @@ fn opening_stages_all<'o>(
 /// Runs the `shape` stage on each start (in parallel, as [`opening_stages_all`]) and keeps the
 /// one with the lowest [`Fitter::score`] (the first on ties), taking the starts in turn and
 /// stopping at one that a global limit ends.
-fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &[Vec3], floor: Option<f64>) -> Fitter<'o> {
+fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &DataSet, floor: Option<f64>) -> Fitter<'o> {
     let shaped: Vec<(f64, Fitter<'o>)> = starts
         .into_par_iter()
         .map(|mut f| {

@@ -3,9 +3,9 @@
 
 use super::fitter::{Coarse, Fitter};
 use super::param::StageSet;
+use super::prepare::DataSet;
 use super::solver::{self, Residual, StepState};
 use super::{genus, A_MAX, A_MIN};
-use crate::math::Vec3;
 use crate::model::Model;
 use crate::primitive::Uv;
 use serde::{Deserialize, Serialize};
@@ -205,7 +205,7 @@ impl StageRun {
     /// Runs one iteration on `f` (correspond, step, project, genus test, trace record), or
     /// returns why the stage is over: before an iteration when a budget is spent, after one
     /// when the stage converged or stopped progressing.
-    pub(crate) fn next_iter(&mut self, f: &mut Fitter, data: &[Vec3]) -> Option<StageEnd> {
+    pub(crate) fn next_iter(&mut self, f: &mut Fitter, data: &DataSet) -> Option<StageEnd> {
         if self.it >= self.max_it {
             return Some(StageEnd::IterationCap);
         }
@@ -282,7 +282,7 @@ impl StageRun {
 
     /// Ends the run: restores the weighting, attaches the data to the final model, and records
     /// the stage (iterations, data, RMS, `end`) in the report and on its last trace record.
-    pub(crate) fn finish(self, f: &mut Fitter, data: &[Vec3], end: StageEnd) {
+    pub(crate) fn finish(self, f: &mut Fitter, data: &DataSet, end: StageEnd) {
         f.plain_springs = self.saved_plain;
         f.attach(data, true);
         if f.trace.len() > self.trace_start {
@@ -302,7 +302,7 @@ impl StageRun {
 
 /// Runs `stage` on `f` from start to end ([`StageRun`]); nothing when a global limit has
 /// already stopped the fitter.
-pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &[Vec3], max_it: usize) {
+pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet, max_it: usize) {
     let Some(mut run) = StageRun::start(f, stage, set, max_it) else {
         return;
     };

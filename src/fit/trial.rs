@@ -8,9 +8,9 @@
 use super::fitter::Fitter;
 use super::genus::{open_shell, switch, DWELL, POLE_GAP};
 use super::param::StageSet;
+use super::prepare::DataSet;
 use super::stage::{self, Stage};
 use crate::blend::Shape;
-use crate::math::Vec3;
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
 
@@ -70,8 +70,8 @@ fn model_is_shell(m: &Model) -> bool {
 /// True when both poles of the genus-0 mesh are farther than [`POLE_GAP`] × size from every
 /// datum: the sphere's caps then span a hole that the data do not support (a ring seen from any
 /// side, or a flat ring whose caps have no reason to dimple).
-fn poles_unsupported(f: &mut Fitter, data: &[Vec3]) -> bool {
-    let index = f.data_index(data);
+fn poles_unsupported(f: &mut Fitter, data: &DataSet) -> bool {
+    let index = data.index();
     let size = f.model.size();
     let grid = f.grid;
     [0, grid.n_nodes() - 1].iter().all(|&id| {
@@ -85,7 +85,7 @@ fn poles_unsupported(f: &mut Fitter, data: &[Vec3]) -> bool {
 /// Two-sided error of a fitter on `data`: mean squared datum→surface distance plus mean squared
 /// node→nearest-datum distance. The second term is what tells an empty hole from a membrane
 /// spanning it: data→model distances alone cannot (no datum lies on the membrane).
-fn two_sided(f: &mut Fitter, data: &[Vec3]) -> TwoSided {
+fn two_sided(f: &mut Fitter, data: &DataSet) -> TwoSided {
     f.attach(data, true);
     let d: f64 = f
         .matches
@@ -93,7 +93,7 @@ fn two_sided(f: &mut Fitter, data: &[Vec3]) -> TwoSided {
         .map(|m| m.map_or(0.0, |m| m.dist * m.dist))
         .sum::<f64>()
         / data.len().max(1) as f64;
-    let index = f.data_index(data);
+    let index = data.index();
     let nodes = f.grid.node_positions(&f.model);
     let n2: Vec<f64> = nodes
         .iter()
@@ -153,7 +153,7 @@ pub(crate) fn maybe_open_hole(
     f: &mut Fitter,
     stage: Stage,
     set: StageSet,
-    data: &[Vec3],
+    data: &DataSet,
 ) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(_),
