@@ -1,7 +1,7 @@
 //! `fit`, `demo`, `experiments`.
 
 use super::{check_folder_files, ensure_dir, parse_res};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{
     self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver,
@@ -47,31 +47,84 @@ pub struct FitArgs {
     force: bool,
 }
 
+/// `--model`: the model families (help lists them with these lines).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// One superellipsoid.
+    Se,
+    /// Two blended superellipsoids (light bulb, sphere/cylinder).
+    #[value(name = "se+se")]
+    SeSe,
+    /// A supertoroid blended with a superellipsoid (genus may change).
+    #[value(name = "se+st")]
+    SeSt,
+    /// One superellipsoid with bending (the same as `se --deform bend`).
+    #[value(name = "se+bend")]
+    SeBend,
+    /// se, se+se, se+st and, without --deform, se+bend; the lowest BIC kept.
+    Auto,
+}
+
+/// `--solver`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Levenberg–Marquardt.
+    Lm,
+    /// The paper's zero-mass dynamics, adaptive Euler.
+    Dynamics,
+}
+
+/// `--correspondence`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CorrespondenceArg {
+    /// The closest point of the surface.
+    Surface,
+    /// The paper's nearest node.
+    Node,
+}
+
+/// `--robust`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RobustArg {
+    /// Cauchy weights (scale 2.5 robust sigmas).
+    Cauchy,
+    /// Plain least squares.
+    None,
+}
+
+/// `--deform`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DeformArg {
+    /// Tapering along the axis.
+    Taper,
+    /// Bending.
+    Bend,
+}
+
 /// The options that choose how a scan is fitted, shared by `fit` and `batch`.
 #[derive(Args, Clone)]
 pub struct FitFlags {
-    /// Model: se, se+se, se+st or auto (all three and, without --deform, se with bending; the
-    /// lowest BIC kept; see the README).
-    #[arg(long, default_value = "auto")]
-    model: String,
-    /// Solver: lm (Levenberg–Marquardt) or dynamics (the paper's adaptive Euler).
-    #[arg(long, default_value = "lm")]
-    solver: String,
-    /// Correspondences: surface (closest point) or node (the paper's nearest node).
-    #[arg(long, default_value = "surface")]
-    correspondence: String,
-    /// Global deformations to fit: taper, bend or taper,bend.
-    #[arg(long)]
-    deform: Option<String>,
+    /// Model (see the README).
+    #[arg(long, value_enum, default_value_t = ModelArg::Auto)]
+    model: ModelArg,
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Lm)]
+    solver: SolverArg,
+    /// Correspondences.
+    #[arg(long, value_enum, default_value_t = CorrespondenceArg::Surface)]
+    correspondence: CorrespondenceArg,
+    /// Global deformations to fit, comma separated: taper, bend or taper,bend.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    deform: Vec<DeformArg>,
     /// Knot count L of the blending function.
     #[arg(long, default_value_t = 9)]
     knots: usize,
     /// Node mesh NUxNV.
     #[arg(long, default_value = "17x17")]
     grid: String,
-    /// Robust weights: cauchy or none.
-    #[arg(long, default_value = "cauchy")]
-    robust: String,
+    /// Robust weights.
+    #[arg(long, value_enum, default_value_t = RobustArg::Cauchy)]
+    robust: RobustArg,
     /// Disable the automatic genus change.
     #[arg(long)]
     no_genus_change: bool,
@@ -142,31 +195,26 @@ pub struct ExperimentArgs {
 
 /// The library's options for these flags (validated).
 pub fn options(a: &FitFlags) -> Result<FitOptions> {
-    let model = ModelKind::parse(&a.model)
-        .with_context(|| format!("--model '{}': expected se, se+se, se+st or auto", a.model))?;
-    let solver = match a.solver.as_str() {
-        "lm" => Solver::Lm,
-        "dynamics" => Solver::Dynamics,
-        s => bail!("--solver '{s}': expected lm or dynamics"),
+    let model = match a.model {
+        ModelArg::Se | ModelArg::SeBend => ModelKind::Se,
+        ModelArg::SeSe => ModelKind::SeSe,
+        ModelArg::SeSt => ModelKind::SeSt,
+        ModelArg::Auto => ModelKind::Auto,
     };
-    let corr = match a.correspondence.as_str() {
-        "surface" => Correspondence::Surface,
-        "node" => Correspondence::Node,
-        s => bail!("--correspondence '{s}': expected surface or node"),
+    let solver = match a.solver {
+        SolverArg::Lm => Solver::Lm,
+        SolverArg::Dynamics => Solver::Dynamics,
     };
-    let robust = match a.robust.as_str() {
-        "cauchy" => Robust::Cauchy { k: 2.5 },
-        "none" => Robust::None,
-        s => bail!("--robust '{s}': expected cauchy or none"),
+    let corr = match a.correspondence {
+        CorrespondenceArg::Surface => Correspondence::Surface,
+        CorrespondenceArg::Node => Correspondence::Node,
     };
-    let (mut taper, mut bend) = (false, false);
-    for d in a.deform.iter().flat_map(|d| d.split(',')) {
-        match d.trim() {
-            "taper" => taper = true,
-            "bend" => bend = true,
-            s => bail!("--deform '{s}': expected taper, bend or taper,bend"),
-        }
-    }
+    let robust = match a.robust {
+        RobustArg::Cauchy => Robust::Cauchy { k: 2.5 },
+        RobustArg::None => Robust::None,
+    };
+    let taper = a.deform.contains(&DeformArg::Taper);
+    let bend = a.deform.contains(&DeformArg::Bend) || a.model == ModelArg::SeBend;
     let (nu, nv) = parse_res(&a.grid).context("--grid")?;
     let mut o = FitOptions::DEFAULT
         .with_model(model)

@@ -586,3 +586,43 @@ fn completions_man_page_and_short_quiet() {
     );
     assert!(out.stdout.is_empty(), "-q prints no summary");
 }
+
+/// `--model` is a value enum: help lists the families, `se+bend` (the name `auto` reports for
+/// a bent superellipsoid) is accepted and fits exactly as `se --deform bend`.
+#[test]
+fn model_values_are_listed_and_se_bend_is_se_with_bending() {
+    let help = run(&["fit", "--help"]);
+    let text = String::from_utf8_lossy(&help.stdout);
+    for v in ["se+se", "se+st", "se+bend", "auto", "dynamics", "cauchy"] {
+        assert!(text.contains(v), "help lists {v}");
+    }
+    let d = gallery_in("se_bend");
+    let ds = d.to_str().unwrap();
+    let pts = format!("{ds}/p.ply");
+    let s = run(&[
+        "sample",
+        &format!("{ds}/bent.json"),
+        "-o",
+        &pts,
+        "--points",
+        "400",
+    ]);
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    let (a, b) = (format!("{ds}/a.json"), format!("{ds}/b.json"));
+    let one = run(&["fit", &pts, "--model", "se+bend", "--save", &a, "-q"]);
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
+    let two = run(&[
+        "fit", &pts, "--model", "se", "--deform", "bend", "--save", &b, "-q",
+    ]);
+    assert!(two.status.success());
+    let (a, b) = (
+        std::fs::read_to_string(a).unwrap(),
+        std::fs::read_to_string(b).unwrap(),
+    );
+    assert_eq!(a, b);
+    assert!(a.contains("bend"), "the saved model is bent");
+}
