@@ -178,7 +178,7 @@ fn fit_one(
         let mesh = a.output.join(format!("{name}.{}", a.mesh_format));
         let save = a.output.join(format!("{name}.json"));
         let res = output_mesh(&a.flags.mesh_resolution)?;
-        write_outputs(&r, Some(&mesh), Some(&save), None, res, overwrite)?;
+        write_outputs(&r, scan, Some(&mesh), Some(&save), None, res, overwrite)?;
         Ok(r.report)
     };
     // A panic in one fit is that scan's error, not the batch's end.

@@ -6,7 +6,7 @@ use blendfit::cloud::PointCloud;
 use blendfit::fit::{
     self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver,
 };
-use blendfit::io::model_file::{MeshResolution, ModelFile};
+use blendfit::io::model_file::{file_sha256, FitRecord, MeshResolution, ModelFile};
 use blendfit::io::{read_cloud, write_mesh, write_text, LoadedCloud};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Genus;
@@ -307,6 +307,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let result = result?;
     write_outputs(
         &result,
+        &a.input,
         a.mesh.as_deref(),
         a.save.as_deref(),
         a.trace.as_deref(),
@@ -342,8 +343,12 @@ pub(super) fn fit_loaded(
     Ok(r)
 }
 
+/// Writes what a fit of the scan `input` was asked for: the mesh at the output resolution, the
+/// model file (with its [`FitRecord`]: the input's name and SHA-256, the fit's quality) and the
+/// trace.
 pub(super) fn write_outputs(
     r: &FitResult,
+    input: &Path,
     mesh: Option<&Path>,
     save: Option<&Path>,
     trace: Option<&Path>,
@@ -355,7 +360,16 @@ pub(super) fn write_outputs(
         write_mesh(p, &grid.to_trimesh(&r.model), force)?;
     }
     if let Some(p) = save {
-        let f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
+        let mut f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
+        f.fit = Some(FitRecord {
+            input: input.display().to_string(),
+            input_sha256: file_sha256(input)?,
+            points: r.report.points,
+            rms: r.report.rms,
+            rms_pct: r.report.rms_pct,
+            model: r.report.model.clone(),
+            blendfit: env!("CARGO_PKG_VERSION").to_string(),
+        });
         write_text(p, &f.to_json(), force)?;
     }
     if let Some(p) = trace {
@@ -443,6 +457,7 @@ pub fn demo(a: DemoArgs) -> Result<()> {
     let r = fit::fit(&cloud, &opts)?;
     write_outputs(
         &r,
+        &scan,
         Some(&a.output.join("fit.obj")),
         Some(&a.output.join("fit.json")),
         Some(&a.output.join("trace.jsonl")),
@@ -575,9 +590,11 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
         }
         let r = fit::fit(&cloud, &opts)?;
         let stem = e.gallery;
-        blendfit::io::write_cloud_ply(&a.output.join(format!("{stem}.ply")), &cloud, a.force)?;
+        let scan = a.output.join(format!("{stem}.ply"));
+        blendfit::io::write_cloud_ply(&scan, &cloud, a.force)?;
         write_outputs(
             &r,
+            &scan,
             Some(&a.output.join(format!("{stem}.obj"))),
             Some(&a.output.join(format!("{stem}.json"))),
             Some(&a.output.join(format!("{stem}.trace.jsonl"))),

@@ -59,6 +59,51 @@ pub struct ModelFile {
     /// Mesh resolution for `blendfit mesh` (default 17×17).
     #[serde(default)]
     pub mesh: MeshResolution,
+    /// For a fitted model: what it was fitted to and how well (absent in a made model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fit: Option<FitRecord>,
+}
+
+/// What a fitted model file records of its fit (`fit --save`, `batch`), so that a model file
+/// found later says where it came from and how well it explains that scan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitRecord {
+    /// The scan's path as it was given to `fit` (or found by `batch`).
+    pub input: String,
+    /// SHA-256 of the scan file's bytes, 64 lower-case hex digits (what `sha256sum` prints).
+    pub input_sha256: String,
+    /// The data the fit explains: points read, less those set aside (plane, sparse).
+    pub points: usize,
+    /// RMS distance of those points to the model, in the scan's units.
+    pub rms: f64,
+    /// The same RMS as a percentage of the data's bounding-box diagonal.
+    pub rms_pct: f64,
+    /// The model kind kept (`se`, `se+se`, `se+st`, `se+bend`).
+    pub model: String,
+    /// The blendfit version that fitted it.
+    pub blendfit: String,
+}
+
+/// SHA-256 of a file's bytes as 64 lower-case hex digits, read in blocks (any size).
+pub fn file_sha256(path: &std::path::Path) -> Result<String, crate::io::IoError> {
+    use sha2::{Digest, Sha256};
+    use std::io::Read;
+    let unreadable = |source| crate::io::IoError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = std::fs::File::open(path).map_err(unreadable)?;
+    let mut hash = Sha256::new();
+    let mut block = vec![0u8; 1 << 16];
+    loop {
+        let n = file.read(&mut block).map_err(unreadable)?;
+        if n == 0 {
+            break;
+        }
+        hash.update(&block[..n]);
+    }
+    Ok(hash.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Why a model file could not be read.
@@ -116,6 +161,7 @@ impl ModelFile {
             version: VERSION,
             model,
             mesh,
+            fit: None,
         }
     }
 

@@ -626,3 +626,41 @@ fn model_values_are_listed_and_se_bend_is_se_with_bending() {
     assert_eq!(a, b);
     assert!(a.contains("bend"), "the saved model is bent");
 }
+
+/// `--save` records what the model was fitted to (the path as given and the SHA-256 that
+/// `sha256sum` prints) and how well (the report's RMS), and `mesh` still reads the file.
+#[test]
+fn saved_model_records_its_input_and_fit_quality() {
+    let d = gallery_in("provenance");
+    let ds = d.to_str().unwrap();
+    let pts = format!("{ds}/p.ply");
+    let s = run(&[
+        "sample",
+        &format!("{ds}/sphere.json"),
+        "-o",
+        &pts,
+        "--points",
+        "300",
+    ]);
+    assert!(s.status.success());
+    let save = format!("{ds}/fit.json");
+    let out = run(&["fit", &pts, "--model", "se", "--save", &save, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&save).unwrap()).unwrap();
+    let fit = &saved["fit"];
+    assert_eq!(fit["input"], pts.as_str());
+    let sum = Command::new("sha256sum").arg(&pts).output().unwrap();
+    let sum = String::from_utf8(sum.stdout).unwrap();
+    assert_eq!(fit["input_sha256"], sum.split_whitespace().next().unwrap());
+    assert_eq!(fit["rms"], report["rms"]);
+    assert_eq!(fit["points"], report["points"]);
+    assert_eq!(fit["model"], "se");
+    let m = run(&["mesh", &save, "-o", &format!("{ds}/m.obj")]);
+    assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
+}
