@@ -1,12 +1,12 @@
 //! `fit`, `demo`, `experiments`.
 
 use super::{check_folder_files, ensure_dir, parse_res};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{
     self, Correspondence, FitOptions, FitReport, FitResult, ModelKind, Robust, Solver,
 };
-use blendfit::io::model_file::{MeshResolution, ModelFile};
+use blendfit::io::model_file::{file_sha256, FitRecord, MeshResolution, ModelFile};
 use blendfit::io::{read_cloud, write_mesh, write_text, LoadedCloud};
 use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::model::Genus;
@@ -53,31 +53,84 @@ pub struct FitArgs {
     force: bool,
 }
 
+/// `--model`: the model families (help lists them with these lines).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// One superellipsoid.
+    Se,
+    /// Two blended superellipsoids (light bulb, sphere/cylinder).
+    #[value(name = "se+se")]
+    SeSe,
+    /// A supertoroid blended with a superellipsoid (genus may change).
+    #[value(name = "se+st")]
+    SeSt,
+    /// One superellipsoid with bending (the same as `se --deform bend`).
+    #[value(name = "se+bend")]
+    SeBend,
+    /// se, se+se, se+st and, without --deform, se+bend; the lowest BIC kept.
+    Auto,
+}
+
+/// `--solver`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Levenberg–Marquardt.
+    Lm,
+    /// The paper's zero-mass dynamics, adaptive Euler.
+    Dynamics,
+}
+
+/// `--correspondence`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CorrespondenceArg {
+    /// The closest point of the surface.
+    Surface,
+    /// The paper's nearest node.
+    Node,
+}
+
+/// `--robust`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RobustArg {
+    /// Cauchy weights (scale 2.5 robust sigmas).
+    Cauchy,
+    /// Plain least squares.
+    None,
+}
+
+/// `--deform`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DeformArg {
+    /// Tapering along the axis.
+    Taper,
+    /// Bending.
+    Bend,
+}
+
 /// The options that choose how a scan is fitted, shared by `fit` and `batch`.
 #[derive(Args, Clone)]
 pub struct FitFlags {
-    /// Model: se, se+se, se+st or auto (all three and, without --deform, se with bending; the
-    /// lowest BIC kept; see the README).
-    #[arg(long, default_value = "auto")]
-    model: String,
-    /// Solver: lm (Levenberg–Marquardt) or dynamics (the paper's adaptive Euler).
-    #[arg(long, default_value = "lm")]
-    solver: String,
-    /// Correspondences: surface (closest point) or node (the paper's nearest node).
-    #[arg(long, default_value = "surface")]
-    correspondence: String,
-    /// Global deformations to fit: taper, bend or taper,bend.
-    #[arg(long)]
-    deform: Option<String>,
+    /// Model (see the README).
+    #[arg(long, value_enum, default_value_t = ModelArg::Auto)]
+    model: ModelArg,
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Lm)]
+    solver: SolverArg,
+    /// Correspondences.
+    #[arg(long, value_enum, default_value_t = CorrespondenceArg::Surface)]
+    correspondence: CorrespondenceArg,
+    /// Global deformations to fit, comma separated: taper, bend or taper,bend.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    deform: Vec<DeformArg>,
     /// Knot count L of the blending function.
     #[arg(long, default_value_t = FitOptions::DEFAULT_KNOTS)]
     knots: usize,
     /// Node mesh NUxNV.
     #[arg(long, default_value_t = default_grid())]
     grid: String,
-    /// Robust weights: cauchy or none.
-    #[arg(long, default_value = "cauchy")]
-    robust: String,
+    /// Robust weights.
+    #[arg(long, value_enum, default_value_t = RobustArg::Cauchy)]
+    robust: RobustArg,
     /// Disable the automatic genus change.
     #[arg(long)]
     no_genus_change: bool,
@@ -148,33 +201,28 @@ pub struct ExperimentArgs {
 
 /// The library's options for these flags (validated).
 pub fn options(a: &FitFlags) -> Result<FitOptions> {
-    let model = ModelKind::parse(&a.model)
-        .with_context(|| format!("--model '{}': expected se, se+se, se+st or auto", a.model))?;
-    let solver = match a.solver.as_str() {
-        "lm" => Solver::Lm,
-        "dynamics" => Solver::Dynamics,
-        s => bail!("--solver '{s}': expected lm or dynamics"),
+    let model = match a.model {
+        ModelArg::Se | ModelArg::SeBend => ModelKind::Se,
+        ModelArg::SeSe => ModelKind::SeSe,
+        ModelArg::SeSt => ModelKind::SeSt,
+        ModelArg::Auto => ModelKind::Auto,
     };
-    let corr = match a.correspondence.as_str() {
-        "surface" => Correspondence::Surface,
-        "node" => Correspondence::Node,
-        s => bail!("--correspondence '{s}': expected surface or node"),
+    let solver = match a.solver {
+        SolverArg::Lm => Solver::Lm,
+        SolverArg::Dynamics => Solver::Dynamics,
     };
-    let robust = match a.robust.as_str() {
-        "cauchy" => Robust::Cauchy {
+    let corr = match a.correspondence {
+        CorrespondenceArg::Surface => Correspondence::Surface,
+        CorrespondenceArg::Node => Correspondence::Node,
+    };
+    let robust = match a.robust {
+        RobustArg::Cauchy => Robust::Cauchy {
             k: FitOptions::DEFAULT_CAUCHY_K,
         },
-        "none" => Robust::None,
-        s => bail!("--robust '{s}': expected cauchy or none"),
+        RobustArg::None => Robust::None,
     };
-    let (mut taper, mut bend) = (false, false);
-    for d in a.deform.iter().flat_map(|d| d.split(',')) {
-        match d.trim() {
-            "taper" => taper = true,
-            "bend" => bend = true,
-            s => bail!("--deform '{s}': expected taper, bend or taper,bend"),
-        }
-    }
+    let taper = a.deform.contains(&DeformArg::Taper);
+    let bend = a.deform.contains(&DeformArg::Bend) || a.model == ModelArg::SeBend;
     let (nu, nv) = parse_res(&a.grid).context("--grid")?;
     let mut o = FitOptions::DEFAULT
         .with_model(model)
@@ -267,6 +315,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let result = result?;
     write_outputs(
         &result,
+        &a.input,
         a.mesh.as_deref(),
         a.save.as_deref(),
         a.trace.as_deref(),
@@ -302,8 +351,12 @@ pub(super) fn fit_loaded(
     Ok(r)
 }
 
+/// Writes what a fit of the scan `input` was asked for: the mesh at the output resolution, the
+/// model file (with its [`FitRecord`]: the input's name and SHA-256, the fit's quality) and the
+/// trace.
 pub(super) fn write_outputs(
     r: &FitResult,
+    input: &Path,
     mesh: Option<&Path>,
     save: Option<&Path>,
     trace: Option<&Path>,
@@ -314,7 +367,16 @@ pub(super) fn write_outputs(
         write_mesh(p, &r.mesh_at(nu, nv).context("--mesh-resolution")?, force)?;
     }
     if let Some(p) = save {
-        let f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
+        let mut f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
+        f.fit = Some(FitRecord {
+            input: input.display().to_string(),
+            input_sha256: file_sha256(input)?,
+            points: r.report.points,
+            rms: r.report.rms,
+            rms_pct: r.report.rms_pct,
+            model: r.report.model.clone(),
+            blendfit: env!("CARGO_PKG_VERSION").to_string(),
+        });
         write_text(p, &f.to_json(), force)?;
     }
     if let Some(p) = trace {
@@ -402,6 +464,7 @@ pub fn demo(a: DemoArgs) -> Result<()> {
     let r = fit::fit(&cloud, &opts)?;
     write_outputs(
         &r,
+        &scan,
         Some(&a.output.join("fit.obj")),
         Some(&a.output.join("fit.json")),
         Some(&a.output.join("trace.jsonl")),
@@ -534,9 +597,11 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
         }
         let r = fit::fit(&cloud, &opts)?;
         let stem = e.gallery;
-        blendfit::io::write_cloud_ply(&a.output.join(format!("{stem}.ply")), &cloud, a.force)?;
+        let scan = a.output.join(format!("{stem}.ply"));
+        blendfit::io::write_cloud_ply(&scan, &cloud, a.force)?;
         write_outputs(
             &r,
+            &scan,
             Some(&a.output.join(format!("{stem}.obj"))),
             Some(&a.output.join(format!("{stem}.json"))),
             Some(&a.output.join(format!("{stem}.trace.jsonl"))),
