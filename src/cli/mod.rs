@@ -5,6 +5,7 @@ mod pictures;
 mod shapes;
 
 use anyhow::{bail, Context, Result};
+use blendfit::render::{MAX_SIDE_PX, MIN_SIDE_PX};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -65,6 +66,29 @@ pub fn parse_res(s: &str) -> Result<(usize, usize)> {
         .parse()
         .with_context(|| format!("resolution '{s}': NV is not a whole number"))?;
     Ok((a, b))
+}
+
+/// Parses `render --size WxH`: two whole numbers of pixels, each in
+/// [`MIN_SIDE_PX`] ..= [`MAX_SIDE_PX`] (a number too large for any integer type is out of range
+/// too, never wrapped).
+pub fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size '{s}': expected WxH in pixels, e.g. 640x480"))?;
+    let side = |t: &str, what: &str| -> Result<u32> {
+        let t = t.trim();
+        if t.is_empty() || !t.bytes().all(|b| b.is_ascii_digit()) {
+            bail!("--size '{s}': the {what} '{t}' is not a whole number of pixels");
+        }
+        match t.parse::<u32>() {
+            Ok(v) if (MIN_SIDE_PX..=MAX_SIDE_PX).contains(&v) => Ok(v),
+            _ => bail!(
+                "--size '{s}': the {what} {t} is outside {MIN_SIDE_PX} ..= {MAX_SIDE_PX} pixels \
+                 (the renderer's limit per view)"
+            ),
+        }
+    };
+    Ok((side(w, "width")?, side(h, "height")?))
 }
 
 /// Parses `X,Y,Z`.

@@ -1,6 +1,6 @@
 //! `render`, `plot`, and the HTML report of `fit --report`.
 
-use super::{parse_res, parse_vec3};
+use super::{parse_size, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
@@ -41,7 +41,8 @@ pub struct RenderArgs {
     /// MODEL gives the model family (e.g. the fit's `--save` file).
     #[arg(long, conflicts_with = "view")]
     trace: Option<PathBuf>,
-    /// Image size WxH in pixels (per view).
+    /// Image size WxH in pixels (per view), each side 16–8192 (drawing takes about 80 bytes a
+    /// pixel: some 5 GB at 8192x8192).
     #[arg(long, default_value = "640x480")]
     size: String,
     /// Overwrite an existing output file.
@@ -101,13 +102,13 @@ fn scene_images(
 
 pub fn render_cmd(a: RenderArgs) -> Result<()> {
     let f = ModelFile::read(&a.model)?;
-    let (w, h) = parse_res(&a.size).context("--size")?;
-    let mut opts = RenderOptions::DEFAULT.with_size(w as u32, h as u32)?;
+    let (w, h) = parse_size(&a.size)?;
+    let mut opts = RenderOptions::DEFAULT.with_size(w, h)?;
     let points = match &a.points {
         Some(p) => read_cloud(p)?.cloud.points().to_vec(),
         None => Vec::new(),
     };
-    opts = opts.with_point_radius_px(point_radius_for(points.len(), w as u32, h as u32))?;
+    opts = opts.with_point_radius_px(point_radius_for(points.len(), w, h))?;
     if let Some(v) = &a.view {
         opts = opts.with_view_dir(Vector3::from(parse_vec3(v).context("--view")?))?;
     }
@@ -133,7 +134,7 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
                     n
                 );
             }
-            sequence_image(&f.model, &trace, &points, (w as u32, h as u32))
+            sequence_image(&f.model, &trace, &points, (w, h))
         }
         None => scene_images(&f.model, &points, &opts, views),
     };

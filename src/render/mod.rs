@@ -38,6 +38,6 @@ pub mod raster;
 
 pub use font::format_number;
 pub use image::{Image, PngDecodeError};
-pub use options::{OptionError, RenderOptions};
+pub use options::{OptionError, RenderOptions, MAX_SIDE_PX, MIN_SIDE_PX};
 pub use overlay::round_down_125;
 pub use raster::{render, render_views, Scene};

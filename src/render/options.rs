@@ -2,6 +2,13 @@
 
 use nalgebra::Vector3;
 
+/// Smallest image side [`RenderOptions::with_size`] accepts, in pixels.
+pub const MIN_SIDE_PX: u32 = 16;
+/// Largest image side [`RenderOptions::with_size`] accepts, in pixels. Drawing takes about
+/// 19 bytes per supersampled pixel (colour and two f64 depth buffers), so about 80 bytes per
+/// image pixel at the default supersampling of 2: some 5 GB at 8192 × 8192.
+pub const MAX_SIDE_PX: u32 = 8192;
+
 /// A builder was given a value outside its valid range.
 ///
 /// `name` is the option (as in the builder's name), `value` the rejected value as text and
@@ -99,15 +106,12 @@ impl RenderOptions {
         overlay: true,
     };
 
-    /// Sets the image size in pixels; each side must be in 16 ..= 8192.
+    /// Sets the image size in pixels; each side must be in 16 ..= 8192 ([`MIN_SIDE_PX`],
+    /// [`MAX_SIDE_PX`]).
     pub fn with_size(mut self, width: u32, height: u32) -> Result<Self, OptionError> {
-        check((16..=8192).contains(&width), "width", width, "16 ..= 8192")?;
-        check(
-            (16..=8192).contains(&height),
-            "height",
-            height,
-            "16 ..= 8192",
-        )?;
+        let sides = MIN_SIDE_PX..=MAX_SIDE_PX;
+        check(sides.contains(&width), "width", width, "16 ..= 8192")?;
+        check(sides.contains(&height), "height", height, "16 ..= 8192")?;
         self.width = width;
         self.height = height;
         Ok(self)

@@ -1,5 +1,7 @@
 //! The command line as a user runs it: subcommands, the `--json` contract, errors and safety.
 
+mod garbage;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
