@@ -122,8 +122,10 @@ impl ModelFile {
         }
     }
 
-    /// Parses and validates a model file's text; `path` names it in errors.
+    /// Parses and validates a model file's text; `path` names it in errors. A leading UTF-8
+    /// byte-order mark (U+FEFF, which some editors write) is skipped.
     pub fn parse(text: &str, path: &str) -> Result<Self, ModelFileError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let f: ModelFile = serde_json::from_str(text).map_err(|e| ModelFileError::Syntax {
             path: path.into(),
             line: e.line(),

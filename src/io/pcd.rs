@@ -14,7 +14,8 @@
 //! Rules: FIELDS, SIZE, TYPE (and COUNT, default 1) must agree in length; `x y z` may be
 //! anywhere among the fields, each with COUNT 1, of any TYPE/SIZE (I/U 1, 2, 4, 8; F 4, 8);
 //! other fields are skipped. POINTS, when given, must equal WIDTH × HEIGHT. VIEWPOINT is
-//! ignored: coordinates are returned as stored.
+//! ignored: coordinates are returned as stored. A UTF-8 byte-order mark opening the header is
+//! skipped (byte offsets still count from the start of the file).
 
 use nalgebra::Vector3;
 
@@ -103,6 +104,7 @@ fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
         if bytes.get(offset - 1) == Some(&b'\r') {
             offset += 1;
         }
+        let l = if line == 1 { text::strip_bom(l) } else { l };
         let l = l.split(|&b| b == b'#').next().unwrap_or(&[]);
         text::require_utf8(name, line, l)
             .map_err(|_| bad_header(name, line, "header line is not ASCII/UTF-8 text"))?;

@@ -17,7 +17,9 @@
 //!   values is a [`IoError::CountMismatch`];
 //! * binary: the data after the last element may only be whitespace, else
 //!   [`IoError::CountMismatch`]; an element without properties takes no bytes;
-//! * a file without a `vertex` element is a valid, empty cloud.
+//! * a file without a `vertex` element is a valid, empty cloud;
+//! * a UTF-8 byte-order mark before the opening `ply` is skipped (byte offsets still count
+//!   from the start of the file).
 
 use nalgebra::Vector3;
 
@@ -132,7 +134,7 @@ fn header_lines(bytes: &[u8]) -> impl Iterator<Item = (usize, &[u8], Option<usiz
 fn parse_header(bytes: &[u8], name: &str) -> Result<Header, IoError> {
     let mut lines = header_lines(bytes);
     match lines.next() {
-        Some((_, b"ply", Some(_))) => {}
+        Some((_, first, Some(_))) if text::strip_bom(first) == b"ply" => {}
         _ => {
             return Err(bad_header(
                 name,

@@ -16,7 +16,8 @@
 //! NUL byte; otherwise it is a broken binary file ([`IoError::Truncated`] or
 //! [`IoError::CountMismatch`]). ASCII keywords are case-insensitive and must nest properly
 //! (`solid` / `facet normal` / `outer loop` / 3 × `vertex` / `endloop` / `endfacet` /
-//! `endsolid`); several solids in one file are allowed.
+//! `endsolid`); several solids in one file are allowed. A UTF-8 byte-order mark opening an ASCII
+//! file is skipped.
 
 use std::collections::HashSet;
 
@@ -30,7 +31,7 @@ pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoErr
     let raw = if is_binary(bytes) {
         read_binary(bytes, name)?
     } else {
-        read_ascii(bytes, name)?
+        read_ascii(text::strip_bom(bytes), name)?
     };
     Ok(dedup(raw))
 }
@@ -41,12 +42,13 @@ fn is_binary(bytes: &[u8]) -> bool {
             return true;
         }
     }
-    let start = bytes
+    let text = text::strip_bom(bytes);
+    let start = text
         .iter()
         .position(|b| !b.is_ascii_whitespace())
         .unwrap_or(0);
     let ascii_start =
-        bytes[start..].len() >= 5 && bytes[start..start + 5].eq_ignore_ascii_case(b"solid");
+        text[start..].len() >= 5 && text[start..start + 5].eq_ignore_ascii_case(b"solid");
     let no_nul = !bytes[..bytes.len().min(512)].contains(&0);
     !(ascii_start && no_nul)
 }

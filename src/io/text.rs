@@ -2,6 +2,13 @@
 
 use super::error::{token_text, IoError, Location};
 
+/// `data` without a leading UTF-8 byte-order mark (`EF BB BF`), which some editors and
+/// spreadsheets write at the start of a text file. The mark holds no newline, so line numbers
+/// counted in what is left are the file's own.
+pub(crate) fn strip_bom(data: &[u8]) -> &[u8] {
+    data.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(data)
+}
+
 /// Lines of a byte buffer with their 1-based numbers; `\n` and `\r\n` endings are removed.
 pub(crate) struct Lines<'a> {
     rest: &'a [u8],

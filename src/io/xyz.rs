@@ -15,7 +15,7 @@
 //!   are separated by whitespace or semicolons (`0,39 -0,56 -0,73`, `0,39;-0,56;-0,73`) has
 //!   decimal commas, which would be read as separators: [`IoError::BadValue`] (line and
 //!   column), not a silent misreading;
-//! * every line must be UTF-8 text.
+//! * every line must be UTF-8 text; a UTF-8 byte-order mark opening the file is skipped.
 
 use nalgebra::Vector3;
 
@@ -26,7 +26,7 @@ use super::text::{self, Lines};
 pub(crate) fn parse(bytes: &[u8], name: &str) -> Result<Vec<Vector3<f64>>, IoError> {
     let mut columns: Option<[usize; 3]> = None;
     let mut points = Vec::new();
-    for (line_no, raw) in Lines::new(bytes, 1) {
+    for (line_no, raw) in Lines::new(text::strip_bom(bytes), 1) {
         text::require_utf8(name, line_no, raw)?;
         let line = raw.split(|&b| b == b'#').next().unwrap_or(&[]);
         if let Some((column, value)) = decimal_comma(line) {

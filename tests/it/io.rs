@@ -2,6 +2,7 @@
 //! round trips and output safety, the real data set, and fuzz finds kept as regressions.
 
 mod formats;
+mod garbage;
 mod model_file;
 mod ply;
 mod props;
