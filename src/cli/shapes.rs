@@ -4,7 +4,7 @@ use super::{ensure_dir, parse_res, parse_vec3};
 use anyhow::{Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
-use blendfit::io::{write_cloud_ply, write_mesh, write_text};
+use blendfit::io::{write_cloud, write_mesh, write_text, CloudFormat};
 use blendfit::mesh::NodeGrid;
 use blendfit::synth;
 use clap::Args;
@@ -31,7 +31,8 @@ pub struct MeshArgs {
 pub struct SampleArgs {
     /// Model file (JSON).
     model: PathBuf,
-    /// Output point cloud (.ply).
+    /// Output point cloud: .ply (binary, f64), .pcd (binary, f64), .xyz or .txt (x y z lines),
+    /// .csv (x,y,z lines) or .obj (v lines).
     #[arg(short, long)]
     output: PathBuf,
     /// Number of points.
@@ -84,6 +85,7 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 }
 
 pub fn sample(a: SampleArgs) -> Result<()> {
+    CloudFormat::for_writing(&a.output)?;
     let f = ModelFile::read(&a.model)?;
     let samples = match &a.view {
         Some(v) => synth::sample_view(
@@ -97,7 +99,7 @@ pub fn sample(a: SampleArgs) -> Result<()> {
     };
     let (cloud, _) =
         PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
-    write_cloud_ply(&a.output, &cloud, a.force)?;
+    write_cloud(&a.output, &cloud, a.force)?;
     eprintln!("wrote {} ({} points)", a.output.display(), cloud.len());
     Ok(())
 }

@@ -20,10 +20,11 @@
 //! module says why the crate that could have been used was not.
 //!
 //! # Writing
-//! [`write_mesh`] (`.obj`, `.ply`, `.stl`, `.glb`), [`write_cloud_ply`], [`write_text`] and
-//! [`write_bytes`] never replace an existing file unless `overwrite` is true, and write
-//! through a temporary file in the same directory that is renamed into place, so an
-//! interrupted run leaves either the old file or the complete new one.
+//! [`write_mesh`] (`.obj`, `.ply`, `.stl`, `.glb`), [`write_cloud`] (`.ply`, `.pcd`, `.xyz`,
+//! `.csv`, `.txt`, `.obj`), [`write_cloud_ply`], [`write_text`] and [`write_bytes`] never
+//! replace an existing file unless `overwrite` is true, and write through a temporary file in
+//! the same directory that is renamed into place, so an interrupted run leaves either the old
+//! file or the complete new one.
 //!
 //! ```
 //! use blendfit::io::{parse_cloud, CloudFormat};
@@ -33,6 +34,7 @@
 //! assert_eq!(loaded.dropped_nonfinite, 1);
 //! ```
 
+mod cloud_out;
 mod error;
 mod gltf;
 mod lzf;
@@ -51,6 +53,7 @@ use std::path::Path;
 
 use crate::cloud::PointCloud;
 
+pub use cloud_out::{write_cloud, CLOUD_OUT_EXTENSIONS};
 pub use error::{IoError, Location};
 pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat, MESH_EXTENSIONS};
 pub use write::{write_bytes, write_text};

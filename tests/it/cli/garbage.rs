@@ -45,3 +45,54 @@ fn render_size_out_of_range_is_refused_not_wrapped() {
     let img = blendfit::render::Image::from_png(&std::fs::read(&out).unwrap()).unwrap();
     assert_eq!((img.width(), img.height()), (16, 8192));
 }
+
+#[test]
+fn sample_writes_the_format_its_extension_names() {
+    use blendfit::io::{read_cloud, CloudFormat};
+    let d = gallery_in("garbage_sample_formats");
+    let model = d.join("bullet.json");
+    let m = model.to_str().unwrap();
+    // `-o s.xyz` and `-o t.obj` used to write binary PLY bytes under those names.
+    for (file, format, opening) in [
+        ("s.xyz", CloudFormat::Xyz, None),
+        ("s.csv", CloudFormat::Xyz, None),
+        ("s.txt", CloudFormat::Xyz, None),
+        ("t.obj", CloudFormat::Obj, Some(&b"v "[..])),
+        ("s.pcd", CloudFormat::Pcd, Some(b"# .PCD")),
+        ("s.ply", CloudFormat::Ply, Some(b"ply\n")),
+    ] {
+        let out = d.join(file);
+        let o = run(&["sample", m, "-o", out.to_str().unwrap(), "--points", "300"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        match opening {
+            Some(start) => assert!(bytes.starts_with(start), "{file}"),
+            None => assert!(
+                bytes
+                    .iter()
+                    .all(|b| b.is_ascii_graphic() || b" \n".contains(b)),
+                "{file} is not text"
+            ),
+        }
+        let back = read_cloud(&out).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((back.format, back.cloud.len()), (format, 300), "{file}");
+    }
+    // The same seed gives the same points in every format.
+    let ply = read_cloud(&d.join("s.ply")).unwrap().cloud;
+    for file in ["s.xyz", "s.csv", "t.obj", "s.pcd"] {
+        assert_eq!(read_cloud(&d.join(file)).unwrap().cloud, ply, "{file}");
+    }
+    // An unknown extension is refused before anything is done: the missing model is not
+    // even looked at.
+    for file in ["s.stl", "s.las", "s"] {
+        let out = d.join(file);
+        let e = refused(
+            &["sample", "no-such-model.json", "-o", out.to_str().unwrap()],
+            &out,
+        );
+        assert!(
+            e.contains("unknown file extension") && e.contains("ply, pcd, xyz, csv, txt, obj"),
+            "{e}"
+        );
+    }
+}

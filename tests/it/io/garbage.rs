@@ -132,3 +132,64 @@ fn obj_keywords_with_control_bytes_are_errors_at_their_line() {
     let b = b"v 1 2 3\nvt 0.5 0.5\nvn 0 0 1\nvp 0.1\nvx 1\nvertex 7\nf 1 1 1\nusemtl a\n";
     assert_eq!(xyz(&ok(b, CloudFormat::Obj)), vec![[1., 2., 3.]]);
 }
+
+#[test]
+fn every_written_cloud_format_reads_back_bit_identical() {
+    use blendfit::cloud::PointCloud;
+    use blendfit::io::{read_cloud, write_cloud};
+    use nalgebra::Vector3;
+    let dir = super::scratch("cloud_formats");
+    let pts = vec![
+        Vector3::new(0.1 + 0.2, -0.0, 1e-300),
+        Vector3::new(1.0 / 7.0, 2e10, -f64::MAX),
+        Vector3::new(5e-324, -3.5, 1.0),
+        Vector3::new(1.0, 2.0, 3.0),
+    ];
+    let (cloud, _) = PointCloud::from_points_dropping_nonfinite(pts.clone());
+    let bits = |c: &PointCloud| -> Vec<[u64; 3]> {
+        c.points()
+            .iter()
+            .map(|p| [p.x, p.y, p.z].map(f64::to_bits))
+            .collect()
+    };
+    for (file, format, opening) in [
+        (
+            "c.ply",
+            CloudFormat::Ply,
+            &b"ply\nformat binary_little_endian"[..],
+        ),
+        ("c.pcd", CloudFormat::Pcd, b"# .PCD v0.7"),
+        ("c.xyz", CloudFormat::Xyz, b"0.30000000000000004 -0 0.0000"),
+        ("c.TXT", CloudFormat::Xyz, b"0.30000000000000004 -0 0.0000"),
+        ("c.csv", CloudFormat::Xyz, b"0.30000000000000004,-0,0.0000"),
+        (
+            "c.obj",
+            CloudFormat::Obj,
+            b"v 0.30000000000000004 -0 0.0000",
+        ),
+    ] {
+        let path = dir.join(file);
+        write_cloud(&path, &cloud, false).unwrap_or_else(|e| panic!("{e}"));
+        let written = std::fs::read(&path).unwrap();
+        assert!(written.starts_with(opening), "{file}");
+        let back = read_cloud(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(back.format, format, "{file}");
+        assert_eq!(bits(&back.cloud), bits(&cloud), "{file}");
+        // Without overwrite an existing file is kept.
+        assert!(matches!(
+            write_cloud(&path, &cloud, false),
+            Err(IoError::AlreadyExists { .. })
+        ));
+    }
+    // STL holds triangles, not points; unknown extensions are refused, listing the known ones.
+    for file in ["c.stl", "c.fbx", "c"] {
+        let path = dir.join(file);
+        match write_cloud(&path, &cloud, false) {
+            Err(IoError::UnknownFormat { known, .. }) => {
+                assert_eq!(known, "ply, pcd, xyz, csv, txt, obj")
+            }
+            r => panic!("{file}: {r:?}"),
+        }
+        assert!(!path.exists());
+    }
+}
