@@ -35,9 +35,10 @@ pub struct SampleArgs {
     /// .csv (x,y,z lines) or .obj (v lines).
     #[arg(short, long)]
     output: PathBuf,
-    /// Number of points.
-    #[arg(long, default_value_t = 2000)]
-    points: usize,
+    /// Number of points, 1 to 100 million.
+    #[arg(long, default_value_t = 2000,
+          value_parser = clap::value_parser!(u64).range(1..=synth::MAX_SAMPLES as u64))]
+    points: u64,
     /// Scanner direction (where the scanner is, seen from the object): first hits only.
     #[arg(long)]
     view: Option<String>,
@@ -87,15 +88,16 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 pub fn sample(a: SampleArgs) -> Result<()> {
     CloudFormat::for_writing(&a.output)?;
     let f = ModelFile::read(&a.model)?;
+    let n = a.points as usize; // 1 ..= MAX_SAMPLES (clap's range)
     let samples = match &a.view {
         Some(v) => synth::sample_view(
             &f.model,
-            a.points,
+            n,
             parse_vec3(v).context("--view")?,
             a.noise,
             a.seed,
         )?,
-        None => synth::sample_surface(&f.model, a.points, a.noise, a.seed)?,
+        None => synth::sample_surface(&f.model, n, a.noise, a.seed)?,
     };
     let (cloud, _) =
         PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());

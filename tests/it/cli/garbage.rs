@@ -96,3 +96,23 @@ fn sample_writes_the_format_its_extension_names() {
         );
     }
 }
+
+#[test]
+fn sample_points_must_be_at_least_one() {
+    let d = gallery_in("garbage_sample_points");
+    let model = d.join("sphere.json");
+    let out = d.join("s.ply");
+    let (m, o) = (model.to_str().unwrap(), out.to_str().unwrap());
+    // `--points 0` used to write an empty cloud with exit 0.
+    for n in ["0", "100000001"] {
+        let e = refused(&["sample", m, "-o", o, "--points", n], &out);
+        assert!(e.contains("--points") && e.contains("1..=100000000"), "{e}");
+    }
+    let ok = run(&["sample", m, "-o", o, "--points", "1"]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert_eq!(blendfit::io::read_cloud(&out).unwrap().cloud.len(), 1);
+}
