@@ -8,7 +8,8 @@
 //!   the image plane, the first hit of each ray found on a fine triangulation and then refined by
 //!   Newton's method on the exact surface, so occlusion is handled and hits are exact.
 //!
-//! Noise is isotropic Gaussian with standard deviation σ in model units.
+//! Noise is isotropic Gaussian with standard deviation σ in model units, at most
+//! [`MAX_NOISE_PER_SIZE`] times the model's size. Every sample returned is finite.
 
 use crate::math::Vec3;
 use crate::model::Model;
@@ -28,7 +29,7 @@ pub enum SampleError {
     #[error("view direction {0:?} must be a finite non-zero vector")]
     BadView([f64; 3]),
     /// The noise level is negative or not finite.
-    #[error("noise sigma {0} must be finite and >= 0")]
+    #[error("noise sigma {} must be finite and >= 0", plain(*.0))]
     BadNoise(f64),
     /// No ray hit the model.
     #[error("no ray hit the model after {0} tries")]
@@ -36,6 +37,93 @@ pub enum SampleError {
     /// More samples asked for than [`MAX_SAMPLES`].
     #[error("{0} points asked for; at most {MAX_SAMPLES}")]
     TooMany(usize),
+    /// The noise level exceeds [`MAX_NOISE_PER_SIZE`] times the model's size.
+    #[error(
+        "noise sigma {} exceeds the model's size, about {} (the diagonal of its bounding box): \
+         the samples would hold no trace of its shape",
+        plain(*sigma),
+        crate::render::format_number(*size)
+    )]
+    NoiseTooLarge {
+        /// The noise level asked for.
+        sigma: f64,
+        /// The diagonal of the bounding box of the model's surface (model units).
+        size: f64,
+    },
+    /// The model's surface reaches beyond the f64 range: points of the fine (u, v) grid the
+    /// samplers weigh and aim by are not finite.
+    #[error(
+        "the model's surface reaches beyond the f64 range ({count} of the {n} points of the \
+         sampling grid are not finite)"
+    )]
+    SurfaceNotFinite {
+        /// How many grid points are not finite.
+        count: usize,
+        /// How many grid points there are.
+        n: usize,
+    },
+    /// Some samples are not finite: the model, with its noise, reaches beyond the f64 range.
+    #[error("{count} of {n} samples are not finite (the model, with its noise, reaches beyond the f64 range)")]
+    NotFinite {
+        /// How many samples are not finite.
+        count: usize,
+        /// How many were drawn.
+        n: usize,
+    },
+}
+
+/// `x` in full (shortest round-trip digits), in exponent notation outside 1e-4 ..= 1e6.
+fn plain(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Largest noise σ the samplers accept, as a multiple of the model's size (the diagonal of the
+/// bounding box of its surface, sampled on the fine grid): noise beyond the size of the whole
+/// model leaves no trace of its shape. With it, the samples of a model whose surface is finite
+/// stay finite unless the model reaches within about 40 sizes of the f64 range (±1.8e308);
+/// those are refused as [`SampleError::NotFinite`].
+pub const MAX_NOISE_PER_SIZE: f64 = 1.0;
+
+/// [`SampleError::SurfaceNotFinite`] when a point of the grid `g` is not finite, and
+/// [`SampleError::NoiseTooLarge`] when σ exceeds [`MAX_NOISE_PER_SIZE`] times the diagonal of
+/// its bounding box (a diagonal that overflows bounds nothing).
+fn check_grid(g: &[Vec3], sigma: f64) -> Result<(), SampleError> {
+    let count = g
+        .iter()
+        .filter(|p| !p.iter().all(|c| c.is_finite()))
+        .count();
+    if count > 0 {
+        return Err(SampleError::SurfaceNotFinite { count, n: g.len() });
+    }
+    let (mut lo, mut hi) = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
+    for p in g {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let size = (hi - lo).norm();
+    if sigma > MAX_NOISE_PER_SIZE * size {
+        return Err(SampleError::NoiseTooLarge { sigma, size });
+    }
+    Ok(())
+}
+
+/// The samples, or [`SampleError::NotFinite`] when any of them is not finite.
+fn all_finite(out: Vec<Sample>) -> Result<Vec<Sample>, SampleError> {
+    let count = out
+        .iter()
+        .filter(|s| !s.point.iter().all(|c| c.is_finite()))
+        .count();
+    if count > 0 {
+        return Err(SampleError::NotFinite {
+            count,
+            n: out.len(),
+        });
+    }
+    Ok(out)
 }
 
 /// Most samples one call draws: 100 million points take 2.4 GB as f64 coordinates alone.
@@ -93,7 +181,12 @@ fn add_noise(p: Vec3, sigma: f64, r: &mut ChaCha8Rng) -> Vec3 {
     p + Vec3::new(gauss(r), gauss(r), gauss(r)) * sigma
 }
 
-/// `n` approximately area-uniform samples of the whole surface, with Gaussian noise σ.
+/// `n` approximately area-uniform samples of the whole surface, with Gaussian noise σ
+/// (finite, ≥ 0 and at most [`MAX_NOISE_PER_SIZE`] times the model's size).
+///
+/// Errors: [`SampleError::BadNoise`], [`SampleError::TooMany`],
+/// [`SampleError::SurfaceNotFinite`], [`SampleError::NoiseTooLarge`],
+/// [`SampleError::NotFinite`].
 pub fn sample_surface(
     model: &Model,
     n: usize,
@@ -105,6 +198,7 @@ pub fn sample_surface(
     }
     check_count(n)?;
     let g = fine_grid(model);
+    check_grid(&g, sigma)?;
     let at = |i: usize, j: usize| g[i * (FINE + 1) + j];
     let mut cdf = Vec::with_capacity(FINE * FINE);
     let mut total = 0.0;
@@ -131,7 +225,7 @@ pub fn sample_surface(
             v,
         });
     }
-    Ok(out)
+    all_finite(out)
 }
 
 /// Orthonormal image-plane basis (e1, e2) for a camera looking along −d.
@@ -151,7 +245,13 @@ struct Triangle {
     uv: [(f64, f64); 3],
 }
 
-/// `n` hits of an orthographic scanner placed in direction `view` (first surface hit per ray).
+/// `n` hits of an orthographic scanner placed in direction `view` (first surface hit per ray),
+/// with Gaussian noise σ (finite, ≥ 0 and at most [`MAX_NOISE_PER_SIZE`] times the model's
+/// size). Fewer than `n` when the rays keep missing: it gives up after 200 · max(n, 10) rays.
+///
+/// Errors: [`SampleError::BadView`], [`SampleError::BadNoise`], [`SampleError::TooMany`],
+/// [`SampleError::SurfaceNotFinite`], [`SampleError::NoiseTooLarge`], [`SampleError::NoHit`]
+/// (not one hit), [`SampleError::NotFinite`].
 pub fn sample_view(
     model: &Model,
     n: usize,
@@ -174,6 +274,7 @@ pub fn sample_view(
     let d = d.normalize();
     let (e1, e2) = view_basis(&d);
     let g = fine_grid(model);
+    check_grid(&g, sigma)?;
     let proj = |p: &Vec3| (p.dot(&e1), p.dot(&e2));
     let mut tris = Vec::new();
     for i in 0..FINE {
@@ -220,7 +321,7 @@ pub fn sample_view(
     if out.is_empty() && n > 0 {
         return Err(SampleError::NoHit(tries));
     }
-    Ok(out)
+    all_finite(out)
 }
 
 /// Newton on `x(u, v) − (o + t d) = 0` from the triangle hit; returns (u, v) when converged.

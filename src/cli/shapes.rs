@@ -1,7 +1,7 @@
 //! `mesh`, `sample`, `gallery`.
 
 use super::{ensure_dir, parse_res, parse_vec3};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
 use blendfit::io::{write_cloud, write_mesh, write_text, CloudFormat};
@@ -42,7 +42,8 @@ pub struct SampleArgs {
     /// Scanner direction (where the scanner is, seen from the object): first hits only.
     #[arg(long)]
     view: Option<String>,
-    /// Gaussian noise standard deviation, in model units.
+    /// Gaussian noise standard deviation, in model units: at most the model's size (the
+    /// diagonal of its bounding box).
     #[arg(long, default_value_t = 0.0)]
     noise: f64,
     /// Random seed.
@@ -90,17 +91,25 @@ pub fn sample(a: SampleArgs) -> Result<()> {
     let f = ModelFile::read(&a.model)?;
     let n = a.points as usize; // 1 ..= MAX_SAMPLES (clap's range)
     let samples = match &a.view {
-        Some(v) => synth::sample_view(
-            &f.model,
-            n,
-            parse_vec3(v).context("--view")?,
-            a.noise,
-            a.seed,
-        )?,
-        None => synth::sample_surface(&f.model, n, a.noise, a.seed)?,
-    };
-    let (cloud, _) =
+        Some(v) => {
+            let view = parse_vec3(v).context("--view")?;
+            synth::sample_view(&f.model, n, view, a.noise, a.seed)
+        }
+        None => synth::sample_surface(&f.model, n, a.noise, a.seed),
+    }
+    .with_context(|| format!("sampling {}", a.model.display()))?;
+    // Never fewer points than asked without a word: an error, so that a script that checks
+    // only the exit status cannot go on with a smaller scan (the samplers' points are finite).
+    let (cloud, dropped) =
         PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
+    if cloud.len() < n {
+        bail!(
+            "sampling {}: only {} of the {n} points asked for ({dropped} not finite; a view's \
+             rays are given up after 200 per point asked for); nothing written",
+            a.model.display(),
+            cloud.len()
+        );
+    }
     write_cloud(&a.output, &cloud, a.force)?;
     eprintln!("wrote {} ({} points)", a.output.display(), cloud.len());
     Ok(())

@@ -57,3 +57,72 @@ fn a_huge_view_vector_is_its_direction_and_a_huge_count_is_refused() {
         Err(SampleError::TooMany(_))
     ));
 }
+
+fn sphere_at(radius: f64, center: [f64; 3]) -> blendfit::model::Model {
+    use blendfit::primitive::{Primitive, Superellipsoid};
+    let mut m =
+        blendfit::model::Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(radius)));
+    m.pose.center = center;
+    m
+}
+
+/// Noise is at most the model's size (the diagonal of its bounding box, 2√3 for the unit
+/// sphere): `--noise 1e308` used to give 1576 finite points of 2000, the rest infinite.
+#[test]
+fn noise_beyond_the_model_size_is_refused() {
+    let m = sphere_at(1.0, [0.0; 3]);
+    let diagonal = 2.0 * 3f64.sqrt();
+    for sigma in [1e308, diagonal * (1.0 + 1e-9)] {
+        for r in [
+            sample_surface(&m, 2000, sigma, 1),
+            sample_view(&m, 2000, [1.0, 0.0, 0.0], sigma, 1),
+        ] {
+            match r {
+                Err(SampleError::NoiseTooLarge { sigma: s, size }) => {
+                    assert_eq!(s, sigma);
+                    assert!((size - diagonal).abs() < 1e-12, "{size}");
+                }
+                r => panic!("sigma {sigma}: {:?}", r.map(|v| v.len())),
+            }
+        }
+    }
+    let e = sample_surface(&m, 10, 1e308, 1).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "noise sigma 1e308 exceeds the model's size, about 3.46 (the diagonal of its bounding \
+         box): the samples would hold no trace of its shape"
+    );
+    // Up to the size itself is fine, and every sample is finite.
+    let s = sample_surface(&m, 2000, diagonal * (1.0 - 1e-9), 1).unwrap();
+    assert_eq!(s.len(), 2000);
+    assert!(s.iter().all(|s| s.point.iter().all(|c| c.is_finite())));
+}
+
+/// A model reaching beyond the f64 range, by itself or with its noise, gives an error, not
+/// samples at infinity or a part of the surface left out.
+#[test]
+fn samples_beyond_the_f64_range_are_an_error() {
+    // Its far side, 1.75e308 + 1e307, is beyond f64::MAX = 1.797e308.
+    let m = sphere_at(1e307, [1.75e308, 0.0, 0.0]);
+    // (It used to give 500 finite samples of the near side only: cells with an infinite corner
+    // had no weight.)
+    for r in [
+        sample_surface(&m, 500, 0.0, 1),
+        sample_view(&m, 500, [0.0, 0.0, 1.0], 0.0, 1),
+    ] {
+        match r {
+            Err(SampleError::SurfaceNotFinite { count, n }) => {
+                assert!(count > 0 && count < n && n == 161 * 161, "{count} of {n}")
+            }
+            r => panic!("{:?}", r.map(|v| v.len())),
+        }
+    }
+    // Finite, but its noise (sigma 3e306, within its size 3.5e306) carries samples past
+    // f64::MAX.
+    let m = sphere_at(1e306, [1.7e308, 0.0, 0.0]);
+    assert!(sample_surface(&m, 500, 0.0, 1).is_ok());
+    assert!(matches!(
+        sample_surface(&m, 500, 3e306, 1),
+        Err(SampleError::NotFinite { n: 500, .. })
+    ));
+}

@@ -116,3 +116,34 @@ fn sample_points_must_be_at_least_one() {
     );
     assert_eq!(blendfit::io::read_cloud(&out).unwrap().cloud.len(), 1);
 }
+
+#[test]
+fn sample_noise_beyond_the_model_size_is_refused() {
+    let d = gallery_in("garbage_sample_noise");
+    let model = d.join("sphere.json");
+    let out = d.join("s.ply");
+    let (m, o) = (model.to_str().unwrap(), out.to_str().unwrap());
+    // `--noise 1e308` used to write 1576 of 2000 points with exit 0 (the rest were infinite).
+    for view in [None, Some("1,0,0")] {
+        let mut args = vec!["sample", m, "-o", o, "--noise", "1e308"];
+        args.extend(view.map(|v| ["--view", v]).into_iter().flatten());
+        let e = refused(&args, &out);
+        assert!(
+            e.contains("sphere.json")
+                && e.contains("noise sigma 1e308 exceeds the model's size, about 3.46"),
+            "{e}"
+        );
+    }
+    for bad in ["nan", "inf", "-0.1"] {
+        let e = refused(&["sample", m, "-o", o, &format!("--noise={bad}")], &out);
+        assert!(e.contains("must be finite and >= 0"), "{bad}: {e}");
+    }
+    // Noise up to the size is drawn, every point of it.
+    let ok = run(&["sample", m, "-o", o, "--noise", "3.4"]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert_eq!(blendfit::io::read_cloud(&out).unwrap().cloud.len(), 2000);
+}
