@@ -104,7 +104,10 @@ fn check_grid(g: &[Vec3], sigma: f64) -> Result<(), SampleError> {
         lo = lo.inf(p);
         hi = hi.sup(p);
     }
-    let size = (hi - lo).norm();
+    // Scaled, so that the squares of a tiny model's extent do not underflow to 0.
+    let d = hi - lo;
+    let m = d.amax();
+    let size = if m > 0.0 { m * (d / m).norm() } else { 0.0 };
     if sigma > MAX_NOISE_PER_SIZE * size {
         return Err(SampleError::NoiseTooLarge { sigma, size });
     }

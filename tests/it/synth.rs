@@ -92,6 +92,14 @@ fn noise_beyond_the_model_size_is_refused() {
         "noise sigma 1e308 exceeds the model's size, about 3.46 (the diagonal of its bounding \
          box): the samples would hold no trace of its shape"
     );
+    // The size of a tiny model is its own (the squares of 1e-200 underflow to 0, its size
+    // does not), and so is the bound.
+    let tiny = sphere_at(1e-200, [0.0; 3]);
+    assert_eq!(sample_surface(&tiny, 10, 3e-200, 1).unwrap().len(), 10);
+    assert!(matches!(
+        sample_surface(&tiny, 10, 4e-200, 1),
+        Err(SampleError::NoiseTooLarge { .. })
+    ));
     // Up to the size itself is fine, and every sample is finite.
     let s = sample_surface(&m, 2000, diagonal * (1.0 - 1e-9), 1).unwrap();
     assert_eq!(s.len(), 2000);
