@@ -102,6 +102,7 @@ fn scene_images(
 
 pub fn render_cmd(a: RenderArgs) -> Result<()> {
     let f = ModelFile::read(&a.model)?;
+    f.checked_mesh(&f.grid()?, &a.model.display().to_string())?;
     let (w, h) = parse_size(&a.size)?;
     let mut opts = RenderOptions::DEFAULT.with_size(w, h)?;
     let points = match &a.points {

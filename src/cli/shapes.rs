@@ -74,7 +74,7 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
     let grid = f
         .grid()
         .with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
-    let mesh = grid.to_trimesh(&f.model);
+    let mesh = f.checked_mesh(&grid, &a.model.display().to_string())?;
     write_mesh(&a.output, &mesh, a.force)?;
     eprintln!(
         "wrote {} ({} vertices, {} triangles, genus {})",
@@ -89,6 +89,7 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 pub fn sample(a: SampleArgs) -> Result<()> {
     CloudFormat::for_writing(&a.output)?;
     let f = ModelFile::read(&a.model)?;
+    f.checked_mesh(&f.grid()?, &a.model.display().to_string())?;
     let n = a.points as usize; // 1 ..= MAX_SAMPLES (clap's range)
     let samples = match &a.view {
         Some(v) => {

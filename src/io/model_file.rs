@@ -21,7 +21,7 @@
 //! Unknown fields are rejected, and so is every invalid value (ε ≤ 0, a ≤ 0, hole sizes < 1,
 //! control values outside [0, 1], unordered knots, wrong counts); the message names the field.
 
-use crate::mesh::NodeGrid;
+use crate::mesh::{NodeGrid, TriMesh};
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
 
@@ -101,6 +101,15 @@ pub enum ModelFileError {
         /// The validation error (names the field).
         source: crate::model::ModelError,
     },
+    /// The model's surface cannot be represented in f64: its pose or size puts it beyond the
+    /// f64 range, or rounding collapses it ([`crate::mesh::TriMesh::check_f64`]).
+    #[error("{path}: the model's mesh cannot stand for its surface in f64: {source}")]
+    Degenerate {
+        /// File name.
+        path: String,
+        /// What is wrong with the mesh.
+        source: crate::mesh::MeshDefect,
+    },
     /// Mesh resolution out of range.
     #[error("{path}: mesh: {source}")]
     Mesh {
@@ -173,6 +182,21 @@ impl ModelFile {
         })?;
         let text = String::from_utf8_lossy(&bytes);
         Self::parse(&text, &name)
+    }
+
+    /// The model's closed triangle mesh on `grid` ([`NodeGrid::to_trimesh`]), refused as
+    /// [`ModelFileError::Degenerate`] (naming `path`) when it cannot stand for the surface in
+    /// f64 ([`crate::mesh::TriMesh::check_f64`]: a vertex not finite, or the shape collapsed by
+    /// rounding, as a unit sphere centred at 1e308 is, to one point). A model file may hold
+    /// such a model (every value is valid on its own); what is made of it is checked here.
+    pub fn checked_mesh(&self, grid: &NodeGrid, path: &str) -> Result<TriMesh, ModelFileError> {
+        let mesh = grid.to_trimesh(&self.model);
+        mesh.check_f64()
+            .map_err(|source| ModelFileError::Degenerate {
+                path: path.into(),
+                source,
+            })?;
+        Ok(mesh)
     }
 
     /// Pretty JSON text.

@@ -5,5 +5,5 @@ mod trimesh;
 pub mod walk;
 
 pub use grid::{vertex_normals, GridError, NodeGrid};
-pub use trimesh::TriMesh;
+pub use trimesh::{MeshDefect, TriMesh, F64_STEPS};
 pub use walk::{NodeGraph, WalkEnd};

@@ -2,6 +2,48 @@
 
 use nalgebra::Vector3;
 
+use crate::render::format_number;
+
+/// Distinct f64 rounding steps a mesh's bounding-box diagonal must span for
+/// [`TriMesh::check_f64`]: rounding moves a coordinate by at most half a step, so with 10 steps
+/// no vertex is off by more than 5 % of the mesh's size; with fewer its shape is lost to
+/// rounding. (The f32 formats `.stl` and `.glb` ask for 1000 f32 steps, since `.obj` and `.ply`
+/// store f64 instead; f64 has no wider format to fall back on, so only a lost shape is refused.)
+/// A unit sphere (diagonal 2√3) 1e15 from the origin spans 15.6 steps; 1e16 away its extent
+/// along the offset rounds away, and what is left spans 1.3.
+pub const F64_STEPS: f64 = 10.0;
+
+/// Why a mesh cannot stand for a surface in f64 ([`TriMesh::check_f64`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshDefect {
+    /// A vertex with a NaN or infinite coordinate: the surface reaches beyond the f64 range.
+    #[error("vertex {index} {vertex:?} is not finite: the surface reaches beyond the f64 range")]
+    NotFinite {
+        /// The vertex's index.
+        index: usize,
+        /// Its coordinates.
+        vertex: [f64; 3],
+    },
+    /// The vertices span fewer than [`F64_STEPS`] rounding steps: rounding has collapsed the
+    /// shape (to one point when `diagonal` is 0).
+    #[error(
+        "it is {} across at coordinates up to {}, fewer than {F64_STEPS} f64 rounding steps of \
+         {}: rounding has collapsed its shape",
+        format_number(*diagonal),
+        format_number(*largest),
+        format_number(*step)
+    )]
+    Collapsed {
+        /// The bounding-box diagonal.
+        diagonal: f64,
+        /// The largest |coordinate|.
+        largest: f64,
+        /// The f64 rounding step there.
+        step: f64,
+    },
+}
+
 /// An indexed triangle mesh in world coordinates.
 ///
 /// Faces are counter-clockwise seen from outside (right-hand rule gives the outward normal).
@@ -27,6 +69,47 @@ impl TriMesh {
             }
         }
         self.vertices.len() as i64 - edges.len() as i64 + self.faces.len() as i64
+    }
+
+    /// Whether the vertices can stand for a surface in f64: every coordinate finite, and the
+    /// bounding-box diagonal at least [`F64_STEPS`] f64 rounding steps at the largest
+    /// coordinate, `max(|c|·ε_f64, smallest subnormal)` (else rounding has collapsed the shape:
+    /// a unit sphere centred at (1e308, 1e308, 1e308) meshes to one point, one centred at
+    /// (1e16, 0, 0) to a handful of x values). An empty mesh passes.
+    pub fn check_f64(&self) -> Result<(), MeshDefect> {
+        if let Some((index, v)) = self
+            .vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.iter().all(|c| c.is_finite()))
+        {
+            return Err(MeshDefect::NotFinite {
+                index,
+                vertex: [v.x, v.y, v.z],
+            });
+        }
+        let Some(first) = self.vertices.first() else {
+            return Ok(());
+        };
+        let (lo, hi) = self
+            .vertices
+            .iter()
+            .fold((*first, *first), |(lo, hi), v| (lo.inf(v), hi.sup(v)));
+        let largest = lo.abs().max().max(hi.abs().max());
+        let step = (largest * f64::EPSILON).max(f64::from_bits(1));
+        // Half the diagonal, scaled so that it neither overflows (beyond f64::MAX) nor
+        // underflows (its squares below the smallest subnormal).
+        let d = hi / 2.0 - lo / 2.0;
+        let m = d.amax();
+        let half = if m > 0.0 { m * (d / m).norm() } else { 0.0 };
+        if half >= F64_STEPS / 2.0 * step {
+            return Ok(());
+        }
+        Err(MeshDefect::Collapsed {
+            diagonal: 2.0 * half,
+            largest,
+            step,
+        })
     }
 
     /// Signed enclosed volume (positive for a closed, outward-oriented mesh).

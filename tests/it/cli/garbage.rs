@@ -147,3 +147,28 @@ fn sample_noise_beyond_the_model_size_is_refused() {
     );
     assert_eq!(blendfit::io::read_cloud(&out).unwrap().cloud.len(), 2000);
 }
+
+#[test]
+fn a_model_whose_mesh_rounds_away_is_refused_by_mesh_sample_and_render() {
+    let d = gallery_in("garbage_far_model");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("sphere.json")).unwrap()).unwrap();
+    v["model"]["pose"]["center"] = serde_json::json!([1e308, 1e308, 1e308]);
+    let model = d.join("far.json");
+    std::fs::write(&model, v.to_string()).unwrap();
+    let m = model.to_str().unwrap();
+    // `mesh` used to write a mesh of copies of one point with exit 0.
+    for (cmd, file) in [
+        ("mesh", "far.obj"),
+        ("sample", "far.ply"),
+        ("render", "far.png"),
+    ] {
+        let out = d.join(file);
+        let e = refused(&[cmd, m, "-o", out.to_str().unwrap()], &out);
+        assert!(
+            e.contains("far.json: the model's mesh cannot stand for its surface in f64")
+                && e.contains("rounding has collapsed its shape"),
+            "{cmd}: {e}"
+        );
+    }
+}

@@ -193,3 +193,73 @@ fn every_written_cloud_format_reads_back_bit_identical() {
         assert!(!path.exists());
     }
 }
+
+/// The gallery's unit sphere as a model file, moved to `center` and scaled to `radius`.
+fn sphere_file(center: [f64; 3], radius: f64) -> ModelFile {
+    use blendfit::primitive::{Primitive, Superellipsoid};
+    let mut m =
+        blendfit::model::Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(radius)));
+    m.pose.center = center;
+    let f = ModelFile::new(m, Default::default());
+    // Every value is valid on its own: the file reads.
+    ModelFile::parse(&f.to_json(), "m.json").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn a_model_whose_mesh_is_not_finite_or_rounds_away_is_a_typed_error() {
+    use blendfit::io::model_file::ModelFileError;
+    use blendfit::mesh::MeshDefect;
+    let mesh = |f: &ModelFile| f.checked_mesh(&f.grid().unwrap(), "m.json");
+    // Centred at 1e308 (the f64 step there is 2.2e292) every vertex is the same point: it
+    // used to be written as 242 copies of it.
+    let far = sphere_file([1e308; 3], 1.0);
+    match mesh(&far) {
+        Err(ModelFileError::Degenerate {
+            ref path,
+            source:
+                MeshDefect::Collapsed {
+                    diagonal,
+                    largest,
+                    step,
+                },
+        }) => {
+            assert_eq!(path, "m.json");
+            assert_eq!((diagonal, largest), (0.0, 1e308));
+            assert_eq!(step, 1e308 * f64::EPSILON);
+        }
+        r => panic!("{:?}", r.map(|m| m.vertices.len())),
+    }
+    let e = mesh(&far).unwrap_err().to_string();
+    assert!(
+        e.starts_with(
+            "m.json: the model's mesh cannot stand for its surface in f64: it is 0 across"
+        ) && e.contains("rounding has collapsed its shape"),
+        "{e}"
+    );
+    // At 1e16 (step 2.2) the extent along x rounds away and 2.83 is left: 1.3 steps.
+    assert!(matches!(
+        mesh(&sphere_file([1e16, 0.0, 0.0], 1.0)),
+        Err(ModelFileError::Degenerate {
+            source: MeshDefect::Collapsed { .. },
+            ..
+        })
+    ));
+    // At 1e15 (step 0.22) the sphere spans 15.6 steps: written, each vertex within 0.11.
+    let near = mesh(&sphere_file([1e15, 0.0, 0.0], 1.0)).unwrap();
+    let exact = mesh(&sphere_file([0.0; 3], 1.0)).unwrap();
+    for (a, b) in near.vertices.iter().zip(&exact.vertices) {
+        assert!((a - nalgebra::Vector3::new(1e15, 0.0, 0.0) - b).amax() <= 0.125);
+    }
+    // Tiny is fine while it spans subnormal steps: radius 1e-300 at the origin.
+    if let Err(e) = mesh(&sphere_file([0.0; 3], 1e-300)) {
+        panic!("{e}")
+    }
+    // Its far side, 1.75e308 + 1e307, is beyond f64::MAX: a vertex at infinity.
+    match mesh(&sphere_file([1.75e308, 0.0, 0.0], 1e307)) {
+        Err(ModelFileError::Degenerate {
+            source: MeshDefect::NotFinite { vertex, .. },
+            ..
+        }) => assert_eq!(vertex[0], f64::INFINITY),
+        r => panic!("{:?}", r.map(|m| m.vertices.len())),
+    }
+}
