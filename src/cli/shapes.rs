@@ -1,10 +1,10 @@
 //! `mesh`, `sample`, `gallery`.
 
 use super::{check_folder_files, check_paths, ensure_dir, parse_res, parse_vec3};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
-use blendfit::io::{write_cloud_ply, write_mesh, write_text};
+use blendfit::io::{write_cloud, write_mesh, write_text, CloudFormat};
 use blendfit::mesh::{NodeGrid, GALLERY_RESOLUTION};
 use blendfit::synth;
 use clap::Args;
@@ -31,16 +31,19 @@ pub struct MeshArgs {
 pub struct SampleArgs {
     /// Model file (JSON).
     model: PathBuf,
-    /// Output point cloud (.ply).
+    /// Output point cloud: .ply (binary, f64), .pcd (binary, f64), .xyz or .txt (x y z lines),
+    /// .csv (x,y,z lines) or .obj (v lines).
     #[arg(short, long)]
     output: PathBuf,
-    /// Number of points.
-    #[arg(long, default_value_t = 2000)]
-    points: usize,
+    /// Number of points, 1 to 100 million.
+    #[arg(long, default_value_t = 2000,
+          value_parser = clap::value_parser!(u64).range(1..=synth::MAX_SAMPLES as u64))]
+    points: u64,
     /// Scanner direction (where the scanner is, seen from the object): first hits only.
     #[arg(long)]
     view: Option<String>,
-    /// Gaussian noise standard deviation, in model units.
+    /// Gaussian noise standard deviation, in model units: at most the model's size (the
+    /// diagonal of its bounding box).
     #[arg(long, default_value_t = 0.0)]
     noise: f64,
     /// Random seed.
@@ -72,7 +75,7 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
     let grid = f
         .grid()
         .with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
-    let mesh = grid.to_trimesh(&f.model);
+    let mesh = f.checked_mesh(&grid, &a.model.display().to_string())?;
     write_mesh(&a.output, &mesh, a.force)?;
     eprintln!(
         "wrote {} ({} vertices, {} triangles, genus {})",
@@ -86,20 +89,31 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 
 pub fn sample(a: SampleArgs) -> Result<()> {
     check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
+    CloudFormat::for_writing(&a.output)?;
     let f = ModelFile::read(&a.model)?;
+    f.checked_mesh(&f.grid()?, &a.model.display().to_string())?;
+    let n = a.points as usize; // 1 ..= MAX_SAMPLES (clap's range)
     let samples = match &a.view {
-        Some(v) => synth::sample_view(
-            &f.model,
-            a.points,
-            parse_vec3(v).context("--view")?,
-            a.noise,
-            a.seed,
-        )?,
-        None => synth::sample_surface(&f.model, a.points, a.noise, a.seed)?,
-    };
-    let (cloud, _) =
+        Some(v) => {
+            let view = parse_vec3(v).context("--view")?;
+            synth::sample_view(&f.model, n, view, a.noise, a.seed)
+        }
+        None => synth::sample_surface(&f.model, n, a.noise, a.seed),
+    }
+    .with_context(|| format!("sampling {}", a.model.display()))?;
+    // Never fewer points than asked without a word: an error, so that a script that checks
+    // only the exit status cannot go on with a smaller scan (the samplers' points are finite).
+    let (cloud, dropped) =
         PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
-    write_cloud_ply(&a.output, &cloud, a.force)?;
+    if cloud.len() < n {
+        bail!(
+            "sampling {}: only {} of the {n} points asked for ({dropped} not finite; a view's \
+             rays are given up after 200 per point asked for); nothing written",
+            a.model.display(),
+            cloud.len()
+        );
+    }
+    write_cloud(&a.output, &cloud, a.force)?;
     eprintln!("wrote {} ({} points)", a.output.display(), cloud.len());
     Ok(())
 }

@@ -34,7 +34,7 @@ fn scans_in(d: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for (shape, file) in [
         ("sphere", "scans/a.ply"),
-        ("box", "scans/b.ply"),
+        ("box", "scans/b.xyz"),
         ("bullet", "scans/more/a.ply"),
     ] {
         let p = d.join(file);
