@@ -1,4 +1,4 @@
-//! Small numerical building blocks: signed powers and quadrant-exact angles.
+//! Small numerical building blocks: signed powers, quadrant-exact angles, robust statistics.
 
 pub mod angle;
 pub mod spow;
