@@ -650,6 +650,9 @@ fn blendfit_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .copied()
             .collect::<Vec<_>>(),
     )?;
+    // The scan extensions fit_file reads, from the library (so a new reader shows up here).
+    let exts: Vec<&str> = blendfit::io::CLOUD_EXTENSIONS.split(", ").collect();
+    m.add("CLOUD_EXTENSIONS", exts)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
