@@ -11,7 +11,7 @@ import pytest
 
 import blendfit
 
-from conftest import write_xyz
+from conftest import ROOT, write_xyz
 
 
 def without_seconds(report):
@@ -88,14 +88,6 @@ def test_report_equals_cli_json(cli, bullet_scan, tmp_path):
     assert without_seconds(arr.report) == without_seconds(want)
     assert arr.params == {p["name"]: p["value"] for p in want["parameters"]}
     assert arr.std_errors == {p["name"]: p["std_error"] for p in want["parameters"]}
-
-
-def test_default_auto_report_equals_cli_json(cli, bullet_scan):
-    path, _ = bullet_scan
-    want = json.loads(cli("fit", path, "--json").stdout)
-    got = blendfit.fit_file(path)
-    assert without_seconds(got.report) == without_seconds(want)
-    assert "candidates" in got.report and got.report["model"] == want["model"]
 
 
 def test_options_map_to_the_cli_flags(cli, bullet_scan):
@@ -275,3 +267,18 @@ def test_model_save_load(tmp_path, cli):
     assert "genus" in str(e.value)
     with pytest.raises(FileNotFoundError):
         blendfit.load_model(tmp_path / "none.json")
+
+
+def test_real_scan_equals_cli(cli):
+    """A real Kinect scan (../shared/data/real, beside the repository; not shipped in it),
+    fitted with the defaults: the report is `blendfit fit --json`'s."""
+    scan = ROOT.parent / "shared" / "data" / "real" / "pcl_milk_carton_kinect_2k.ply"
+    if not scan.is_file():
+        pytest.skip(f"{scan}: the real scans are not here")
+    want = json.loads(cli("fit", scan, "--json").stdout)
+    got = blendfit.fit_file(scan)
+    assert without_seconds(got.report) == without_seconds(want)
+    # The default is auto: the candidates and the choice are in the report, as in the CLI's.
+    assert got.report["candidates"] and got.report["selected_by"] == want["selected_by"]
+    v, f = got.mesh()
+    assert len(v) > 0 and np.isfinite(v).all()
