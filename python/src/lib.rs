@@ -257,13 +257,16 @@ fn run_fit(
     Ok(r)
 }
 
+/// A mesh as NumPy arrays: vertices (m×3 float64), faces (k×3 int64, vertex indices).
+type MeshArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>);
+
 /// Vertices (m×3 float64) and faces (k×3 int64) of `model` on an nu×nv node mesh.
 fn mesh_arrays<'py>(
     py: Python<'py>,
     model: &blendfit::model::Model,
     nu: usize,
     nv: usize,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
+) -> PyResult<MeshArrays<'py>> {
     let grid = NodeGrid::new(nu, nv, model.genus).map_err(|e| value_error(message(&e)))?;
     let mesh = py.detach(|| grid.to_trimesh(model));
     let v: Vec<f64> = mesh.vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
@@ -347,7 +350,7 @@ impl PyModel {
         py: Python<'py>,
         nu: Option<usize>,
         nv: Option<usize>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
+    ) -> PyResult<MeshArrays<'py>> {
         let nu = nu.unwrap_or(self.file.mesh.nu);
         let nv = nv.unwrap_or(self.file.mesh.nv);
         mesh_arrays(py, &self.file.model, nu, nv)
@@ -423,12 +426,7 @@ impl PyFitResult {
     /// `(vertices (m×3 float64), faces (k×3 int64))` of the fitted surface on an nu×nv node
     /// mesh (65×65 as `blendfit fit --mesh` writes).
     #[pyo3(signature = (nu = OUTPUT_MESH.0, nv = OUTPUT_MESH.1))]
-    fn mesh<'py>(
-        &self,
-        py: Python<'py>,
-        nu: usize,
-        nv: usize,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
+    fn mesh<'py>(&self, py: Python<'py>, nu: usize, nv: usize) -> PyResult<MeshArrays<'py>> {
         mesh_arrays(py, &self.result.model, nu, nv)
     }
 
