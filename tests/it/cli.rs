@@ -31,6 +31,24 @@ fn gallery_in(name: &str) -> PathBuf {
     d
 }
 
+/// A scratch folder with the gallery and a noise-free scan `p.ply` of `points` points of its
+/// `shape`; returns the folder and the scan's path.
+fn gallery_scan(name: &str, shape: &str, points: &str) -> (PathBuf, String) {
+    let d = gallery_in(name);
+    let pts = d.join("p.ply").to_str().unwrap().to_string();
+    let model = d.join(format!("{shape}.json"));
+    let s = run(&[
+        "sample",
+        model.to_str().unwrap(),
+        "-o",
+        &pts,
+        "--points",
+        points,
+    ]);
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    (d, pts)
+}
+
 #[test]
 fn gallery_mesh_sample_fit_json_round_trip() {
     let d = gallery_in("round_trip");
@@ -568,18 +586,7 @@ fn completions_man_page_and_short_quiet() {
         "{text}"
     );
     assert!(text.contains("batch"));
-    let d = gallery_in("short_quiet");
-    let ds = d.to_str().unwrap();
-    let pts = format!("{ds}/p.ply");
-    let s = run(&[
-        "sample",
-        &format!("{ds}/sphere.json"),
-        "-o",
-        &pts,
-        "--points",
-        "300",
-    ]);
-    assert!(s.status.success());
+    let (_, pts) = gallery_scan("short_quiet", "sphere", "300");
     let out = run(&["fit", &pts, "--model", "se", "-q"]);
     assert!(
         out.status.success(),
@@ -598,18 +605,8 @@ fn model_values_are_listed_and_se_bend_is_se_with_bending() {
     for v in ["se+se", "se+st", "se+bend", "auto", "dynamics", "cauchy"] {
         assert!(text.contains(v), "help lists {v}");
     }
-    let d = gallery_in("se_bend");
+    let (d, pts) = gallery_scan("se_bend", "bent", "400");
     let ds = d.to_str().unwrap();
-    let pts = format!("{ds}/p.ply");
-    let s = run(&[
-        "sample",
-        &format!("{ds}/bent.json"),
-        "-o",
-        &pts,
-        "--points",
-        "400",
-    ]);
-    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
     let (a, b) = (format!("{ds}/a.json"), format!("{ds}/b.json"));
     let one = run(&["fit", &pts, "--model", "se+bend", "--save", &a, "-q"]);
     assert!(
@@ -633,18 +630,8 @@ fn model_values_are_listed_and_se_bend_is_se_with_bending() {
 /// `sha256sum` prints) and how well (the report's RMS), and `mesh` still reads the file.
 #[test]
 fn saved_model_records_its_input_and_fit_quality() {
-    let d = gallery_in("provenance");
+    let (d, pts) = gallery_scan("provenance", "sphere", "300");
     let ds = d.to_str().unwrap();
-    let pts = format!("{ds}/p.ply");
-    let s = run(&[
-        "sample",
-        &format!("{ds}/sphere.json"),
-        "-o",
-        &pts,
-        "--points",
-        "300",
-    ]);
-    assert!(s.status.success());
     let save = format!("{ds}/fit.json");
     let out = run(&["fit", &pts, "--model", "se", "--save", &save, "--json"]);
     assert!(
