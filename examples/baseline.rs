@@ -49,6 +49,14 @@ fn main() {
     let g = |n: &str| by_name(n).expect("gallery model");
     let d = FitOptions::DEFAULT;
     let torus = g("torus");
+    // The paper's torus experiment: L = 3, a 16 × 12 mesh.
+    let torus_opts = d
+        .clone()
+        .with_model(ModelKind::SeSt)
+        .with_knots(3)
+        .unwrap()
+        .with_grid(16, 12)
+        .unwrap();
     let cases: Vec<(&str, PointCloud, FitOptions)> = vec![
         (
             "sphere se",
@@ -68,22 +76,12 @@ fn main() {
         (
             "torus se+st (genus 0 -> 1)",
             scan(&torus, 1500, None, 0.005, 11),
-            d.clone()
-                .with_model(ModelKind::SeSt)
-                .with_knots(3)
-                .unwrap()
-                .with_grid(16, 12)
-                .unwrap(),
+            torus_opts.clone(),
         ),
         (
             "torus one view se+st (hole trial)",
             scan(&torus, 1500, Some([0.4, 0.2, 1.0]), 0.005, 11),
-            d.clone()
-                .with_model(ModelKind::SeSt)
-                .with_knots(3)
-                .unwrap()
-                .with_grid(16, 12)
-                .unwrap(),
+            torus_opts.clone(),
         ),
         (
             "box one view auto",
