@@ -17,6 +17,8 @@
 
 pub(crate) mod clutter;
 pub(crate) mod correspond;
+mod error;
+pub mod extent;
 mod fitter;
 pub(crate) mod genus;
 pub(crate) mod init;
@@ -35,6 +37,7 @@ pub(crate) mod view;
 
 pub use crate::cloud::bbox_diagonal;
 pub use crate::query::surface::{surface_distances, surface_rms};
+pub use error::FitError;
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver};
 pub use prepare::{COMPARE_MAX, SUBSET_MAX};
 pub use report::{FitReport, StopReason, TraceRecord};
@@ -57,24 +60,6 @@ pub const A_MIN: f64 = 1e-3;
 /// support it; without the bound a cluttered scan can grow a huge flat side through a table.
 pub const A_MAX: f64 = 10.0;
 
-/// Why a fit could not run.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum FitError {
-    /// Fewer than [`MIN_POINTS`] valid points.
-    #[error("{got} valid points; a fit needs at least {MIN_POINTS}")]
-    TooFewPoints {
-        /// Valid points given.
-        got: usize,
-    },
-    /// All points coincide (zero extent) or coordinates overflow.
-    #[error("the points have no extent (all identical) or overflow f64")]
-    Degenerate,
-    /// The starting model of [`refit`] is invalid.
-    #[error("starting model: {0}")]
-    BadModel(String),
-}
-
 /// Fits `cloud` with `opts`. Deterministic for a given input and seed.
 pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
     // The whole fit runs on a thread of the rayon pool: its many small parallel loops are then
@@ -88,6 +73,21 @@ fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitErro
         return Err(FitError::TooFewPoints { got: cloud.len() });
     }
     let start = Instant::now();
+    // Data far from the origin are moved to it first, and data a fit cannot work with are
+    // refused (`extent`).
+    let shift = extent::centring_shift(cloud.points());
+    let centred;
+    let cloud = match shift {
+        Some(t) => {
+            centred = PointCloud::from_points_dropping_nonfinite(
+                cloud.points().iter().map(|p| p - t).collect(),
+            )
+            .0;
+            &centred
+        }
+        None => cloud,
+    };
+    extent::check(cloud.points())?;
     let (kept, n_plane, n_sparse) = prepare::set_clutter_aside(cloud, opts);
     let cloud = &kept;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
@@ -103,5 +103,9 @@ fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitErro
         plane: n_plane,
         sparse: n_sparse,
     };
-    Ok(result::build(fitted, set_aside, selection, start))
+    let mut r = result::build(fitted, set_aside, selection, start);
+    if let Some(t) = shift {
+        r.translate(t);
+    }
+    Ok(r)
 }

@@ -2,7 +2,7 @@
 //! frame, the candidate subset, the k-d tree, the noise floor and the comparison set.
 
 use super::init::Normalization;
-use super::{clutter, restart, view, FitOptions, MIN_POINTS};
+use super::{clutter, extent, restart, view, FitOptions, MIN_POINTS};
 use crate::cloud::PointCloud;
 use crate::math::Vec3;
 use crate::query::nearest::PointIndex;
@@ -39,8 +39,8 @@ pub(crate) fn set_clutter_aside(
 }
 
 /// Removes the points that `mask` marks, unless fewer than [`MIN_POINTS`] would remain or what
-/// remains has no extent (a cloud of four distinct points, three of them taken for a plane);
-/// returns how many were removed.
+/// remains could not be fitted ([`extent::check`]: e.g. a few distinct points left beside a
+/// plane); returns how many were removed.
 fn set_aside(points: &mut Vec<Vec3>, mask: Option<Vec<bool>>) -> usize {
     let Some(mask) = mask else { return 0 };
     let n = mask.iter().filter(|x| **x).count();
@@ -53,7 +53,7 @@ fn set_aside(points: &mut Vec<Vec3>, mask: Option<Vec<bool>>) -> usize {
         .filter(|(_, &m)| !m)
         .map(|(p, _)| *p)
         .collect();
-    if Normalization::of(&kept).is_none() {
+    if extent::check(&kept).is_err() {
         return 0;
     }
     *points = kept;
@@ -210,4 +210,37 @@ fn sample_indices(n: usize, k: usize, seed: u64) -> Vec<usize> {
     idx.truncate(k);
     idx.sort_unstable();
     idx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane of 300 distinct points with three distinct points (40 copies each) above it: the
+    /// support-plane rule marks exactly the plane, but what would remain (three distinct points)
+    /// could not be fitted, so nothing is set aside.
+    #[test]
+    fn a_support_plane_is_kept_when_what_remains_could_not_be_fitted() {
+        let mut pts: Vec<Vec3> = (0..300)
+            .map(|i| {
+                Vec3::new(
+                    (i % 20) as f64 * 0.2 - 2.0,
+                    (i / 20) as f64 * 0.27 - 2.0,
+                    0.0,
+                )
+            })
+            .collect();
+        for top in [
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(0.2, 0.1, 0.8),
+            Vec3::new(-0.1, 0.2, 0.6),
+        ] {
+            pts.extend(std::iter::repeat_n(top, 40));
+        }
+        let mask = clutter::support_plane(&pts, 0).expect("a support plane");
+        assert!(mask[..300].iter().all(|m| *m) && !mask[300..].iter().any(|m| *m));
+        let mut kept = pts.clone();
+        assert_eq!(set_aside(&mut kept, Some(mask)), 0);
+        assert_eq!(kept, pts);
+    }
 }

@@ -38,6 +38,23 @@ impl FitResult {
     pub fn mesh_at(&self, nu: usize, nv: usize) -> Result<TriMesh, GridError> {
         Ok(NodeGrid::new(nu, nv, self.grid.genus())?.to_trimesh(&self.model))
     }
+
+    /// Moves a fit made on data translated by −`t` back by `t` ([`super::extent::centring_shift`]):
+    /// the model's centre, the report's `center.*` parameters and every trace record's (the
+    /// centre comes first in every layout, [`Model::param_names`]). Every other figure is
+    /// translation-invariant.
+    pub(crate) fn translate(&mut self, t: crate::math::Vec3) {
+        self.model.pose.center = (self.model.pose.c() + t).into();
+        for (p, x) in self.report.parameters.iter_mut().zip(t.iter()) {
+            debug_assert!(p.name.starts_with("center."));
+            p.value += x;
+        }
+        for rec in &mut self.trace {
+            for (q, x) in rec.params.iter_mut().zip(t.iter()) {
+                *q += x;
+            }
+        }
+    }
 }
 
 /// How a fitted model and its data cover each other (input units).

@@ -32,10 +32,22 @@ pub fn refit(
     initial
         .check()
         .map_err(|e| FitError::BadModel(e.to_string()))?;
+    // As in `fit`: data far from the origin are moved to it (with the model), then checked.
+    let shift = super::extent::centring_shift(cloud.points());
+    let centred;
+    let (cloud, initial) = match shift {
+        Some(t) => {
+            let pts = cloud.points().iter().map(|p| p - t).collect();
+            centred = PointCloud::from_points_dropping_nonfinite(pts).0;
+            (&centred, init::scale_model(initial, 1.0, -t))
+        }
+        None => (cloud, initial.clone()),
+    };
+    super::extent::check(cloud.points())?;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let start = Instant::now();
     let data = DataSet::new(cloud.points().iter().map(|p| norm.forward(p)).collect());
-    let model = init::scale_model(initial, 1.0 / norm.scale, -norm.centroid / norm.scale);
+    let model = init::scale_model(&initial, 1.0 / norm.scale, -norm.centroid / norm.scale);
     let kind = match &model.shape {
         Shape::Single { .. } => ModelKind::Se,
         Shape::Blend {
@@ -50,7 +62,11 @@ pub fn refit(
     f.genus_state.node_pull = false;
     f.run_stage(Stage::Final, &data, StageSet::All);
     let fitted = f.finish(cloud, &data, norm, kind);
-    Ok(result::build(fitted, SetAside::default(), None, start))
+    let mut r = result::build(fitted, SetAside::default(), None, start);
+    if let Some(t) = shift {
+        r.translate(t);
+    }
+    Ok(r)
 }
 
 /// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on

@@ -27,37 +27,127 @@ fn too_few_and_identical_points_are_typed_errors() {
     ));
 }
 
-/// Four distinct points, 50 copies each: three of them lie on a plane that the support-plane
-/// rule would set aside, which would leave one point (50 copies) with no extent. The plane is
-/// kept instead, and the cloud is fitted (before: `FitError::Degenerate`, "all identical").
+/// A plane of 300 distinct points with three distinct points (40 copies each) above it: the
+/// support-plane rule would set the plane aside and leave three distinct points, which no fit
+/// can work with (`fit::extent::check`). The plane is kept instead, and the cloud is fitted
+/// (before: the plane was set aside and three points "fitted").
 #[test]
-fn a_support_plane_is_not_set_aside_when_what_remains_has_no_extent() {
-    let corners = [
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(1.0, 0.0, 0.0),
-        Vector3::new(0.0, 1.0, 0.0),
-        Vector3::new(0.3, 0.3, 1.0),
-    ];
-    let c = cloud(
-        corners
-            .iter()
-            .flat_map(|p| std::iter::repeat_n(*p, 50))
-            .collect(),
-    );
-    let r = fit(&c, &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
+fn a_support_plane_is_not_set_aside_when_what_remains_could_not_be_fitted() {
+    let mut pts: Vec<Vector3<f64>> = (0..300)
+        .map(|i| {
+            Vector3::new(
+                (i % 20) as f64 * 0.2 - 2.0,
+                (i / 20) as f64 * 0.27 - 2.0,
+                0.0,
+            )
+        })
+        .collect();
+    for top in [
+        Vector3::new(0.0, 0.0, 1.0),
+        Vector3::new(0.2, 0.1, 0.8),
+        Vector3::new(-0.1, 0.2, 0.6),
+    ] {
+        pts.extend(std::iter::repeat_n(top, 40));
+    }
+    // (That the plane is one by the support-plane rule itself: `fit::prepare`'s unit test.)
+    let r = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
     assert_eq!(r.report.support_plane, 0);
     assert!(r.report.rms.is_finite());
 }
 
+/// Data that do not determine a model are typed errors that say what is wrong (before: each
+/// was fitted and reported "converged", e.g. two points for sizes 0.04, 0.22 and 3.1).
 #[test]
-fn planar_collinear_huge_and_tiny_clouds_give_finite_constrained_fits() {
+fn too_few_distinct_points_and_flat_clouds_are_typed_errors() {
+    let o = FitOptions::DEFAULT.with_model(ModelKind::Se);
+    let two: Vec<_> = (0..2000)
+        .map(|i| Vector3::new(1.0, 2.0, 3.0) + Vector3::new(0.3, -1.0, 2.0) * (i % 2) as f64)
+        .collect();
+    let e = fit(&cloud(two), &o).unwrap_err();
+    assert!(
+        matches!(e, FitError::TooFewDistinct { distinct: 2, .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().starts_with("2 distinct points"), "{e}");
+
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    // A plane through the origin, tilted (not an axis plane), and a line.
+    let (u, v) = (Vector3::new(1.0, 0.5, -0.3), Vector3::new(-0.2, 1.0, 0.7));
     let planar: Vec<_> = (0..300)
-        .map(|_| Vector3::new(r.random_range(-1.0..1.0), r.random_range(-1.0..1.0), 0.0))
+        .map(|_| u * r.random_range(-1.0..1.0) + v * r.random_range(-1.0..1.0))
         .collect();
     let line: Vec<_> = (0..300)
-        .map(|i| Vector3::new(i as f64, 2.0 * i as f64, 0.0))
+        .map(|i| Vector3::new(i as f64, 2.0 * i as f64, 0.5 * i as f64 + 7.0))
         .collect();
+    for (name, pts, dims) in [("planar", planar, 2), ("collinear", line, 1)] {
+        let e = fit(&cloud(pts), &o).unwrap_err();
+        let FitError::Flat {
+            dimensions,
+            spread,
+            extent,
+            tolerance,
+        } = e
+        else {
+            panic!("{name}: {e:?}");
+        };
+        assert_eq!(dimensions, dims, "{name}");
+        assert!(
+            spread <= tolerance && tolerance < 1e-9 * extent,
+            "{name}: {e}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains(&format!("span {dims} dimension(s)")) && msg.contains("extent"),
+            "{name}: {msg}"
+        );
+    }
+}
+
+/// A unit sphere 1e15 from the origin (coordinates rounded to 0.125 there) is fitted after its
+/// data are centred (before: refused as "no extent (all identical) or overflow f64"). The
+/// rounding is noise of RMS 0.125/√12 ≈ 0.036 per coordinate, so the radius is within 0.1.
+#[test]
+fn a_unit_sphere_far_from_the_origin_is_fitted() {
+    let offset = Vector3::new(1e15, -1e15, 1e15);
+    let sphere = scan(&by_name("sphere").unwrap(), 2000, None, 0.0, 3);
+    let far: Vec<_> = sphere.points().iter().map(|p| p + offset).collect();
+    let r = fit(&cloud(far), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
+    let q = r.model.params();
+    let names = r.model.param_names();
+    for (n, x) in names.iter().zip(&q) {
+        if n.ends_with(".a1") || n.ends_with(".a2") || n.ends_with(".a3") {
+            assert!((x - 1.0).abs() < 0.1, "{n} = {x}");
+        }
+    }
+    assert!(
+        (r.model.pose.c() - offset).amax() < 0.1,
+        "{:?}",
+        r.model.pose.c()
+    );
+    let centre: Vec<f64> = r.report.parameters[..3].iter().map(|p| p.value).collect();
+    assert_eq!(centre, r.model.pose.center.to_vec());
+    assert!(r.report.rms < 0.1, "rms {}", r.report.rms);
+}
+
+/// Extents the fit cannot square in f64 are refused with what goes wrong (before: "no extent
+/// (all identical) or overflow f64", for a sphere that has an extent and overflows nothing).
+#[test]
+fn spheres_too_small_or_too_large_for_f64_squares_get_a_true_message() {
+    let sphere = scan(&by_name("sphere").unwrap(), 500, None, 0.0, 1);
+    for (scale, word) in [(1e-300, "underflow"), (1e200, "overflow")] {
+        let pts: Vec<_> = sphere.points().iter().map(|p| p * scale).collect();
+        let e = fit(&cloud(pts), &FitOptions::DEFAULT).unwrap_err();
+        let FitError::ExtentOutOfRange { extent } = e else {
+            panic!("{scale}: {e:?}");
+        };
+        // The longest side of the bounding box of a unit sphere's samples: just under 2.
+        assert!(extent > 1.9 * scale && extent <= 2.0 * scale, "{extent}");
+        assert!(e.to_string().contains(word), "{e}");
+    }
+}
+
+#[test]
+fn huge_tiny_and_doubled_clouds_give_finite_constrained_fits() {
     let sphere = scan(&by_name("sphere").unwrap(), 500, None, 0.0, 1);
     let huge: Vec<_> = sphere
         .points()
@@ -67,8 +157,6 @@ fn planar_collinear_huge_and_tiny_clouds_give_finite_constrained_fits() {
     let tiny: Vec<_> = sphere.points().iter().map(|p| p * 1e-9).collect();
     let doubled: Vec<_> = sphere.points().iter().flat_map(|p| [*p, *p]).collect();
     for (name, pts) in [
-        ("planar", planar),
-        ("collinear", line),
         ("huge", huge),
         ("tiny", tiny),
         ("every point twice", doubled),
@@ -161,7 +249,7 @@ proptest! {
                 prop_assert!(r.model.params().iter().all(|x| x.is_finite()));
                 prop_assert!(r.model.check().is_ok());
             }
-            Err(FitError::TooFewPoints { .. }) | Err(FitError::Degenerate) => {}
+            Err(FitError::TooFewPoints { .. } | FitError::Degenerate | FitError::TooFewDistinct { .. } | FitError::Flat { .. }) => {}
             Err(e) => prop_assert!(false, "unexpected error {e}"),
         }
     }
