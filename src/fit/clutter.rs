@@ -9,7 +9,12 @@
 //! 3. it reaches beyond the object: at least half of its points lie outside the object's
 //!    footprint (the disc around the object's projection onto the plane, radius 1.1 × its
 //!    largest distance). A face of a box or the flat of a plate lies inside its own object's
-//!    footprint, so it is kept.
+//!    footprint, so it is kept;
+//! 4. its points are planar ([`is_thin`]): their RMS distance from their least-squares plane is
+//!    at most [`THIN`] times their RMS spread along the narrower in-plane axis. The slab of
+//!    half-width τ can hold a whole compact object when τ is large, as it is on a wide scene
+//!    (measured: of two unit spheres 200 apart, τ = 1.0 held one whole sphere, which was set
+//!    aside as a "plane").
 
 use crate::math::Vec3;
 use rand::{Rng, SeedableRng};
@@ -24,6 +29,13 @@ pub const MIN_FRACTION: f64 = 0.08;
 pub const MAX_FRACTION: f64 = 0.8;
 /// RANSAC hypotheses.
 pub const TRIES: usize = 300;
+/// A support plane's points are at most this thick relative to their width ([`is_thin`]): 0.2.
+/// A compact object held whole by the slab is about as thick as it is wide (a ball: 1); a plane
+/// is as thick as its noise, at most τ/√3 even for points that fill the slab, while it reaches
+/// beyond the object's footprint, many τ wide (the table of the fit's robustness test, 3.6
+/// wide with noise of RMS 0.005: about 0.005/(3.6/√12) ≈ 0.005). The factor 5 from a ball leaves
+/// room for flattened objects lying in the slab.
+pub const THIN: f64 = 0.2;
 
 /// The mask of support-plane points (`true` = clutter), or `None` when there is no such plane.
 pub fn support_plane(points: &[Vec3], seed: u64) -> Option<Vec<bool>> {
@@ -120,7 +132,16 @@ fn supports(points: &[Vec3], mut nrm: Vec3, mut off: f64, tol: f64) -> Option<Ve
         .iter()
         .filter(|p| (flat(p) - centre).norm() > reach)
         .count();
-    (outside * 2 >= plane.len()).then_some(on)
+    (outside * 2 >= plane.len() && is_thin(&plane)).then_some(on)
+}
+
+/// Criterion 4: whether `points` are planar: the RMS spread along their axis of least variance
+/// (their RMS distance from their least-squares plane) is at most [`THIN`] times the RMS spread
+/// along their middle axis (the narrower of the plane's two directions).
+fn is_thin(points: &[&Vec3]) -> bool {
+    let pts: Vec<Vec3> = points.iter().map(|p| **p).collect();
+    let (_, sd) = super::init::principal_axes(&pts);
+    sd[2] <= THIN * sd[1]
 }
 
 /// Neighbours in the sparse-point test.
@@ -208,6 +229,33 @@ mod tests {
             support_plane(&sphere_pts(1000, &mut r), 0).is_none(),
             "a ball alone has no plane"
         );
+    }
+
+    /// Two unit spheres 200 apart: the inlier slab (τ = 0.005 × 202 ≈ 1.0) holds one whole
+    /// sphere, which is on one side of the plane through it and beyond the other's footprint
+    /// (criteria 1–3); it is not planar (criterion 4). Before: one sphere was set aside.
+    #[test]
+    fn of_two_spheres_far_apart_neither_is_a_plane() {
+        let mut r = ChaCha8Rng::seed_from_u64(3);
+        let mut pts = sphere_pts(1000, &mut r);
+        let far: Vec<Vec3> = sphere_pts(1000, &mut r)
+            .into_iter()
+            .map(|p| p + Vec3::new(100.0, 0.0, 0.0))
+            .collect();
+        pts.extend(far);
+        let pts: Vec<Vec3> = pts.iter().map(|p| p * 2.0).collect(); // radius 1, 200 apart
+        let tol = TOL * crate::fit::bbox_diagonal(&pts);
+        assert!(tol > 1.0, "the slab holds a whole sphere: τ = {tol}");
+        assert!(support_plane(&pts, 0).is_none());
+        // The whole sphere passes criteria 2 and 3 through its centre's plane; only 4 refuses it.
+        let (nrm, off) = (Vec3::x(), 0.0);
+        let on: Vec<bool> = pts
+            .iter()
+            .map(|p| (nrm.dot(p) - off).abs() <= tol)
+            .collect();
+        assert!(on[..1000].iter().all(|o| *o) && !on[1000..].iter().any(|o| *o));
+        let ball: Vec<&Vec3> = pts[..1000].iter().collect();
+        assert!(!is_thin(&ball));
     }
 
     #[test]
