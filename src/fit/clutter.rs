@@ -37,17 +37,30 @@ pub const TRIES: usize = 300;
 /// room for flattened objects lying in the slab.
 pub const THIN: f64 = 0.2;
 
+/// A search that a time limit ended before it finished (its partial answer is not used).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Stopped;
+
 /// The mask of support-plane points (`true` = clutter), or `None` when there is no such plane.
-pub fn support_plane(points: &[Vec3], seed: u64) -> Option<Vec<bool>> {
+/// `stop` is asked before each RANSAC hypothesis (each costs one pass over the points); the
+/// search ends with [`Stopped`] when it says so.
+pub fn support_plane(
+    points: &[Vec3],
+    seed: u64,
+    stop: impl Fn() -> bool,
+) -> Result<Option<Vec<bool>>, Stopped> {
     let n = points.len();
     if n < 30 {
-        return None;
+        return Ok(None);
     }
     let diag = crate::cloud::bbox_diagonal(points);
     let tol = TOL * diag;
     let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_7ab1e);
     let mut best: Option<(usize, Vec<bool>)> = None;
     for _ in 0..TRIES {
+        if stop() {
+            return Err(Stopped);
+        }
         let [a, b, c] = [0; 3].map(|_| points[r.random_range(0..n)]);
         let normal = (b - a).cross(&(c - a));
         if normal.norm() < 1e-12 * diag * diag {
@@ -55,8 +68,10 @@ pub fn support_plane(points: &[Vec3], seed: u64) -> Option<Vec<bool>> {
         }
         let nrm = normal.normalize();
         let off = nrm.dot(&a);
+        // In parallel: a count is exact in any order, and on millions of points the 300
+        // passes are the step's cost.
         let count = points
-            .iter()
+            .par_iter()
             .filter(|p| (nrm.dot(p) - off).abs() <= tol)
             .count();
         let frac = count as f64 / n as f64;
@@ -68,7 +83,7 @@ pub fn support_plane(points: &[Vec3], seed: u64) -> Option<Vec<bool>> {
             }
         }
     }
-    best.map(|(_, m)| m)
+    Ok(best.map(|(_, m)| m))
 }
 
 /// Least-squares plane through the inliers of `nrm·x = off` (twice): three noisy samples tilt
@@ -144,6 +159,10 @@ fn is_thin(points: &[&Vec3]) -> bool {
     sd[2] <= THIN * sd[1]
 }
 
+/// Points per block of [`sparse_points`]'s neighbour searches between two questions to its
+/// `stop` (a few milliseconds of work).
+pub const SPARSE_BLOCK: usize = 4096;
+
 /// Neighbours in the sparse-point test.
 pub const SPARSE_K: usize = 8;
 /// A point is sparse when its mean distance to its [`SPARSE_K`] nearest neighbours exceeds this
@@ -157,21 +176,30 @@ pub const SPARSE_FACTOR: f64 = 3.0;
 /// many spacings from any other. Measured: with 20 % of the cloud uniform in the bounding
 /// volume, the Cauchy weights alone let the stray points stretch a cylinder's rough fit to
 /// 5× its length and the fit ended at 11× the clean fit's error.
-pub fn sparse_points(points: &[Vec3]) -> Vec<bool> {
+///
+/// `stop` is asked before each block of [`SPARSE_BLOCK`] points (searched in parallel); the
+/// search ends with [`Stopped`] when it says so. The result is that of one pass: each point's
+/// spread is its own.
+pub fn sparse_points(points: &[Vec3], stop: impl Fn() -> bool) -> Result<Vec<bool>, Stopped> {
     let n = points.len();
     if n <= 2 * SPARSE_K {
-        return vec![false; n];
+        return Ok(vec![false; n]);
     }
     let index = crate::query::nearest::PointIndex::new(points);
-    let spread: Vec<f64> = points
-        .par_iter()
-        .map(|p| {
-            let nn = index.k_nearest(p, SPARSE_K + 1); // the point itself comes first
-            nn.iter().skip(1).map(|(_, d2)| d2.sqrt()).sum::<f64>() / SPARSE_K as f64
-        })
-        .collect();
+    let spread = |p: &Vec3| {
+        let nn = index.k_nearest(p, SPARSE_K + 1); // the point itself comes first
+        nn.iter().skip(1).map(|(_, d2)| d2.sqrt()).sum::<f64>() / SPARSE_K as f64
+    };
+    let mut spread_of: Vec<f64> = Vec::with_capacity(n);
+    for block in points.chunks(SPARSE_BLOCK) {
+        if stop() {
+            return Err(Stopped);
+        }
+        spread_of.par_extend(block.par_iter().map(spread));
+    }
+    let spread = spread_of;
     let limit = SPARSE_FACTOR * crate::math::stats::median(&spread);
-    spread.iter().map(|&s| s > limit).collect()
+    Ok(spread.iter().map(|&s| s > limit).collect())
 }
 
 #[cfg(test)]
@@ -199,7 +227,9 @@ mod tests {
             .map(|_| Vec3::new(r.random_range(-2.0..2.0), r.random_range(-2.0..2.0), 0.0))
             .collect();
         pts.extend_from_slice(&table);
-        let mask = support_plane(&pts, 0).expect("table found");
+        let mask = support_plane(&pts, 0, || false)
+            .unwrap()
+            .expect("table found");
         let on_table = mask[1000..].iter().filter(|m| **m).count();
         assert!(on_table > 380, "{on_table} of 400 table points");
         assert!(
@@ -222,11 +252,13 @@ mod tests {
             boxp.push(p);
         }
         assert!(
-            support_plane(&boxp, 0).is_none(),
+            support_plane(&boxp, 0, || false).unwrap().is_none(),
             "a box face is not clutter"
         );
         assert!(
-            support_plane(&sphere_pts(1000, &mut r), 0).is_none(),
+            support_plane(&sphere_pts(1000, &mut r), 0, || false)
+                .unwrap()
+                .is_none(),
             "a ball alone has no plane"
         );
     }
@@ -246,7 +278,7 @@ mod tests {
         let pts: Vec<Vec3> = pts.iter().map(|p| p * 2.0).collect(); // radius 1, 200 apart
         let tol = TOL * crate::fit::bbox_diagonal(&pts);
         assert!(tol > 1.0, "the slab holds a whole sphere: τ = {tol}");
-        assert!(support_plane(&pts, 0).is_none());
+        assert!(support_plane(&pts, 0, || false).unwrap().is_none());
         // The whole sphere passes criteria 2 and 3 through its centre's plane; only 4 refuses it.
         let (nrm, off) = (Vec3::x(), 0.0);
         let on: Vec<bool> = pts
@@ -282,7 +314,7 @@ mod tests {
             .filter(|p: &Vec3| (p.norm() - 1.0).abs() > 0.3)
             .collect();
         pts.extend(&strays);
-        let mask = sparse_points(&pts);
+        let mask = sparse_points(&pts, || false).unwrap();
         assert!(
             mask[..n].iter().all(|s| !s),
             "a surface point was called sparse"
@@ -294,7 +326,10 @@ mod tests {
             strays.len()
         );
         assert!(
-            sparse_points(&pts[..10]).iter().all(|s| !s),
+            sparse_points(&pts[..10], || false)
+                .unwrap()
+                .iter()
+                .all(|s| !s),
             "tiny clouds are left alone"
         );
     }

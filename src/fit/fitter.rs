@@ -16,6 +16,12 @@ use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
 use std::time::Instant;
 
+/// Under a time limit, data beyond this many are matched in blocks of this size with the limit
+/// asked between them ([`Fitter::attach_in_time`]): one block is about 0.1 s of closest-point
+/// solves on two cores, so an iteration on millions of points cannot run on long past the limit.
+/// Subsets (at most [`super::SUBSET_MAX`]) and scans of up to this size are matched in one pass.
+pub const MATCH_BLOCK: usize = 16_384;
+
 /// How the data are weighted in the stages before `final` of the default solver (the paper's
 /// dynamics always use plain springs there, see [`stage::StageRun::start`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -121,11 +127,7 @@ impl<'o> Fitter<'o> {
     pub(crate) fn out_of_budget(&mut self) -> bool {
         if self.iterations >= self.opts.max_iterations {
             self.stop = Some(StopReason::IterationLimit);
-        } else if self
-            .opts
-            .max_seconds
-            .is_some_and(|s| self.start.elapsed().as_secs_f64() > s)
-        {
+        } else if self.opts.time_up(self.start) {
             self.stop = Some(StopReason::TimeLimit);
         }
         self.stop.is_some()
@@ -138,19 +140,74 @@ impl<'o> Fitter<'o> {
         self.weigh(data, nodes, refresh)
     }
 
-    /// Updates every datum's match for the current model ([`correspond::correspond_at`]);
-    /// `nodes` are the model's node positions.
-    pub(crate) fn update_matches(&mut self, data: &[Vec3], refresh: bool, nodes: &[Vec3]) {
-        // Node mode walks from each datum's previous node; a new folding (or the first use)
-        // builds the graph and answers this iteration by the k-d tree.
-        let walk = self.opts.correspondence == Correspondence::Node
+    /// [`Self::attach`] that the time limit can cut on large data
+    /// ([`Self::update_matches_until`]): `None`, with the stop recorded and no matches, when it
+    /// struck.
+    pub(crate) fn attach_in_time(
+        &mut self,
+        data: &DataSet,
+        refresh: bool,
+    ) -> Option<Vec<Attached>> {
+        let nodes = self.grid.node_positions(&self.model);
+        if !self.update_matches_until(data, refresh, &nodes) {
+            self.last_attach = None;
+            self.stop = Some(StopReason::TimeLimit);
+            return None;
+        }
+        Some(self.weigh(data, nodes, refresh))
+    }
+
+    /// [`Self::update_matches`] under the time limit: with a limit and more than
+    /// [`MATCH_BLOCK`] data, the data are matched in blocks of that size with the limit asked
+    /// before each (each datum's match is its own, so the matches are those of one pass).
+    /// Returns false when the limit struck; the matches are then cleared.
+    fn update_matches_until(&mut self, data: &[Vec3], refresh: bool, nodes: &[Vec3]) -> bool {
+        if self.opts.max_seconds.is_none() || data.len() <= MATCH_BLOCK {
+            self.update_matches(data, refresh, nodes);
+            return true;
+        }
+        let walk = self.node_walk();
+        self.matches.resize(data.len(), None);
+        for (k, block) in data.chunks(MATCH_BLOCK).enumerate() {
+            if self.opts.time_up(self.start) {
+                self.matches.clear();
+                return false;
+            }
+            let range = k * MATCH_BLOCK..k * MATCH_BLOCK + block.len();
+            let mut matches = self.matches[range.clone()].to_vec();
+            correspond::correspond_at(
+                &self.model,
+                self.grid,
+                nodes,
+                block,
+                self.opts.correspondence,
+                &mut matches,
+                refresh,
+                self.graph.as_ref().filter(|_| walk),
+            );
+            self.matches[range].copy_from_slice(&matches);
+        }
+        true
+    }
+
+    /// Whether node-mode matching walks the node graph this pass: node mode walks from each
+    /// datum's previous node; a new folding (or the first use) builds the graph and answers
+    /// this pass by the k-d tree.
+    fn node_walk(&mut self) -> bool {
+        self.opts.correspondence == Correspondence::Node
             && match &self.graph {
                 Some(g) if g.grid() == self.grid => true,
                 _ => {
                     self.graph = Some(NodeGraph::new(self.grid));
                     false
                 }
-            };
+            }
+    }
+
+    /// Updates every datum's match for the current model ([`correspond::correspond_at`]);
+    /// `nodes` are the model's node positions.
+    pub(crate) fn update_matches(&mut self, data: &[Vec3], refresh: bool, nodes: &[Vec3]) {
+        let walk = self.node_walk();
         correspond::correspond_at(
             &self.model,
             self.grid,

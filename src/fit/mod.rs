@@ -25,6 +25,7 @@ pub(crate) mod init;
 pub mod options;
 mod param;
 mod prepare;
+pub(crate) mod quality;
 pub mod report;
 pub(crate) mod restart;
 mod result;
@@ -38,8 +39,9 @@ pub(crate) mod view;
 pub use crate::cloud::bbox_diagonal;
 pub use crate::query::surface::{surface_distances, surface_rms};
 pub use error::FitError;
-pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver};
-pub use prepare::{COMPARE_MAX, SUBSET_MAX};
+pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
+pub use fitter::MATCH_BLOCK;
+pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
 pub use report::{FitReport, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
 pub use schedule::{refit, SHAPE_STARTS};
@@ -88,22 +90,18 @@ fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitErro
         None => cloud,
     };
     extent::check(cloud.points())?;
-    let (kept, n_plane, n_sparse) = prepare::set_clutter_aside(cloud, opts);
+    let (kept, set_aside) = prepare::set_clutter_aside(cloud, opts, start);
     let cloud = &kept;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let (fitted, selection) = if opts.model == ModelKind::Auto {
         let (f, s) = select::auto(cloud, opts, norm, start);
         (f, Some(s))
     } else {
-        let prepared = prepare::FitData::new(cloud, norm, opts.seed);
+        let prepared = prepare::FitData::new(cloud, norm, opts, start);
         let f = schedule::fit_kind(cloud, &prepared, opts, opts.model, norm, start);
         (f, None)
     };
-    let set_aside = result::SetAside {
-        plane: n_plane,
-        sparse: n_sparse,
-    };
-    let mut r = result::build(fitted, set_aside, selection, start);
+    let mut r = result::build(fitted, set_aside, selection, opts, start);
     if let Some(t) = shift {
         r.translate(t);
     }

@@ -1,6 +1,7 @@
 //! Fitting options (lyon-style: a `DEFAULT` constant, `with_*` builders that validate).
 
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Which model family to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -138,6 +139,53 @@ pub struct FitOptions {
     /// `fit::init::nested_blend`) and keep that fit when it explains the data better
     /// (`fit_kind` in [`crate::fit`](mod@crate::fit)). Default value: true.
     pub nested_start: bool,
+    /// Where the fit reports what it is doing ([`Progress`]). Default value: nowhere. Not
+    /// serialised, and not compared.
+    #[serde(skip)]
+    pub progress: Progress,
+}
+
+/// A callback that the fit tells what it is doing, in words (e.g. `looking for isolated
+/// points`, `stage final (2000000 points), iteration 3`): `blendfit fit` shows them beside its
+/// spinner on large inputs. Called from the fit's threads, often; it should return at once.
+/// Two `Progress` values always compare equal: what is reported to does not change a fit.
+#[derive(Clone, Default)]
+pub struct Progress(Option<Arc<Report>>);
+
+/// What a [`Progress`] calls.
+type Report = dyn Fn(&str) + Send + Sync;
+
+impl Progress {
+    /// Reports nowhere.
+    pub const NONE: Self = Self(None);
+
+    /// Reports to `f`.
+    pub fn new(f: impl Fn(&str) + Send + Sync + 'static) -> Self {
+        Self(Some(Arc::new(f)))
+    }
+
+    /// Reports the message that `message` makes (made only when someone listens).
+    pub(crate) fn say(&self, message: impl FnOnce() -> String) {
+        if let Some(f) = &self.0 {
+            f(&message());
+        }
+    }
+}
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Progress(on)"
+        } else {
+            "Progress(off)"
+        })
+    }
+}
+
+impl PartialEq for Progress {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl FitOptions {
@@ -174,6 +222,7 @@ impl FitOptions {
         visibility: true,
         restarts: true,
         nested_start: true,
+        progress: Progress::NONE,
     };
 
     /// Sets the model family.
@@ -288,6 +337,17 @@ impl FitOptions {
     /// Enables or disables the automatic genus change.
     pub fn with_genus_change(mut self, on: bool) -> Self {
         self.genus_change = on;
+        self
+    }
+    /// Whether the time limit (`max_seconds`) has passed since `start`.
+    pub(crate) fn time_up(&self, start: std::time::Instant) -> bool {
+        self.max_seconds
+            .is_some_and(|s| start.elapsed().as_secs_f64() > s)
+    }
+
+    /// Reports what the fit is doing to `progress`.
+    pub fn with_progress(mut self, progress: Progress) -> Self {
+        self.progress = progress;
         self
     }
 }

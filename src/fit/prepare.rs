@@ -2,6 +2,7 @@
 //! frame, the candidate subset, the k-d tree, the noise floor and the comparison set.
 
 use super::init::Normalization;
+use super::result::SetAside;
 use super::{clutter, extent, restart, view, FitOptions, MIN_POINTS};
 use crate::cloud::PointCloud;
 use crate::math::Vec3;
@@ -10,32 +11,35 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
+use std::time::Instant;
 
 /// Sets a support plane (a table) aside first: it is structure, not noise (see [`clutter`]);
 /// then the isolated points (stray returns) of what is left, as `opts` ask. Returns the points
-/// kept and how many of each kind were set aside.
+/// kept and what was set aside. The time limit of `opts` (counted from `start`) can cut either
+/// search: a cut step sets nothing aside, no step runs after it, and [`SetAside::cut`] names it.
 pub(crate) fn set_clutter_aside(
     cloud: &PointCloud,
     opts: &FitOptions,
-) -> (PointCloud, usize, usize) {
+    start: Instant,
+) -> (PointCloud, SetAside) {
     let mut pts = cloud.points().to_vec();
-    let n_plane = if opts.remove_support_plane {
-        let mask = clutter::support_plane(&pts, opts.seed);
-        set_aside(&mut pts, mask)
-    } else {
-        0
-    };
-    let n_sparse = if opts.remove_sparse_points {
-        let mask = clutter::sparse_points(&pts);
-        set_aside(&mut pts, Some(mask))
-    } else {
-        0
-    };
-    (
-        PointCloud::from_points_dropping_nonfinite(pts).0,
-        n_plane,
-        n_sparse,
-    )
+    let mut out = SetAside::default();
+    let stop = || opts.time_up(start);
+    if opts.remove_support_plane {
+        opts.progress.say(|| "looking for a support plane".into());
+        match clutter::support_plane(&pts, opts.seed, stop) {
+            Ok(mask) => out.plane = set_aside(&mut pts, mask),
+            Err(clutter::Stopped) => out.cut = Some("support_plane"),
+        }
+    }
+    if opts.remove_sparse_points && out.cut.is_none() {
+        opts.progress.say(|| "looking for isolated points".into());
+        match clutter::sparse_points(&pts, stop) {
+            Ok(mask) => out.sparse = set_aside(&mut pts, Some(mask)),
+            Err(clutter::Stopped) => out.cut = Some("sparse_points"),
+        }
+    }
+    (PointCloud::from_points_dropping_nonfinite(pts).0, out)
 }
 
 /// Removes the points that `mask` marks, unless fewer than [`MIN_POINTS`] would remain or what
@@ -153,17 +157,41 @@ pub(crate) struct CompareSet {
 /// kept fit then runs `final` on all the data.
 pub const COMPARE_MAX: usize = 20_000;
 
+/// A fit that the time limit ended, or that reaches its report after the limit, computes the
+/// report's figures on a seeded sample of this many data when it has more
+/// (`Fitter::finish`): the report's closest points are the costliest of them (about 10 µs of
+/// CPU per point, measured on 500 000: 50 s for 5 million points), and the RMS of 20 000
+/// residuals is known to about 0.5 % ([`COMPARE_MAX`]).
+pub const REPORT_SAMPLE: usize = 20_000;
+
 impl FitData {
-    pub(crate) fn new(cloud: &PointCloud, norm: Normalization, seed: u64) -> Self {
+    /// The fit data of `cloud` in the frame of `norm`. The k-d tree of all the data and their
+    /// noise floor are skipped when the time limit of `opts` has passed since `start` and the
+    /// report will take a sample ([`REPORT_SAMPLE`]): a fit that cannot run skips their cost
+    /// (a second for 2 million points).
+    pub(crate) fn new(
+        cloud: &PointCloud,
+        norm: Normalization,
+        opts: &FitOptions,
+        start: Instant,
+    ) -> Self {
+        let seed = opts.seed;
+        opts.progress
+            .say(|| "preparing the data (subset, k-d tree, noise floor)".into());
         let data: Vec<Vec3> = cloud.points().iter().map(|p| norm.forward(p)).collect();
         let sub = subset_indices(data.len(), seed)
             .into_iter()
             .map(|i| data[i])
             .collect();
-        let index = Arc::new(PointIndex::new(&data));
-        let floor = restart::noise_floor(&data, &index);
+        let (data, floor) = if opts.time_up(start) && data.len() > REPORT_SAMPLE {
+            (DataSet::new(data), None)
+        } else {
+            let index = Arc::new(PointIndex::new(&data));
+            let floor = restart::noise_floor(&data, &index);
+            (DataSet::with_index(data, index), floor)
+        };
         Self {
-            data: DataSet::with_index(data, index),
+            data,
             sub: DataSet::new(sub),
             floor,
             seed,
@@ -203,7 +231,7 @@ fn subset_indices(n: usize, seed: u64) -> Vec<usize> {
 }
 
 /// A seeded random k of the indices 0..n (all of them for k ≥ n), sorted.
-fn sample_indices(n: usize, k: usize, seed: u64) -> Vec<usize> {
+pub(crate) fn sample_indices(n: usize, k: usize, seed: u64) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..n).collect();
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     idx.shuffle(&mut r);
@@ -237,7 +265,9 @@ mod tests {
         ] {
             pts.extend(std::iter::repeat_n(top, 40));
         }
-        let mask = clutter::support_plane(&pts, 0).expect("a support plane");
+        let mask = clutter::support_plane(&pts, 0, || false)
+            .unwrap()
+            .expect("a support plane");
         assert!(mask[..300].iter().all(|m| *m) && !mask[300..].iter().any(|m| *m));
         let mut kept = pts.clone();
         assert_eq!(set_aside(&mut kept, Some(mask)), 0);

@@ -142,6 +142,24 @@ pub struct FitReport {
     /// round, `bic` on one view.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selected_by: Option<String>,
+    /// The data's noise floor (input units): the median RMS scatter of a datum's 12 nearest
+    /// neighbours about their plane, what a correct model leaves. Absent for 12 data or fewer
+    /// and for data without scatter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_floor: Option<f64>,
+    /// Where a limit (`stop_reason`) ended the fit: a step of the preparation (`support_plane`,
+    /// `sparse_points`, `prepare`), a stage (`rough`, `deform`, `blend`, `shape`, `split`,
+    /// `final`, `refit`), or `report` (the fit had ended when the time limit passed, and the
+    /// report's figures come from a sample, see `warnings`); `auto` names the candidate first
+    /// (`se+se final`), or the candidate not started (`before se+st`). Absent when the fit
+    /// converged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_in: Option<String>,
+    /// What is wrong with the fit or how a limit cut it, in words; empty when nothing is. The
+    /// thresholds: more than 25 % of the data outliers, or the RMS of the data that are not
+    /// outliers above 3 noise floors.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// One line of `--trace`: the state after one iteration.

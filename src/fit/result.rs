@@ -1,12 +1,13 @@
 //! The result of a fit: the model in user units, the report (built here, once) and the trace.
 
-use super::correspond;
 use super::fitter::{Fitter, TraceEntry};
 use super::init::{self, Normalization};
 use super::param::StageSet;
-use super::prepare::DataSet;
+use super::prepare::{sample_indices, DataSet, REPORT_SAMPLE};
 use super::report::{CandidateReport, GenusEvent, ParamReport, StageReport};
 use super::solver::{self, Residual};
+use super::stage::StageEnd;
+use super::{correspond, quality};
 use super::{view, FitOptions, FitReport, ModelKind, Solver, StopReason, TraceRecord};
 use crate::blend::Shape;
 use crate::cloud::{bbox_diagonal, PointCloud};
@@ -104,6 +105,14 @@ pub(crate) struct Figures {
     pub(crate) shape_parameters: usize,
     pub(crate) stages: Vec<StageReport>,
     pub(crate) genus_events: Vec<GenusEvent>,
+    /// The noise floor of the data (input units).
+    pub(crate) noise_floor: Option<f64>,
+    /// Of `outliers`, those also unexplained by the data's noise ([`quality::discarded`]).
+    pub(crate) discarded: usize,
+    /// Where a limit stopped the fitter.
+    pub(crate) stopped_in: Option<String>,
+    /// The fit's own warnings ([`quality::floor_warning`], [`quality::sample_warning`]).
+    pub(crate) warnings: Vec<String>,
 }
 
 /// Points set aside before fitting ([`super::prepare::set_clutter_aside`]).
@@ -113,6 +122,8 @@ pub(crate) struct SetAside {
     pub(crate) plane: usize,
     /// Isolated points.
     pub(crate) sparse: usize,
+    /// The step the time limit cut (`support_plane` or `sparse_points`), if it cut one.
+    pub(crate) cut: Option<&'static str>,
 }
 
 /// What `auto` chose by ([`super::select::auto`]).
@@ -123,26 +134,41 @@ pub(crate) struct Selection {
     pub(crate) iterations: usize,
     /// The limit that ended the search, if one did.
     pub(crate) stop: Option<StopReason>,
+    /// Where it ended it: the candidate (and its stage), or the candidate not started.
+    pub(crate) stopped_in: Option<String>,
 }
 
 /// The one place a [`FitReport`] is built: the kept fit's figures, the points set aside, and
-/// with `auto` its selection; `seconds` since `start`. `dropped` is 0 here: what was dropped is
-/// known to the reader of the file ([`crate::io::LoadedCloud::dropped_nonfinite`]).
+/// with `auto` its selection; `seconds` since `start`; the warnings ([`quality`]). `dropped` is
+/// 0 here: what was dropped is known to the reader of the file
+/// ([`crate::io::LoadedCloud::dropped_nonfinite`]).
 pub(crate) fn build(
     fitted: Fitted,
     set_aside: SetAside,
     selection: Option<Selection>,
+    opts: &FitOptions,
     start: Instant,
 ) -> FitResult {
     let f = fitted.figures;
-    let (candidates, selected_by, iterations, stop_reason) = match selection {
+    let mut warnings = f.warnings;
+    // Isolated points set aside count as outliers; a support plane is structure.
+    warnings.extend(quality::outlier_warning(
+        f.discarded + set_aside.sparse,
+        f.points + set_aside.sparse,
+    ));
+    let (candidates, selected_by, iterations, stop_reason, stopped_in) = match selection {
         Some(s) => (
             s.candidates,
             Some(s.selected_by.to_string()),
             s.iterations,
             s.stop.unwrap_or(f.stop_reason),
+            if s.stop.is_some() {
+                s.stopped_in
+            } else {
+                f.stopped_in
+            },
         ),
-        None => (Vec::new(), None, f.iterations, f.stop_reason),
+        None => (Vec::new(), None, f.iterations, f.stop_reason, f.stopped_in),
     };
     let report = FitReport {
         model: f.model.into(),
@@ -165,7 +191,18 @@ pub(crate) fn build(
         genus_events: f.genus_events,
         candidates,
         selected_by,
+        noise_floor: f.noise_floor,
+        stopped_in,
+        warnings,
     };
+    let mut report = report;
+    if let Some(step) = set_aside.cut {
+        report.stop_reason = StopReason::TimeLimit;
+        report.stopped_in = Some(step.into());
+    }
+    report
+        .warnings
+        .extend(quality::limit_warning(&report, opts));
     FitResult {
         model: fitted.model,
         grid: fitted.grid,
@@ -191,7 +228,33 @@ impl Fitter<'_> {
         data: &DataSet,
         norm: Normalization,
         kind: ModelKind,
+        floor: Option<f64>,
     ) -> Fitted {
+        // Past the time limit, large data are reported on a sample (`REPORT_SAMPLE`).
+        let late = self.stop == Some(StopReason::TimeLimit) || self.opts.time_up(self.start);
+        let sampled = late && data.len() > REPORT_SAMPLE;
+        let sample: DataSet;
+        let mut warnings = Vec::new();
+        let total = data.len();
+        let data = if sampled {
+            let seed = self.opts.seed.wrapping_add(2);
+            sample = DataSet::new(
+                sample_indices(total, REPORT_SAMPLE, seed)
+                    .into_iter()
+                    .map(|i| data[i])
+                    .collect(),
+            );
+            self.matches.clear();
+            self.last_attach = None;
+            self.stop.get_or_insert(StopReason::TimeLimit);
+            warnings.push(quality::sample_warning(REPORT_SAMPLE, total));
+            &sample
+        } else {
+            data
+        };
+        self.opts
+            .progress
+            .say(|| format!("report ({} points)", data.len()));
         // The report's matches: the last attachment's (or a fresh one), refined to the exact
         // closest points, and kept as the attachment the standard errors are computed from.
         let nodes = self.grid.node_positions(&self.model);
@@ -223,10 +286,24 @@ impl Fitter<'_> {
         let rms = mse.sqrt();
         let diag = bbox_diagonal(cloud.points());
         let scale_med = MAD_TO_SIGMA * median(&d);
-        let outliers = d
+        let outlier_at = OUTLIER_K * FitOptions::DEFAULT_CAUCHY_K * scale_med.max(1e-300);
+        let mut outliers = d.iter().filter(|&&x| x > outlier_at).count();
+        let noise_floor = floor.map(|f| f * s);
+        let mut discarded = quality::discarded(&d, outlier_at, noise_floor);
+        if sampled {
+            // The sample's counts, scaled to all the data.
+            let scale = |k: usize| (k as f64 * total as f64 / data.len() as f64).round() as usize;
+            outliers = scale(outliers);
+            discarded = scale(discarded);
+        }
+        warnings.extend(quality::floor_warning(&d, outlier_at, noise_floor));
+        // Where a limit stopped the fitter: the first stage it ended, else the report's sample.
+        let stopped_in = self
+            .stages
             .iter()
-            .filter(|&&x| x > OUTLIER_K * FitOptions::DEFAULT_CAUCHY_K * scale_med.max(1e-300))
-            .count();
+            .find(|r| matches!(r.end, StageEnd::TimeLimit | StageEnd::IterationLimit))
+            .map(|r| r.stage.name().to_string())
+            .or_else(|| sampled.then(|| "report".to_string()));
         let parameters = self.parameter_report(data, norm);
         let user = norm.to_user(&self.model);
         let trace = self
@@ -263,6 +340,10 @@ impl Fitter<'_> {
                 })
                 .collect(),
             genus_events: self.events.clone(),
+            noise_floor,
+            discarded,
+            stopped_in,
+            warnings,
         };
         Fitted {
             model: user,

@@ -61,8 +61,9 @@ pub fn refit(
     f.run_stage(Stage::Refit, &data, StageSet::All);
     f.genus_state.node_pull = false;
     f.run_stage(Stage::Final, &data, StageSet::All);
-    let fitted = f.finish(cloud, &data, norm, kind);
-    let mut r = result::build(fitted, SetAside::default(), None, start);
+    let floor = restart::noise_floor(&data, &data.index());
+    let fitted = f.finish(cloud, &data, norm, kind, floor);
+    let mut r = result::build(fitted, SetAside::default(), None, opts, start);
     if let Some(t) = shift {
         r.translate(t);
     }
@@ -155,7 +156,7 @@ pub(crate) fn fit_kind<'o>(
             f = plain;
         }
     }
-    f.finish(cloud, data, norm, kind)
+    f.finish(cloud, data, norm, kind, floor)
 }
 
 /// The nested start of `se+se` on the subset `sub`: the `se` schedule ([`fit_schedule`],

@@ -54,7 +54,7 @@ pub(crate) fn auto(
 ) -> (Fitted, Selection) {
     // The limits are for the whole fit: each candidate gets what the ones before it left,
     // and a candidate that a limit stops ends the search.
-    let prepared = FitData::new(cloud, norm, opts.seed);
+    let prepared = FitData::new(cloud, norm, opts, start);
     let mut results: Vec<Fitted> = Vec::new();
     // The parameter count p each candidate is charged for.
     let mut charged: Vec<usize> = Vec::new();
@@ -68,20 +68,31 @@ pub(crate) fn auto(
     if !opts.taper && !opts.bend {
         kinds.push((ModelKind::Se, true));
     }
-    for (k, bent) in kinds {
+    let mut stopped_in = None;
+    let count = kinds.len();
+    for (i, (k, bent)) in kinds.into_iter().enumerate() {
+        let name = if bent { BENT_SE } else { k.name() };
+        // No candidate starts after the time limit (the first always runs).
+        if !results.is_empty() && opts.time_up(start) {
+            stop = Some(StopReason::TimeLimit);
+            stopped_in = Some(format!("before {name}"));
+            break;
+        }
+        opts.progress
+            .say(|| format!("auto: candidate {name} ({} of {count})", i + 1));
         let o = FitOptions {
             max_iterations: left,
             ..opts.clone()
         }
         .with_deform(opts.taper, opts.bend || bent);
         let mut r = fit_kind(cloud, &prepared, &o, k, norm, start);
-        if bent {
-            r.figures.model = BENT_SE;
-        }
+        r.figures.model = name;
         left = left.saturating_sub(r.figures.iterations);
         let limited = r.figures.stop_reason != StopReason::Converged;
         if limited {
             stop = Some(r.figures.stop_reason);
+            let at = r.figures.stopped_in.as_deref().unwrap_or("");
+            stopped_in = Some(format!("{name} {at}").trim_end().to_string());
         }
         charged.push(r.figures.shape_parameters + deformation_parameters(&o));
         results.push(r);
@@ -122,6 +133,7 @@ pub(crate) fn auto(
         selected_by: if all_round { "two_sided_bic" } else { "bic" },
         iterations,
         stop,
+        stopped_in,
     };
     (chosen, selection)
 }

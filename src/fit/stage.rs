@@ -222,8 +222,14 @@ impl StageRun {
         // warm matches (the nearest node stays the fallback when it is closer); measured on
         // the suite and the real scans: same quality, 21 % fewer closest-point solves.
         let refresh = self.stage != Stage::Final || self.it < FINAL_REFRESH;
+        f.opts.progress.say(|| {
+            let (name, n, it) = (self.stage.name(), data.len(), self.it + 1);
+            format!("stage {name} ({n} points), iteration {it}")
+        });
+        let Some(attached) = f.attach_in_time(data, refresh) else {
+            return Some(StageEnd::TimeLimit);
+        };
         self.it += 1;
-        let attached = f.attach(data, refresh);
         let active = f.active(self.set);
         let project = |m: &mut Model| {
             m.project(A_MIN, A_MAX);
@@ -282,9 +288,11 @@ impl StageRun {
 
     /// Ends the run: restores the weighting, attaches the data to the final model, and records
     /// the stage (iterations, data, RMS, `end`) in the report and on its last trace record.
-    pub(crate) fn finish(self, f: &mut Fitter, data: &DataSet, end: StageEnd) {
+    pub(crate) fn finish(self, f: &mut Fitter, data: &DataSet, mut end: StageEnd) {
         f.plain_springs = self.saved_plain;
-        f.attach(data, true);
+        if f.attach_in_time(data, true).is_none() {
+            end = StageEnd::TimeLimit; // its last attachment was cut
+        }
         if f.trace.len() > self.trace_start {
             if let Some(t) = f.trace.last_mut() {
                 t.stage_end = Some(end);

@@ -411,35 +411,38 @@ fn summary(result: &FitResult) -> Vec<(String, String)> {
             e.genus, e.iteration, e.stage
         );
     }
-    vec![
-        ("model".into(), rep.model.clone()),
-        ("genus".into(), genus),
-        (
-            "points".into(),
-            format!(
-                "{} ({} dropped, {} outliers)",
-                rep.points, rep.dropped, rep.outliers
+    let warnings = rep.warnings.iter().map(|w| ("warning".into(), w.clone()));
+    warnings
+        .chain([
+            ("model".into(), rep.model.clone()),
+            ("genus".into(), genus),
+            (
+                "points".into(),
+                format!(
+                    "{} ({} dropped, {} outliers)",
+                    rep.points, rep.dropped, rep.outliers
+                ),
             ),
-        ),
-        (
-            "RMS".into(),
-            format!(
-                "{:.6} input units ({:.3} % of the bounding-box diagonal)",
-                rep.rms, rep.rms_pct
+            (
+                "RMS".into(),
+                format!(
+                    "{:.6} input units ({:.3} % of the bounding-box diagonal)",
+                    rep.rms, rep.rms_pct
+                ),
             ),
-        ),
-        ("MSE".into(), format!("{:.4} %", rep.mse_pct)),
-        (
-            "parameters (p)".into(),
-            format!("{} (the paper's # Parm)", rep.shape_parameters),
-        ),
-        ("iterations".into(), rep.iterations.to_string()),
-        ("time".into(), format!("{:.3} s", rep.seconds)),
-        (
-            "solver, stop".into(),
-            format!("{}, {:?}", rep.solver, rep.stop_reason),
-        ),
-    ]
+            ("MSE".into(), format!("{:.4} %", rep.mse_pct)),
+            (
+                "parameters (p)".into(),
+                format!("{} (the paper's # Parm)", rep.shape_parameters),
+            ),
+            ("iterations".into(), rep.iterations.to_string()),
+            ("time".into(), format!("{:.3} s", rep.seconds)),
+            (
+                "solver, stop".into(),
+                format!("{}, {:?}", rep.solver, rep.stop_reason),
+            ),
+        ])
+        .collect()
 }
 
 fn tables(result: &FitResult) -> Vec<Table> {

@@ -6,6 +6,8 @@ mod recovery;
 mod robustness;
 mod select;
 
+pub(crate) use robustness::sphere_among_outliers;
+
 use blendfit::cloud::PointCloud;
 use blendfit::model::Model;
 use blendfit::synth;

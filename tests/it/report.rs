@@ -432,3 +432,24 @@ fn fit_report_shows_the_pinch_and_the_opened_hole_of_a_genus_change() {
         .iter()
         .any(|(k, v)| k == "genus" && v.contains("changed to 1")));
 }
+
+/// The fit's warnings head the HTML report's summary (before: the report had none to show).
+#[test]
+fn fit_report_summary_starts_with_the_warnings() {
+    let opts = FitOptions::DEFAULT.with_model(ModelKind::Se);
+    let (mut r, pts) = small_fit("sphere", 300, &opts);
+    assert!(r.report.warnings.is_empty(), "{:?}", r.report.warnings);
+    let plain = fit_report(&r, &pts, "sphere");
+    assert!(plain.summary.iter().all(|(k, _)| k != "warning"));
+    r.report.warnings = vec!["first".into(), "second".into()];
+    let warned = fit_report(&r, &pts, "sphere");
+    assert_eq!(
+        warned.summary[0],
+        ("warning".to_string(), "first".to_string())
+    );
+    assert_eq!(
+        warned.summary[1],
+        ("warning".to_string(), "second".to_string())
+    );
+    assert_eq!(warned.summary[2..], plain.summary[..]);
+}

@@ -324,3 +324,168 @@ fn stray_table_plane_does_not_ruin_the_fit() {
         res.report.outliers
     );
 }
+
+/// A sphere (radius 1, noise σ = 0.005, 2000 points) among as many points uniform in its
+/// bounding cube ±1.5: too dense to be set aside as isolated, too many for the Cauchy weights.
+/// Measured: `se` "converged" with sizes 1.7–1.9 at 10 noise floors, `se+se` at 6.3 (the floor
+/// itself reads 6× σ among the outliers), where the clean sphere's fit leaves 0.93.
+pub(crate) fn sphere_among_outliers(seed: u64) -> (PointCloud, PointCloud) {
+    let clean = scan(&by_name("sphere").unwrap(), 2000, None, 0.005, seed);
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed + 1);
+    let mut pts = clean.points().to_vec();
+    for _ in 0..2000 {
+        pts.push(Vector3::new(
+            r.random_range(-1.5..1.5),
+            r.random_range(-1.5..1.5),
+            r.random_range(-1.5..1.5),
+        ));
+    }
+    (clean, cloud(pts))
+}
+
+/// A fit that does not explain its data says so in `warnings` (before: no warnings, "converged",
+/// rms 6 % of the diagonal); a clean sphere's fit has none.
+#[test]
+fn a_sphere_among_as_many_outliers_warns_and_a_clean_one_does_not() {
+    // `se` only: `se+se` and `auto` warn too (measured 6.3 and 3.8 floors), at 10× the time.
+    let (clean, noisy) = sphere_among_outliers(1);
+    let r = fit(&noisy, &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
+    assert!(
+        r.report.warnings.iter().any(|w| w.contains("noise floors")),
+        "{:?}",
+        r.report.warnings
+    );
+    let r = fit(&clean, &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
+    assert!(r.report.warnings.is_empty(), "{:?}", r.report.warnings);
+    let floor = r.report.noise_floor.expect("a noise floor");
+    // The floor of noise σ = 0.005 (see `restart`'s test: within 0.6–1.25 σ).
+    assert!(floor > 0.003 && floor < 0.00625, "{floor}");
+}
+
+/// More than a quarter of the data set aside or weighted out is said (before: nothing). A sphere
+/// with 1400 strays scattered through ±4 (41 % of the cloud), set aside as isolated points.
+#[test]
+fn a_scan_that_is_mostly_outliers_says_so() {
+    let clean = scan(&by_name("sphere").unwrap(), 2000, None, 0.005, 4);
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut pts = clean.points().to_vec();
+    while pts.len() < 3400 {
+        let p: Vector3<f64> = Vector3::new(
+            r.random_range(-4.0..4.0),
+            r.random_range(-4.0..4.0),
+            r.random_range(-4.0..4.0),
+        );
+        if (p.norm() - 1.0).abs() > 0.5 {
+            pts.push(p);
+        }
+    }
+    let res = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
+    let rep = &res.report;
+    let share = (rep.outliers - rep.support_plane) as f64 / (rep.points + rep.sparse) as f64;
+    assert!(share > 0.25, "{share}: {rep:?}");
+    assert!(
+        rep.warnings.iter().any(|w| w.contains("are outliers")),
+        "{:?}",
+        rep.warnings
+    );
+}
+
+/// `n` points on a unit sphere (a Fibonacci lattice) with Gaussian-like noise σ ≈ 0.005 (the sum
+/// of two uniforms), made by simple math: millions of points in a fraction of a second.
+fn big_sphere(n: usize, seed: u64) -> PointCloud {
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let pts = (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let rho = (1.0 - z * z).sqrt();
+            let phi = i as f64 * 2.399_963_229_728_653;
+            let noise = 0.005 * (r.random_range(-1.0..1.0) + r.random_range(-1.0..1.0));
+            Vector3::new(rho * phi.cos(), rho * phi.sin(), z) * (1.0 + noise)
+        })
+        .collect();
+    cloud(pts)
+}
+
+/// `--max-seconds` bounds the whole fit, its preparation (support plane, isolated points, k-d
+/// tree, noise floor) and its report too, and says where it cut. A million points with a limit
+/// of 0.5 s: measured 0.7 s (before: 13 s, 0 iterations, the limit checked only between
+/// iterations). The bound, 10× the limit, leaves room for a loaded machine.
+#[test]
+fn the_time_limit_bounds_preparation_and_report_of_a_million_points() {
+    let c = big_sphere(1_000_000, 1);
+    let o = FitOptions::DEFAULT
+        .with_model(ModelKind::Se)
+        .with_max_seconds(0.5)
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    let r = fit(&c, &o).unwrap();
+    let took = t0.elapsed().as_secs_f64();
+    assert!(took < 5.0, "{took} s");
+    let rep = &r.report;
+    assert_eq!(rep.stop_reason, StopReason::TimeLimit);
+    assert!(rep.stopped_in.is_some(), "{rep:?}");
+    assert!(
+        rep.warnings
+            .iter()
+            .any(|w| w.starts_with("the time limit (0.5 s")),
+        "{:?}",
+        rep.warnings
+    );
+    assert!(rep.rms.is_finite() && r.model.check().is_ok());
+    assert_eq!(rep.points + rep.sparse + rep.support_plane, c.len());
+}
+
+/// The case at full size: 5 million points, `se`, 30 s (before: 102 s, 0 iterations).
+/// Heavy (a few GB, a minute of both cores): `cargo test --release -- --ignored five_million`.
+#[test]
+#[ignore]
+fn the_time_limit_bounds_a_fit_of_five_million_points() {
+    let c = big_sphere(5_000_000, 2);
+    let o = FitOptions::DEFAULT
+        .with_model(ModelKind::Se)
+        .with_max_seconds(30.0)
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    let r = fit(&c, &o).unwrap();
+    let took = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "5M: {took:.1} s, stopped in {:?}, {} iterations",
+        r.report.stopped_in, r.report.iterations
+    );
+    assert!(took < 45.0, "{took} s");
+    assert_eq!(r.report.stop_reason, StopReason::TimeLimit);
+}
+
+/// Under a time limit, data of more than `fit::MATCH_BLOCK` points are matched in blocks with the
+/// limit asked between them; a limit that never strikes gives the fit without one, bit for bit.
+/// The fit reports its steps to a `Progress` callback, which changes nothing either.
+#[test]
+fn blocks_under_a_time_limit_and_progress_reports_change_no_fit() {
+    let c = big_sphere(blendfit::fit::MATCH_BLOCK + 1000, 3);
+    let o = FitOptions::DEFAULT.with_model(ModelKind::Se);
+    let plain = fit(&c, &o).unwrap();
+    let said = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
+    let log = said.clone();
+    let watched =
+        o.clone()
+            .with_max_seconds(1e6)
+            .unwrap()
+            .with_progress(blendfit::fit::Progress::new(move |m| {
+                log.lock().unwrap().push(m.to_string())
+            }));
+    let limited = fit(&c, &watched).unwrap();
+    assert_eq!(plain.model.params(), limited.model.params());
+    assert_eq!(plain.report.rms.to_bits(), limited.report.rms.to_bits());
+    assert_eq!(limited.report.stop_reason, StopReason::Converged);
+    let said = said.lock().unwrap();
+    for step in [
+        "looking for a support plane",
+        "looking for isolated points",
+        "preparing the data",
+        "stage rough (",
+        &format!("stage final ({} points), iteration 1", c.len()),
+        "report (",
+    ] {
+        assert!(said.iter().any(|m| m.starts_with(step)), "{step}: {said:?}");
+    }
+}
