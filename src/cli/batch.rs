@@ -10,7 +10,8 @@
 //! Resume: a scan whose row says it was fitted, and whose outputs are there, is skipped;
 //! `--force` redoes it. A scan that failed is tried again.
 
-use super::fit::{fit_loaded, options, output_mesh, write_outputs, FitFlags};
+use super::fit::{fit_loaded, write_outputs};
+use super::flags::{options, output_mesh, FitFlags};
 use anyhow::{bail, Context, Result};
 use blendfit::io::{read_cloud, CloudFormat};
 use clap::Args;

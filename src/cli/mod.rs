@@ -1,11 +1,16 @@
 //! Subcommands: parse arguments, call the library, print.
 
 mod batch;
+mod demo;
+mod experiments;
 mod fit;
+mod flags;
 mod pictures;
 mod shapes;
 
 use anyhow::{bail, Context, Result};
+use blendfit::cloud::PointCloud;
+use blendfit::model::Model;
 use blendfit::render::{MAX_SIDE_PX, MIN_SIDE_PX};
 use clap::{CommandFactory, Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -27,9 +32,9 @@ enum Command {
     /// (summary.jsonl, summary.csv), resume on a second run.
     Batch(batch::BatchArgs),
     /// Generate a scan, fit it, write model, mesh and report to a folder (no input needed).
-    Demo(fit::DemoArgs),
+    Demo(demo::DemoArgs),
     /// The paper's Figure 6 experiments side by side with the paper's numbers, plus real scans.
-    Experiments(fit::ExperimentArgs),
+    Experiments(experiments::ExperimentArgs),
     /// Write the closed triangle mesh of a model file.
     Mesh(shapes::MeshArgs),
     /// Simulate a range scanner on a model file.
@@ -55,8 +60,8 @@ pub fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Fit(a) => fit::fit(a),
         Command::Batch(a) => batch::batch(a),
-        Command::Demo(a) => fit::demo(a),
-        Command::Experiments(a) => fit::experiments(a),
+        Command::Demo(a) => demo::demo(a),
+        Command::Experiments(a) => experiments::experiments(a),
         Command::Mesh(a) => shapes::mesh(a),
         Command::Sample(a) => shapes::sample(a),
         Command::Gallery(a) => shapes::gallery(a),
@@ -157,4 +162,11 @@ pub fn check_folder_files(dir: &Path, files: &[impl AsRef<Path>], force: bool) -
         }
     }
     Ok(())
+}
+
+/// An area-uniform sample of `n` points of `model` with Gaussian noise of standard deviation
+/// `noise` (seeded), the scan that `demo` and `experiments` fit.
+pub fn synthetic_scan(model: &Model, n: usize, noise: f64, seed: u64) -> Result<PointCloud> {
+    let s = blendfit::synth::sample_surface(model, n, noise, seed)?;
+    Ok(PointCloud::from_points_dropping_nonfinite(s.iter().map(|s| s.point).collect()).0)
 }
