@@ -86,11 +86,18 @@ pub fn fit(a: FitArgs) -> Result<()> {
         pb.enable_steady_tick(std::time::Duration::from_millis(100));
         pb
     });
+    let opts = match &spinner {
+        Some(pb) if loaded.cloud.len() > PROGRESS_POINTS => {
+            with_steps(opts, pb.clone(), loaded.cloud.len())
+        }
+        _ => opts,
+    };
     let result = fit_loaded(&loaded, &opts, &a.input);
     if let Some(pb) = spinner {
         pb.finish_and_clear();
     }
     let result = result?;
+    print_warnings(&result.report, &a.input, a.quiet);
     write_outputs(
         &result,
         &a.input,
@@ -115,6 +122,33 @@ pub fn fit(a: FitArgs) -> Result<()> {
         print_summary(&result.report, &a.input.display().to_string());
     }
     Ok(())
+}
+
+/// Inputs of more than this many points show the fit's steps and the time so far beside the
+/// spinner (a fit of millions of points spends seconds preparing before its first iteration).
+const PROGRESS_POINTS: usize = 50_000;
+
+/// `opts` reporting the fit's steps ([`fit::Progress`]) to the spinner `pb`, as
+/// `[elapsed] fitting MODEL (N points): STEP`.
+fn with_steps(opts: FitOptions, pb: indicatif::ProgressBar, n: usize) -> FitOptions {
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} [{elapsed}] {wide_msg}") {
+        pb.set_style(style);
+    }
+    let head = format!("fitting {} ({n} points)", opts.model.name());
+    opts.with_progress(fit::Progress::new(move |step| {
+        pb.set_message(format!("{head}: {step}"))
+    }))
+}
+
+/// The report's warnings on stderr, one `warning: INPUT: …` line each: also with `--json`,
+/// whose stdout stays one JSON object (which holds them too); not with `--quiet`.
+fn print_warnings(r: &blendfit::fit::FitReport, input: &Path, quiet: bool) {
+    if quiet {
+        return;
+    }
+    for w in &r.warnings {
+        eprintln!("warning: {}: {w}", input.display());
+    }
 }
 
 /// Fits a scan read from `input` as `fit` does: the report counts the points the reader

@@ -45,6 +45,11 @@ impl Normalization {
         (p - self.centroid) / self.scale
     }
 
+    /// Maps a model in user units into the fitting frame (the inverse of [`Self::to_user`]).
+    pub fn to_fitting(self, m: &Model) -> Model {
+        scale_model(m, 1.0 / self.scale, -self.centroid / self.scale)
+    }
+
     /// Maps a model fitted in the normalised frame back to user units.
     pub fn to_user(self, m: &Model) -> Model {
         scale_model(m, self.scale, self.centroid)

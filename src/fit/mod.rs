@@ -39,8 +39,8 @@ pub(crate) mod view;
 pub use crate::cloud::bbox_diagonal;
 pub use crate::query::surface::{surface_distances, surface_rms};
 pub use error::FitError;
-pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
 pub use fitter::MATCH_BLOCK;
+pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
 pub use report::{FitReport, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
@@ -71,26 +71,10 @@ pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError>
 }
 
 fn fit_inner(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {
-    if cloud.len() < MIN_POINTS {
-        return Err(FitError::TooFewPoints { got: cloud.len() });
-    }
     let start = Instant::now();
-    // Data far from the origin are moved to it first, and data a fit cannot work with are
-    // refused (`extent`).
-    let shift = extent::centring_shift(cloud.points());
-    let centred;
-    let cloud = match shift {
-        Some(t) => {
-            centred = PointCloud::from_points_dropping_nonfinite(
-                cloud.points().iter().map(|p| p - t).collect(),
-            )
-            .0;
-            &centred
-        }
-        None => cloud,
-    };
-    extent::check(cloud.points())?;
-    let (kept, set_aside) = prepare::set_clutter_aside(cloud, opts, start);
+    // Data a fit cannot work with are refused, and data far from the origin moved to it.
+    let (cloud, shift) = prepare::checked(cloud)?;
+    let (kept, set_aside) = prepare::set_clutter_aside(&cloud, opts, start);
     let cloud = &kept;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let (fitted, selection) = if opts.model == ModelKind::Auto {

@@ -9,9 +9,33 @@ use crate::math::Vec3;
 use crate::query::nearest::PointIndex;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use std::borrow::Cow;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
+
+/// The input as the fit takes it: refused when a fit cannot work with it ([`extent::check`]),
+/// and moved to the origin when it lies far from it ([`extent::centring_shift`]). Returns the
+/// cloud to fit and the shift that [`super::FitResult::translate`] adds back to the result.
+pub(crate) fn checked(
+    cloud: &PointCloud,
+) -> Result<(Cow<'_, PointCloud>, Option<Vec3>), super::FitError> {
+    if cloud.len() < MIN_POINTS {
+        return Err(super::FitError::TooFewPoints { got: cloud.len() });
+    }
+    let shift = extent::centring_shift(cloud.points());
+    let cloud = match shift {
+        Some(t) => Cow::Owned(
+            PointCloud::from_points_dropping_nonfinite(
+                cloud.points().iter().map(|p| p - t).collect(),
+            )
+            .0,
+        ),
+        None => Cow::Borrowed(cloud),
+    };
+    extent::check(cloud.points())?;
+    Ok((cloud, shift))
+}
 
 /// Sets a support plane (a table) aside first: it is structure, not noise (see [`clutter`]);
 /// then the isolated points (stray returns) of what is left, as `opts` ask. Returns the points

@@ -7,7 +7,7 @@ use super::param::StageSet;
 use super::prepare::{DataSet, FitData};
 use super::result::{self, Fitted, SetAside};
 use super::stage::Stage;
-use super::{restart, FitError, FitOptions, FitResult, ModelKind, MIN_POINTS};
+use super::{restart, FitError, FitOptions, FitResult, ModelKind};
 use crate::blend::Shape;
 use crate::cloud::PointCloud;
 use crate::math::stats::rms;
@@ -26,28 +26,19 @@ pub fn refit(
     cloud: &PointCloud,
     opts: &FitOptions,
 ) -> Result<FitResult, FitError> {
-    if cloud.len() < MIN_POINTS {
-        return Err(FitError::TooFewPoints { got: cloud.len() });
-    }
     initial
         .check()
         .map_err(|e| FitError::BadModel(e.to_string()))?;
     // As in `fit`: data far from the origin are moved to it (with the model), then checked.
-    let shift = super::extent::centring_shift(cloud.points());
-    let centred;
-    let (cloud, initial) = match shift {
-        Some(t) => {
-            let pts = cloud.points().iter().map(|p| p - t).collect();
-            centred = PointCloud::from_points_dropping_nonfinite(pts).0;
-            (&centred, init::scale_model(initial, 1.0, -t))
-        }
-        None => (cloud, initial.clone()),
+    let (cloud, shift) = super::prepare::checked(cloud)?;
+    let initial = match shift {
+        Some(t) => init::scale_model(initial, 1.0, -t),
+        None => initial.clone(),
     };
-    super::extent::check(cloud.points())?;
     let norm = Normalization::of(cloud.points()).ok_or(FitError::Degenerate)?;
     let start = Instant::now();
     let data = DataSet::new(cloud.points().iter().map(|p| norm.forward(p)).collect());
-    let model = init::scale_model(&initial, 1.0 / norm.scale, -norm.centroid / norm.scale);
+    let model = norm.to_fitting(&initial);
     let kind = match &model.shape {
         Shape::Single { .. } => ModelKind::Se,
         Shape::Blend {
@@ -62,7 +53,7 @@ pub fn refit(
     f.genus_state.node_pull = false;
     f.run_stage(Stage::Final, &data, StageSet::All);
     let floor = restart::noise_floor(&data, &data.index());
-    let fitted = f.finish(cloud, &data, norm, kind, floor);
+    let fitted = f.finish(&cloud, &data, norm, kind, floor);
     let mut r = result::build(fitted, SetAside::default(), None, opts, start);
     if let Some(t) = shift {
         r.translate(t);

@@ -653,3 +653,42 @@ fn saved_model_records_its_input_and_fit_quality() {
     let m = run(&["mesh", &save, "-o", &format!("{ds}/m.obj")]);
     assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
 }
+
+/// The report's warnings go to stderr as `warning: INPUT: …` lines, also with `--json` (whose
+/// stdout stays one JSON object, holding them as `warnings`), and not with `--quiet`; a clean
+/// scan has none (before: no warnings anywhere).
+#[test]
+fn fit_warnings_go_to_stderr_and_into_the_json() {
+    let d = scratch("warnings");
+    let write_xyz = |name: &str, pts: &[nalgebra::Vector3<f64>]| {
+        let p = d.join(name);
+        let text: String = pts
+            .iter()
+            .map(|p| format!("{} {} {}\n", p.x, p.y, p.z))
+            .collect();
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let (clean, noisy) = crate::it::fit::sphere_among_outliers(1);
+    let noisy = write_xyz("noisy.xyz", noisy.points());
+    let clean = write_xyz("clean.xyz", clean.points());
+    let out = run(&["fit", &noisy, "--model", "se", "--json"]);
+    assert!(out.status.success());
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.starts_with(&format!(
+            "warning: {noisy}: the model does not follow the data to their noise"
+        )),
+        "{stderr}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert!(!v["warnings"].as_array().unwrap().is_empty(), "{v}");
+    let quiet = run(&["fit", &noisy, "--model", "se", "--quiet"]);
+    assert!(quiet.status.success() && quiet.stderr.is_empty());
+    let out = run(&["fit", &clean, "--model", "se", "--json"]);
+    assert!(out.status.success() && out.stderr.is_empty());
+    let v: serde_json::Value =
+        serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert_eq!(v["warnings"], serde_json::json!([]));
+}
