@@ -42,7 +42,7 @@ pub enum SampleError {
         "noise sigma {} exceeds the model's size, about {} (the diagonal of its bounding box): \
          the samples would hold no trace of its shape",
         plain(*sigma),
-        crate::render::format_number(*size)
+        crate::math::format::format_number(*size)
     )]
     NoiseTooLarge {
         /// The noise level asked for.

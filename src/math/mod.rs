@@ -1,6 +1,8 @@
-//! Small numerical building blocks: signed powers, quadrant-exact angles, robust statistics.
+//! Small numerical building blocks: signed powers, quadrant-exact angles, robust statistics,
+//! numbers as short text.
 
 pub mod angle;
+pub mod format;
 pub mod spow;
 pub mod stats;
 

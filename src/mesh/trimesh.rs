@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use crate::render::format_number;
+use crate::math::format::format_number;
 
 /// Distinct f64 rounding steps a mesh's bounding-box diagonal must span for
 /// [`TriMesh::check_f64`]: rounding moves a coordinate by at most half a step, so with 10 steps

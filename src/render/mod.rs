@@ -36,7 +36,7 @@ pub(crate) mod overlay;
 pub mod plot;
 pub mod raster;
 
-pub use font::format_number;
+pub use crate::math::format::format_number;
 pub use image::{Image, PngDecodeError};
 pub use options::{OptionError, RenderOptions, MAX_SIDE_PX, MIN_SIDE_PX};
 pub use overlay::round_down_125;

@@ -4,8 +4,9 @@ use nalgebra::Vector3;
 
 use super::camera::Camera;
 use super::colormap;
-use super::font::{draw_text, format_number, text_width, GLYPH_H};
+use super::font::{draw_text, text_width, GLYPH_H};
 use super::image::Image;
+use crate::math::format::format_number;
 
 const TEXT_SCALE: u32 = 2;
 

@@ -4,7 +4,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::axes::{nice_ticks, Frame};
 use super::{join_exact, Plot, PlotOptions, Shape, Stroke};
-use crate::render::font::format_number;
+use crate::math::format::format_number;
 
 const CURVE: [u8; 3] = [31, 90, 180];
 const KNOT: [u8; 3] = [200, 60, 40];

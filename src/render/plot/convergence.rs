@@ -2,7 +2,7 @@
 
 use super::axes::{nice_ticks, Frame, FONT};
 use super::{join_exact, Anchor, Plot, PlotOptions, Shape, Stroke};
-use crate::render::font::format_number;
+use crate::math::format::format_number;
 
 const SERIES: [u8; 3] = [31, 90, 180];
 const STAGE: [u8; 3] = [170, 90, 40];

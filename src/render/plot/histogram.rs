@@ -2,7 +2,7 @@
 
 use super::axes::{nice_ticks, Frame};
 use super::{Anchor, Plot, PlotOptions, Shape, Stroke};
-use crate::render::font::format_number;
+use crate::math::format::format_number;
 
 const BAR: [u8; 3] = [90, 140, 200];
 
