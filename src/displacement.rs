@@ -18,12 +18,42 @@
 
 use crate::math::angle::wrap_pi;
 use crate::math::Vec3;
-use crate::mesh::NodeGrid;
-use crate::model::{Genus, ModelError};
+use crate::mesh::{Genus, NodeGrid};
 use crate::primitive::Uv;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Why nodal displacements are invalid ([`Displacements::check`]); the message names the field
+/// (`displacements.d…`) as [`crate::model::ModelError`] does, which wraps it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DisplacementError {
+    /// The number of vectors is not the grid's node count.
+    #[error(
+        "displacements.d: {found} vectors, but a {}x{} grid of genus {} has {} nodes",
+        grid.nu(),
+        grid.nv(),
+        u8::from(grid.genus()),
+        grid.n_nodes()
+    )]
+    Count {
+        /// Vectors given.
+        found: usize,
+        /// The grid they were given for.
+        grid: NodeGrid,
+    },
+    /// A component is NaN or infinite.
+    #[error("displacements.d[{node}][{component}] = {value}: must be finite")]
+    NotFinite {
+        /// Node id.
+        node: usize,
+        /// Component (0 = x, 1 = y, 2 = z).
+        component: usize,
+        /// The offending value.
+        value: f64,
+    },
+}
 
 /// Nodal displacements on a folded node grid (body frame, user length units).
 ///
@@ -148,7 +178,7 @@ impl Displacements {
 
     /// Displacements `d[id]` for every node id of `grid`; the count must be `grid.n_nodes()` and
     /// every component finite. Errors name the field (`displacements.d…`).
-    pub fn new(grid: NodeGrid, d: Vec<Vec3>) -> Result<Self, ModelError> {
+    pub fn new(grid: NodeGrid, d: Vec<Vec3>) -> Result<Self, DisplacementError> {
         let out = Self { grid, d };
         out.check()?;
         Ok(out)
@@ -162,24 +192,21 @@ impl Displacements {
     }
 
     /// Validates the count (`= grid.n_nodes()`) and finiteness; the error names the field.
-    pub fn check(&self) -> Result<(), ModelError> {
+    pub fn check(&self) -> Result<(), DisplacementError> {
         let want = self.grid.n_nodes();
         if self.d.len() != want {
-            return Err(ModelError::Structure(format!(
-                "displacements.d: {} vectors, but a {}x{} grid of genus {} has {want} nodes",
-                self.d.len(),
-                self.grid.nu(),
-                self.grid.nv(),
-                u8::from(self.grid.genus())
-            )));
+            return Err(DisplacementError::Count {
+                found: self.d.len(),
+                grid: self.grid,
+            });
         }
         for (id, v) in self.d.iter().enumerate() {
             for (c, x) in v.iter().enumerate() {
                 if !x.is_finite() {
-                    return Err(ModelError::Param {
-                        field: format!("displacements.d[{id}][{c}]"),
+                    return Err(DisplacementError::NotFinite {
+                        node: id,
+                        component: c,
                         value: *x,
-                        why: "must be finite",
                     });
                 }
             }

@@ -17,8 +17,11 @@
 
 use crate::blend::{BlendError, Shape};
 use crate::deform::Deformation;
-use crate::displacement::Displacements;
-use crate::math::Vec3;
+use crate::displacement::{DisplacementError, Displacements};
+use crate::math::spow::ln_abs;
+use crate::math::{Angle, Vec3};
+pub use crate::mesh::Genus;
+use crate::mesh::{NodeGrid, TriMesh};
 use crate::pose::Pose;
 use crate::primitive::{Primitive, Uv, UvLogs};
 use serde::{Deserialize, Serialize};
@@ -28,36 +31,6 @@ use std::ops::Range;
 pub const EPS_MIN: f64 = 0.1;
 /// Upper bound of a squareness exponent kept by the fitter's projection.
 pub const EPS_MAX: f64 = 2.0;
-
-/// Topological genus of the model's surface: 0 (sphere-like) or 1 (torus-like).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(try_from = "u8", into = "u8")]
-pub enum Genus {
-    /// Genus 0: the node mesh is folded as a sphere (poles merged).
-    Zero,
-    /// Genus 1: the node mesh is folded as a torus (rows u = ±π/2 joined).
-    One,
-}
-
-impl TryFrom<u8> for Genus {
-    type Error = String;
-    fn try_from(g: u8) -> Result<Self, String> {
-        match g {
-            0 => Ok(Genus::Zero),
-            1 => Ok(Genus::One),
-            _ => Err(format!("genus must be 0 or 1, got {g}")),
-        }
-    }
-}
-
-impl From<Genus> for u8 {
-    fn from(g: Genus) -> u8 {
-        match g {
-            Genus::Zero => 0,
-            Genus::One => 1,
-        }
-    }
-}
 
 /// An invalid model: which field, its value, and the rule it breaks.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -79,6 +52,9 @@ pub enum ModelError {
     /// Components or genus do not fit together.
     #[error("{0}")]
     Structure(String),
+    /// The local displacements are invalid.
+    #[error("{0}")]
+    Displacements(#[from] DisplacementError),
 }
 
 /// A blended deformable model: pose ∘ deformation ∘ shape, with its genus.
@@ -218,7 +194,7 @@ impl Model {
                 u8::from(self.genus)
             )));
         }
-        d.check()
+        Ok(d.check()?)
     }
 
     fn check_blend_genus(
@@ -502,6 +478,34 @@ impl Model {
             Shape::Single { s1 } => m(s1),
             Shape::Blend { s1, s2, .. } => m(s1).max(m(s2)),
         }
+    }
+}
+
+/// Placing a model on a node grid. These [`NodeGrid`] methods live here, beside the model they
+/// evaluate, so that `mesh` (the grid and its folding, which `Displacements` are stored on) stays
+/// below `model`.
+impl NodeGrid {
+    /// World positions of every node of `model` (the same values as `model.position` at each
+    /// node's [`Self::node_uv`]). The trigonometry and logarithms of the N_u row and N_v column
+    /// angles, and the rotation matrix, are computed once, not once per node.
+    pub fn node_positions(&self, model: &Model) -> Vec<Vec3> {
+        let angle_logs = |a: Angle| (a, ln_abs(a.cos), ln_abs(a.sin));
+        let rows: Vec<_> = (0..self.nu()).map(|i| angle_logs(self.u(i))).collect();
+        let cols: Vec<_> = (0..self.nv()).map(|j| angle_logs(self.v(j))).collect();
+        let rot = model.pose.rotation_matrix();
+        (0..self.n_nodes())
+            .map(|id| {
+                let (i, j) = self.representative(id);
+                let ((u, cu, su), (v, cv, sv)) = (rows[i], cols[j]);
+                let logs = UvLogs { cu, su, cv, sv };
+                model.position_l(&rot, &Uv { u, v }, &logs)
+            })
+            .collect()
+    }
+
+    /// The closed triangle mesh of `model` with area-weighted vertex normals.
+    pub fn to_trimesh(&self, model: &Model) -> TriMesh {
+        self.trimesh_at(self.node_positions(model))
     }
 }
 

@@ -7,10 +7,9 @@
 //! fitter stores, so refolding ([`NodeGrid::refold`]) keeps every record valid.
 
 use super::TriMesh;
-use crate::math::spow::ln_abs;
 use crate::math::{Angle, Vec3};
-use crate::model::{Genus, Model};
-use crate::primitive::{Uv, UvLogs};
+use crate::primitive::Uv;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Smallest number of u rows: 4, so that a torus folding has three distinct rows.
@@ -19,6 +18,36 @@ pub const MIN_NU: usize = 4;
 pub const MIN_NV: usize = 4;
 /// Largest grid side accepted (keeps meshes below ~16 M nodes).
 pub const MAX_SIDE: usize = 4096;
+
+/// Topological genus of the model's surface: 0 (sphere-like) or 1 (torus-like).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "u8", into = "u8")]
+pub enum Genus {
+    /// Genus 0: the node mesh is folded as a sphere (poles merged).
+    Zero,
+    /// Genus 1: the node mesh is folded as a torus (rows u = ±π/2 joined).
+    One,
+}
+
+impl TryFrom<u8> for Genus {
+    type Error = String;
+    fn try_from(g: u8) -> Result<Self, String> {
+        match g {
+            0 => Ok(Genus::Zero),
+            1 => Ok(Genus::One),
+            _ => Err(format!("genus must be 0 or 1, got {g}")),
+        }
+    }
+}
+
+impl From<Genus> for u8 {
+    fn from(g: Genus) -> u8 {
+        match g {
+            Genus::Zero => 0,
+            Genus::One => 1,
+        }
+    }
+}
 
 /// A folded node grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -153,24 +182,6 @@ impl NodeGrid {
         faces
     }
 
-    /// World positions of every node of `model` (the same values as `model.position` at each
-    /// node's [`Self::node_uv`]). The trigonometry and logarithms of the N_u row and N_v column
-    /// angles, and the rotation matrix, are computed once, not once per node.
-    pub fn node_positions(&self, model: &Model) -> Vec<Vec3> {
-        let angle_logs = |a: Angle| (a, ln_abs(a.cos), ln_abs(a.sin));
-        let rows: Vec<_> = (0..self.nu).map(|i| angle_logs(self.u(i))).collect();
-        let cols: Vec<_> = (0..self.nv).map(|j| angle_logs(self.v(j))).collect();
-        let rot = model.pose.rotation_matrix();
-        (0..self.n_nodes())
-            .map(|id| {
-                let (i, j) = self.representative(id);
-                let ((u, cu, su), (v, cv, sv)) = (rows[i], cols[j]);
-                let logs = UvLogs { cu, su, cv, sv };
-                model.position_l(&rot, &Uv { u, v }, &logs)
-            })
-            .collect()
-    }
-
     /// Node adjacency lists (neighbours through triangle edges), sorted.
     pub fn adjacency(&self) -> Vec<Vec<u32>> {
         let mut adj = vec![Vec::new(); self.n_nodes()];
@@ -186,11 +197,6 @@ impl NodeGrid {
             a.dedup();
         }
         adj
-    }
-
-    /// The closed triangle mesh of `model` with area-weighted vertex normals.
-    pub fn to_trimesh(&self, model: &Model) -> TriMesh {
-        self.trimesh_at(self.node_positions(model))
     }
 
     /// The closed triangle mesh with the given node positions ([`Self::node_positions`]).

@@ -4,7 +4,7 @@ pub mod grid;
 mod trimesh;
 pub mod walk;
 
-pub use grid::{vertex_normals, GridError, NodeGrid};
+pub use grid::{vertex_normals, Genus, GridError, NodeGrid};
 
 /// Node-mesh resolution (nu = nv) that seeds closest-point searches on a model alone
 /// ([`crate::query::surface::surface_distances`]) and measures a fit's coverage: 33 × 33 nodes,

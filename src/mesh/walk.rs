@@ -7,9 +7,8 @@
 //! whose node graph is a fine triangulation that local minimum is the global nearest node for
 //! points near the surface; elsewhere the caller bounds the steps and falls back to a k-d tree.
 
-use super::NodeGrid;
+use super::{Genus, NodeGrid};
 use crate::math::Vec3;
-use crate::model::Genus;
 
 /// The node graph of a folded grid (8-neighbourhood through the folding), built once per folding.
 #[derive(Debug, Clone, PartialEq)]
