@@ -2,6 +2,8 @@
 //! its data, e.g. a sphere among as many uniform outliers, whose `se` fit "converged" at 10 noise
 //! floors with sizes 1.7–1.9 for radius 1. The warnings go into [`super::FitReport::warnings`].
 
+use super::restart::UNEXPLAINED_AT;
+
 /// A fit warns when more than this share of its data are outliers ([`outlier_warning`]): a
 /// quarter. The Cauchy weights take their scale from the median residual: with a share f of
 /// outliers beyond every inlier, that median is the inliers' 1/(2(1 − f)) quantile, the 67th
@@ -14,19 +16,18 @@ pub const MAX_OUTLIER_SHARE: f64 = 0.25;
 /// up to 2.4 on dense ones, where the floor reads as low as 0.42 σ
 /// ([`super::restart::retry_floors`]). Measured: the sphere among as many outliers 3.8 (`auto`)
 /// to 10 floors (`se`); 12 of the 23 real 2k scans fitted with `auto`, objects no family takes
-/// to their noise (a mug as one superellipsoid, a banana, a hammer, a screwdriver seen once).
+/// to their noise (docs/decisions.md, Warnings).
 pub const FAR_FLOORS: f64 = 3.0;
 
-/// How many of the data at distances `d` (input units) the fit discarded: those beyond
-/// `outlier_at` (the report's outlier distance, 3 robust scales) and also beyond
-/// [`UNEXPLAINED_AT`](super::restart::UNEXPLAINED_AT) noise floors `floor` (input units; none
-/// without a floor). The robust scale alone is no measure of noise: on noise-free data it is the
-/// model's own approximation error (measured: 81 of a noise-free sphere's 300 points lay beyond
-/// 3 of its scales).
-pub fn discarded(d: &[f64], outlier_at: f64, floor: Option<f64>) -> usize {
+/// How many of the data at distances `d` (input units) the fit leaves unexplained: those beyond
+/// [`UNEXPLAINED_AT`] noise floors `floor` (input units; none without a floor). The robust
+/// scale is no measure of it: on noise-free data it is the model's own approximation error (81
+/// of a noise-free sphere's 300 points lay beyond 3 of its scales), and among many outliers the
+/// outliers widen it until they count as inliers (of a sphere among as many uniform outliers,
+/// 32 of 3968 data lay beyond 3 scales).
+pub fn discarded(d: &[f64], floor: Option<f64>) -> usize {
     let Some(floor) = floor else { return 0 };
-    let far = outlier_at.max(super::restart::UNEXPLAINED_AT * floor);
-    d.iter().filter(|&&x| x > far).count()
+    d.iter().filter(|&&x| x > UNEXPLAINED_AT * floor).count()
 }
 
 /// The warning for `outliers` of `total` data (the data the fit discarded, [`discarded`], and
@@ -37,8 +38,8 @@ pub fn outlier_warning(outliers: usize, total: usize) -> Option<String> {
     (share > MAX_OUTLIER_SHARE).then(|| {
         format!(
             "{:.0} % of the data ({outliers} of {total}) are outliers (isolated points set aside, \
-             or farther than 3 robust scales and 6 noise floors from the model), more than \
-             {:.0} %: the fit may follow clutter rather than the object",
+             or farther than {UNEXPLAINED_AT} noise floors from the model), more than {:.0} %: \
+             the fit may follow clutter rather than the object, or miss part of it",
             100.0 * share,
             100.0 * MAX_OUTLIER_SHARE
         )
@@ -103,17 +104,16 @@ mod tests {
         assert!(outlier_warning(25, 100).is_none());
         let w = outlier_warning(26, 100).unwrap();
         assert!(w.starts_with("26 % of the data (26 of 100)"), "{w}");
-        // Outliers beyond `outlier_at` do not count; the rest are at 3 floors, then above.
-        let mut d = vec![3.0; 90];
+        // Outliers beyond `outlier_at` do not count; the rest are at 6 floors, then above.
+        let mut d = vec![FAR_FLOORS; 90];
         d.extend([1e3; 10]);
         assert!(floor_warning(&d, 10.0, Some(1.0)).is_none());
-        d[0] = 4.0;
+        d[0] = UNEXPLAINED_AT + 1.0;
         assert!(floor_warning(&d, 10.0, Some(1.0)).is_some());
         assert!(floor_warning(&d, 10.0, None).is_none());
-        // Discarded: beyond both the outlier distance and 6 floors.
-        assert_eq!(discarded(&d, 10.0, Some(1.0)), 10);
-        assert_eq!(discarded(&d, 3.5, Some(1.0)), 10);
-        assert_eq!(discarded(&d, 3.5, Some(0.1)), 11);
-        assert_eq!(discarded(&d, 3.5, None), 0);
+        // Discarded: beyond 6 floors (d[0] and the ten far ones), whatever the robust scale.
+        assert_eq!(discarded(&d, Some(1.0)), 11);
+        assert_eq!(discarded(&d, Some(0.4)), 100);
+        assert_eq!(discarded(&d, None), 0);
     }
 }

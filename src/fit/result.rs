@@ -289,7 +289,7 @@ impl Fitter<'_> {
         let outlier_at = OUTLIER_K * FitOptions::DEFAULT_CAUCHY_K * scale_med.max(1e-300);
         let mut outliers = d.iter().filter(|&&x| x > outlier_at).count();
         let noise_floor = floor.map(|f| f * s);
-        let mut discarded = quality::discarded(&d, outlier_at, noise_floor);
+        let mut discarded = quality::discarded(&d, noise_floor);
         if sampled {
             // The sample's counts, scaled to all the data.
             let scale = |k: usize| (k as f64 * total as f64 / data.len() as f64).round() as usize;
