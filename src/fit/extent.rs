@@ -17,17 +17,10 @@
 //! Data far from the origin are first moved to it ([`centring_shift`]), so that a small object
 //! at a large offset keeps the precision of its coordinates through the fit.
 
-use super::{FitError, MIN_POINTS};
+use super::error::FitError;
+use super::limits::MIN_POINTS;
+pub use super::limits::{MAX_EXTENT, MIN_EXTENT};
 use crate::math::Vec3;
-
-/// Smallest extent (input units) the fit works with: 2⁻⁴⁵⁹ ≈ 6.7e−139 = √(f64::MIN_POSITIVE)/ε,
-/// so that the square of a length ε·L, the finest the fit resolves, is still a normal f64 (a
-/// sphere of radius 1e−300 squares to 1e−600, which underflows to 0).
-pub const MIN_EXTENT: f64 = 6.717876107567089e-139;
-
-/// Largest extent (input units) the fit works with: 2⁴⁵⁹ ≈ 1.5e138, so that the square of a
-/// length L/ε = 2⁵¹¹ (sums of squares over many points) is 2¹⁰²², within f64.
-pub const MAX_EXTENT: f64 = 1.488565707357403e138;
 
 /// Data whose bounding-box centre is farther from the origin than this many extents are moved
 /// to the origin first ([`centring_shift`]): 2²⁰. Beyond it the offset holds 20 or more of the
@@ -146,32 +139,6 @@ fn principal_spread(points: &[Vec3]) -> (f64, f64) {
         .sum::<f64>()
         / n;
     (line.sqrt(), plane.sqrt())
-}
-
-/// The message of [`FitError::Flat`].
-pub(crate) fn flat_message(dimensions: usize, spread: f64, extent: f64, tolerance: f64) -> String {
-    let what = if dimensions == 1 { "line" } else { "plane" };
-    format!(
-        "the points span {dimensions} dimension(s), not 3: their RMS distance from their \
-         least-squares {what} is {spread:.3e} ({:.1e} of their extent {extent:.3e}, the longest \
-         side of their bounding box; up to {:.1e} of the extent is f64 rounding)",
-        spread / extent,
-        tolerance / extent
-    )
-}
-
-/// The message of [`FitError::ExtentOutOfRange`].
-pub(crate) fn range_message(extent: f64) -> String {
-    let (what, side) = if extent < MIN_EXTENT {
-        ("underflow", "below")
-    } else {
-        ("overflow", "above")
-    };
-    format!(
-        "the points' extent (the longest side of their bounding box) is {extent:.3e}, {side} \
-         the range {MIN_EXTENT:.1e} to {MAX_EXTENT:.1e} the fit works in: it squares lengths \
-         from 1e-16 to 1e16 times the extent, which would {what} f64; rescale the coordinates"
-    )
 }
 
 #[cfg(test)]

@@ -2,12 +2,14 @@
 //! to it (correspondence, robust weights, the genus and visibility pulls).
 
 use super::correspond::{self, Match};
+use super::options::{Correspondence, FitOptions, Robust};
 use super::param::{param_ids, Part, StageSet};
 use super::prepare::DataSet;
 use super::report::GenusEvent;
+use super::report::StopReason;
 use super::solver::Attached;
 use super::stage::{self, Stage, StageEnd, StageRecord};
-use super::{genus, restart, view, Correspondence, FitOptions, Robust, StopReason};
+use super::{genus, restart, view};
 use crate::blend::Shape;
 use crate::math::stats::{median, rms, MAD_TO_SIGMA};
 use crate::math::Vec3;

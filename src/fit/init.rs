@@ -7,7 +7,7 @@
 //! with semi-axes `√3·σ` along the principal directions (exact for uniform samples of an
 //! ellipsoid's surface seen as a sphere); the fitter keeps the best after a subset fit.
 
-use super::{FitOptions, ModelKind};
+use super::options::{FitOptions, ModelKind};
 use crate::blend::{BlendFunction, Shape};
 use crate::deform::Deformation;
 use crate::math::{Mat3, Vec3};

@@ -22,6 +22,7 @@ pub mod extent;
 mod fitter;
 pub(crate) mod genus;
 pub(crate) mod init;
+mod limits;
 pub mod options;
 mod param;
 mod prepare;
@@ -40,6 +41,7 @@ pub use crate::cloud::bbox_diagonal;
 pub use crate::query::surface::{surface_distances, surface_rms};
 pub use error::FitError;
 pub use fitter::MATCH_BLOCK;
+pub use limits::{A_MAX, A_MIN, MIN_POINTS};
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
 pub use report::{FitReport, StopReason, TraceRecord};
@@ -52,15 +54,6 @@ pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
 use crate::cloud::PointCloud;
 use init::Normalization;
 use std::time::Instant;
-
-/// Fewest valid points accepted by [`fit`].
-pub const MIN_POINTS: usize = 10;
-/// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
-pub const A_MIN: f64 = 1e-3;
-/// Largest size in the normalised frame: 10 RMS radii. A semi-axis longer than that reaches far
-/// beyond every datum (no surface of the data is that far from their centroid), so no data
-/// support it; without the bound a cluttered scan can grow a huge flat side through a table.
-pub const A_MAX: f64 = 10.0;
 
 /// Fits `cloud` with `opts`. Deterministic for a given input and seed.
 pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {

@@ -1,9 +1,11 @@
 //! What every model family's fit reads of the data: clutter set aside, the data in the fitting
 //! frame, the candidate subset, the k-d tree, the noise floor and the comparison set.
 
+use super::error::FitError;
 use super::init::Normalization;
-use super::result::SetAside;
-use super::{clutter, extent, restart, view, FitOptions, MIN_POINTS};
+use super::limits::MIN_POINTS;
+use super::options::FitOptions;
+use super::{clutter, extent, restart, view};
 use crate::cloud::PointCloud;
 use crate::math::Vec3;
 use crate::query::nearest::PointIndex;
@@ -17,11 +19,9 @@ use std::time::Instant;
 /// The input as the fit takes it: refused when a fit cannot work with it ([`extent::check`]),
 /// and moved to the origin when it lies far from it ([`extent::centring_shift`]). Returns the
 /// cloud to fit and the shift that [`super::FitResult::translate`] adds back to the result.
-pub(crate) fn checked(
-    cloud: &PointCloud,
-) -> Result<(Cow<'_, PointCloud>, Option<Vec3>), super::FitError> {
+pub(crate) fn checked(cloud: &PointCloud) -> Result<(Cow<'_, PointCloud>, Option<Vec3>), FitError> {
     if cloud.len() < MIN_POINTS {
-        return Err(super::FitError::TooFewPoints { got: cloud.len() });
+        return Err(FitError::TooFewPoints { got: cloud.len() });
     }
     let shift = extent::centring_shift(cloud.points());
     let cloud = match shift {
@@ -35,6 +35,17 @@ pub(crate) fn checked(
     };
     extent::check(cloud.points())?;
     Ok((cloud, shift))
+}
+
+/// Points set aside before fitting ([`set_clutter_aside`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct SetAside {
+    /// Points of a support plane.
+    pub(crate) plane: usize,
+    /// Isolated points.
+    pub(crate) sparse: usize,
+    /// The step the time limit cut (`support_plane` or `sparse_points`), if it cut one.
+    pub(crate) cut: Option<&'static str>,
 }
 
 /// Sets a support plane (a table) aside first: it is structure, not noise (see [`clutter`]);

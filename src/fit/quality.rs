@@ -2,6 +2,10 @@
 //! its data, e.g. a sphere among as many uniform outliers, whose `se` fit "converged" at 10 noise
 //! floors with sizes 1.7–1.9 for radius 1. The warnings go into [`super::FitReport::warnings`].
 
+use super::options::FitOptions;
+use super::report::{FitReport, StopReason};
+use super::restart;
+
 /// A fit warns when more than this share of its data are outliers ([`outlier_warning`]): a
 /// quarter. The Cauchy weights take their scale from the median residual: with a share f of
 /// outliers beyond every inlier, that median is the inliers' 1/(2(1 − f)) quantile, the 67th
@@ -25,7 +29,7 @@ pub const FAR_FLOORS: f64 = 3.0;
 /// 3 of its scales).
 pub fn discarded(d: &[f64], outlier_at: f64, floor: Option<f64>) -> usize {
     let Some(floor) = floor else { return 0 };
-    let far = outlier_at.max(super::restart::UNEXPLAINED_AT * floor);
+    let far = outlier_at.max(restart::UNEXPLAINED_AT * floor);
     d.iter().filter(|&&x| x > far).count()
 }
 
@@ -65,14 +69,14 @@ pub fn floor_warning(d: &[f64], outlier_at: f64, floor: Option<f64>) -> Option<S
 
 /// The warning for a fit that a limit ended ([`super::FitReport::stop_reason`] not
 /// `converged`), saying which and where ([`super::FitReport::stopped_in`]).
-pub fn limit_warning(r: &super::FitReport, opts: &super::FitOptions) -> Option<String> {
+pub fn limit_warning(r: &FitReport, opts: &FitOptions) -> Option<String> {
     let limit = match r.stop_reason {
-        super::StopReason::Converged => return None,
-        super::StopReason::TimeLimit => format!(
+        StopReason::Converged => return None,
+        StopReason::TimeLimit => format!(
             "the time limit ({} s, --max-seconds)",
             opts.max_seconds.unwrap_or(f64::NAN)
         ),
-        super::StopReason::IterationLimit => format!(
+        StopReason::IterationLimit => format!(
             "the iteration limit ({}, --max-iterations)",
             opts.max_iterations
         ),

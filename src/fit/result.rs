@@ -2,13 +2,16 @@
 
 use super::fitter::{Fitter, TraceEntry};
 use super::init::{self, Normalization};
+use super::options::{FitOptions, ModelKind, Solver};
 use super::param::StageSet;
-use super::prepare::{sample_indices, DataSet, REPORT_SAMPLE};
-use super::report::{CandidateReport, GenusEvent, ParamReport, StageReport};
+use super::prepare::{sample_indices, DataSet, SetAside, REPORT_SAMPLE};
+use super::report::{
+    CandidateReport, FitReport, GenusEvent, ParamReport, StageReport, StopReason, TraceRecord,
+};
 use super::solver::{self, Residual};
 use super::stage::StageEnd;
+use super::view;
 use super::{correspond, quality};
-use super::{view, FitOptions, FitReport, ModelKind, Solver, StopReason, TraceRecord};
 use crate::blend::Shape;
 use crate::cloud::{bbox_diagonal, PointCloud};
 use crate::math::stats::{median, MAD_TO_SIGMA};
@@ -113,17 +116,6 @@ pub(crate) struct Figures {
     pub(crate) stopped_in: Option<String>,
     /// The fit's own warnings ([`quality::floor_warning`], [`quality::sample_warning`]).
     pub(crate) warnings: Vec<String>,
-}
-
-/// Points set aside before fitting ([`super::prepare::set_clutter_aside`]).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct SetAside {
-    /// Points of a support plane.
-    pub(crate) plane: usize,
-    /// Isolated points.
-    pub(crate) sparse: usize,
-    /// The step the time limit cut (`support_plane` or `sparse_points`), if it cut one.
-    pub(crate) cut: Option<&'static str>,
 }
 
 /// What `auto` chose by ([`super::select::auto`]).

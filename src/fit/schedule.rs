@@ -1,13 +1,16 @@
 //! The schedule: which stages run on which data, for each candidate start, restart and the
 //! nested start, up to the kept fit of one model family ([`fit_kind`]) and [`refit`].
 
+use super::error::FitError;
 use super::fitter::{Coarse, Fitter};
 use super::init::{self, Normalization};
+use super::options::{FitOptions, ModelKind};
 use super::param::StageSet;
-use super::prepare::{DataSet, FitData};
-use super::result::{self, Fitted, SetAside};
+use super::prepare::{DataSet, FitData, SetAside};
+use super::restart;
+use super::result::FitResult;
+use super::result::{self, Fitted};
 use super::stage::Stage;
-use super::{restart, FitError, FitOptions, FitResult, ModelKind};
 use crate::blend::Shape;
 use crate::cloud::PointCloud;
 use crate::math::stats::rms;

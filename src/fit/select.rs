@@ -27,11 +27,13 @@
 //! candidate's fit (bend 0, both x axes) 1 of 6.
 
 use super::init::Normalization;
+use super::options::{FitOptions, ModelKind};
 use super::prepare::FitData;
 use super::report::CandidateReport;
+use super::report::StopReason;
 use super::result::{Fitted, Selection};
 use super::schedule::fit_kind;
-use super::{param, view, FitOptions, ModelKind, StopReason};
+use super::{param, view};
 use crate::cloud::PointCloud;
 use std::time::Instant;
 

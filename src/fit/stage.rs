@@ -2,10 +2,13 @@
 //! time (argmin's init / next_iter / terminate), and [`StageEnd`] says why it ended.
 
 use super::fitter::{Coarse, Fitter};
+use super::genus;
+use super::limits::{A_MAX, A_MIN};
+use super::options::{Correspondence, Solver};
 use super::param::StageSet;
 use super::prepare::DataSet;
+use super::report::StopReason;
 use super::solver::{self, Residual, StepState};
-use super::{genus, A_MAX, A_MIN};
 use crate::model::Model;
 use crate::primitive::Uv;
 use serde::{Deserialize, Serialize};
@@ -159,10 +162,10 @@ impl StageRun {
         }
         f.matches.truncate(0);
         let kind = match f.opts.correspondence {
-            super::Correspondence::Surface => Residual::Projected,
-            super::Correspondence::Node => Residual::Full,
+            Correspondence::Surface => Residual::Projected,
+            Correspondence::Node => Residual::Full,
         };
-        let lm = f.opts.solver == super::Solver::Lm;
+        let lm = f.opts.solver == Solver::Lm;
         // The trust radius guards the deformation fits, where it was measured to matter (see
         // `solver::MAX_MOVE`); on the default models it only changed which local minimum real
         // scans settle in, better for some and worse for others, and slowed the reverse genus
@@ -211,7 +214,7 @@ impl StageRun {
         }
         if f.out_of_budget() {
             return Some(match f.stop {
-                Some(super::StopReason::TimeLimit) => StageEnd::TimeLimit,
+                Some(StopReason::TimeLimit) => StageEnd::TimeLimit,
                 _ => StageEnd::IterationLimit,
             });
         }
