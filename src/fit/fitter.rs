@@ -3,12 +3,11 @@
 
 use super::correspond::{self, Match};
 use super::options::{Correspondence, FitOptions, Robust};
-use super::param::{param_ids, Part, StageSet};
+use super::param::{param_ids, Part, Stage, StageSet};
 use super::prepare::DataSet;
 use super::report::GenusEvent;
-use super::report::StopReason;
+use super::report::{StageEnd, StopReason};
 use super::solver::Attached;
-use super::stage::{self, Stage, StageEnd, StageRecord};
 use super::{genus, restart, view};
 use crate::blend::Shape;
 use crate::math::stats::{median, rms, MAD_TO_SIGMA};
@@ -19,13 +18,13 @@ use crate::primitive::Primitive;
 use std::time::Instant;
 
 /// Under a time limit, data beyond this many are matched in blocks of this size with the limit
-/// asked between them ([`Fitter::attach_in_time`]): one block is about 0.1 s of closest-point
+/// asked between them (`Fitter::attach_in_time`): one block is about 0.1 s of closest-point
 /// solves on two cores, so an iteration on millions of points cannot run on long past the limit.
 /// Subsets (at most [`super::SUBSET_MAX`]) and scans of up to this size are matched in one pass.
 pub const MATCH_BLOCK: usize = 16_384;
 
 /// How the data are weighted in the stages before `final` of the default solver (the paper's
-/// dynamics always use plain springs there, see [`stage::StageRun::start`]).
+/// dynamics always use plain springs there, see [`StageRun::start`](super::stage::StageRun::start)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Coarse {
     /// The fit's robust weights ([`FitOptions::robust`]).
@@ -46,6 +45,18 @@ pub(crate) struct TraceEntry {
     pub(crate) event: Option<String>,
     /// Set on the last record of a stage: why the stage ended.
     pub(crate) stage_end: Option<StageEnd>,
+}
+
+/// One finished stage (normalised units).
+#[derive(Debug, Clone)]
+pub(crate) struct StageRecord {
+    pub(crate) stage: Stage,
+    pub(crate) iterations: usize,
+    /// Data used.
+    pub(crate) points: usize,
+    /// RMS at the end.
+    pub(crate) rms: f64,
+    pub(crate) end: StageEnd,
 }
 
 /// Data set ([`DataSet::id`]), parameters, genus, grid, plain springs, node pulls.
@@ -389,11 +400,6 @@ impl<'o> Fitter<'o> {
             event,
             stage_end: None,
         });
-    }
-
-    /// Runs one stage until converged, its budget, or a global limit ([`stage::run`]).
-    pub(crate) fn run_stage(&mut self, stage: Stage, data: &DataSet, set: StageSet) {
-        stage::run(self, stage, set, data, self.opts.max_stage_iterations);
     }
 
     /// Spec §6.6 heuristic: the supertoroid starts with the rough spheroid's extents.

@@ -34,10 +34,9 @@
 
 use super::correspond::Match;
 use super::fitter::Fitter;
-use super::param::{ParamId, Part};
+use super::param::{ParamId, Part, Stage};
 use super::prepare::DataSet;
 use super::solver::Attached;
-use super::stage::Stage;
 use crate::blend::Shape;
 use crate::math::stats::MAD_TO_SIGMA;
 use crate::math::Vec3;

@@ -44,11 +44,10 @@ pub use fitter::MATCH_BLOCK;
 pub use limits::{A_MAX, A_MIN, MIN_POINTS};
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
-pub use report::{FitReport, StopReason, TraceRecord};
+pub use report::{FitReport, StageEnd, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
 pub use schedule::{refit, SHAPE_STARTS};
 pub use select::BENT_SE;
-pub use stage::StageEnd;
 pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
 
 use crate::cloud::PointCloud;

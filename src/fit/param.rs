@@ -1,6 +1,6 @@
 //! Typed parameter identities: what each entry of a model's parameter vector q is
-//! ([`ParamId`]), the groups that stages free ([`ParamGroup`]), and the sets a stage frees
-//! ([`StageSet`]).
+//! ([`ParamId`]), the groups that stages free ([`ParamGroup`]), the stages of the schedule
+//! ([`Stage`]) and the sets a stage frees ([`StageSet`]).
 
 use crate::blend::Shape;
 #[cfg(test)]
@@ -149,6 +149,57 @@ pub(crate) fn param_ids(m: &Model) -> Vec<ParamId> {
 /// extent).
 pub(crate) fn deformation_ids() -> impl Iterator<Item = ParamId> {
     (0..2).map(ParamId::Taper).chain((0..3).map(ParamId::Bend))
+}
+
+/// A stage of the schedule (its name is what the report and the trace show).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(crate) enum Stage {
+    /// The starting model (a trace record only, no iterations).
+    Initial,
+    /// Pose and the rough component's sizes on the subset.
+    Rough,
+    /// Rough + the deformations switched on.
+    Deform,
+    /// Rough + the blending function.
+    Blend,
+    /// Everything on the subset.
+    Shape,
+    /// The nested start: the `se` fit split into a blend, everything free.
+    Split,
+    /// The genus trial's torus, fitted with its hole free.
+    Hole,
+    /// [`crate::fit::refit`]'s stage from a given model.
+    Refit,
+    /// Everything on all the data, robust weights.
+    Final,
+}
+
+impl Stage {
+    /// The name in the report and the trace.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Stage::Initial => "initial",
+            Stage::Rough => "rough",
+            Stage::Deform => "deform",
+            Stage::Blend => "blend",
+            Stage::Shape => "shape",
+            Stage::Split => "split",
+            Stage::Hole => "hole",
+            Stage::Refit => "refit",
+            Stage::Final => "final",
+        }
+    }
+
+    /// Whether the stage weighs the data robustly whatever the schedule: `final` and `refit`
+    /// (the others use plain springs under the dynamics or [`Coarse::Plain`](super::fitter::Coarse::Plain)).
+    pub(crate) fn always_robust(self) -> bool {
+        matches!(self, Stage::Final | Stage::Refit)
+    }
+
+    /// Whether a genus-0 model may try opening a hole in this stage (not on all the data).
+    pub(crate) fn may_open_hole(self) -> bool {
+        !matches!(self, Stage::Final | Stage::Refit)
+    }
 }
 
 /// Which parameters a stage moves (before the genus constraints and the deformation switches).

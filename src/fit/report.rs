@@ -22,6 +22,23 @@ pub struct ParamReport {
     pub unit: String,
 }
 
+/// Why a stage ended (the report's `stages[].end`, the trace's `stage_end`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StageEnd {
+    /// The model came to rest (dynamics) or the energy stopped falling (LM).
+    Converged,
+    /// Three steps in a row were rejected.
+    NoProgress,
+    /// The stage used its iteration budget
+    /// ([`FitOptions::max_stage_iterations`](super::options::FitOptions::max_stage_iterations)).
+    IterationCap,
+    /// The fit's iteration limit (`--max-iterations`) ended it.
+    IterationLimit,
+    /// The fit's time limit (`--max-seconds`) ended it.
+    TimeLimit,
+}
+
 /// One stage of the schedule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageReport {
@@ -35,7 +52,7 @@ pub struct StageReport {
     pub rms: f64,
     /// Why the stage ended.
     #[serde(default)]
-    pub end: Option<crate::fit::StageEnd>,
+    pub end: Option<StageEnd>,
 }
 
 /// A genus switch.
@@ -182,7 +199,7 @@ pub struct TraceRecord {
     pub event: Option<String>,
     /// On the last record of a stage: why the stage ended.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stage_end: Option<crate::fit::StageEnd>,
+    pub stage_end: Option<StageEnd>,
     /// The model (user units) at this iteration.
     pub params: Vec<f64>,
 }

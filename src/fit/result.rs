@@ -6,10 +6,10 @@ use super::options::{FitOptions, ModelKind, Solver};
 use super::param::StageSet;
 use super::prepare::{sample_indices, DataSet, SetAside, REPORT_SAMPLE};
 use super::report::{
-    CandidateReport, FitReport, GenusEvent, ParamReport, StageReport, StopReason, TraceRecord,
+    CandidateReport, FitReport, GenusEvent, ParamReport, StageEnd, StageReport, StopReason,
+    TraceRecord,
 };
 use super::solver::{self, Residual};
-use super::stage::StageEnd;
 use super::view;
 use super::{correspond, quality};
 use crate::blend::Shape;

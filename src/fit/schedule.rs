@@ -5,12 +5,12 @@ use super::error::FitError;
 use super::fitter::{Coarse, Fitter};
 use super::init::{self, Normalization};
 use super::options::{FitOptions, ModelKind};
-use super::param::StageSet;
+use super::param::{Stage, StageSet};
 use super::prepare::{DataSet, FitData, SetAside};
 use super::restart;
 use super::result::FitResult;
 use super::result::{self, Fitted};
-use super::stage::Stage;
+use super::stage;
 use crate::blend::Shape;
 use crate::cloud::PointCloud;
 use crate::math::stats::rms;
@@ -52,9 +52,9 @@ pub fn refit(
     };
     let mut f = Fitter::new(model, opts, start);
     f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
-    f.run_stage(Stage::Refit, &data, StageSet::All);
+    stage::run(&mut f, Stage::Refit, StageSet::All, &data);
     f.genus_state.node_pull = false;
-    f.run_stage(Stage::Final, &data, StageSet::All);
+    stage::run(&mut f, Stage::Final, StageSet::All, &data);
     let floor = restart::noise_floor(&data, &data.index());
     let fitted = f.finish(&cloud, &data, norm, kind, floor);
     let mut r = result::build(fitted, SetAside::default(), None, opts, start);
@@ -99,7 +99,7 @@ pub(crate) fn fit_kind<'o>(
     let final_on = |mut f: Fitter<'o>, points: &DataSet| {
         f.matches.clear();
         f.genus_state.node_pull = false;
-        f.run_stage(Stage::Final, points, StageSet::All);
+        stage::run(&mut f, Stage::Final, StageSet::All, points);
         f
     };
     let on_all_data = |f: Fitter<'o>| final_on(f, data);
@@ -190,7 +190,7 @@ fn nested_start<'o>(
     f.last_attach = None;
     // The same surface as the se fit's last attachment, so its RMS is the blend's.
     f.record(Stage::Split, "nested start: the se fit split into a blend");
-    f.run_stage(Stage::Split, sub, StageSet::All);
+    stage::run(&mut f, Stage::Split, StageSet::All, sub);
     Some(f)
 }
 
@@ -268,15 +268,15 @@ fn opening_stages<'o>(
     f.coarse = coarse;
     f.genus_state.node_pull = kind == ModelKind::SeSt && opts.genus_change;
     f.record_initial(sub);
-    f.run_stage(Stage::Rough, sub, StageSet::Rough);
+    stage::run(&mut f, Stage::Rough, StageSet::Rough, sub);
     if opts.taper || opts.bend {
-        f.run_stage(Stage::Deform, sub, StageSet::Deform);
+        stage::run(&mut f, Stage::Deform, StageSet::Deform, sub);
     }
     if kind == ModelKind::SeSt {
         f.copy_sizes_to_torus();
     }
     if kind != ModelKind::Se {
-        f.run_stage(Stage::Blend, sub, StageSet::Blend);
+        stage::run(&mut f, Stage::Blend, StageSet::Blend, sub);
     }
     f
 }
@@ -311,7 +311,7 @@ fn best_after_shape<'o>(starts: Vec<Fitter<'o>>, sub: &DataSet, floor: Option<f6
     let shaped: Vec<(f64, Fitter<'o>)> = starts
         .into_par_iter()
         .map(|mut f| {
-            f.run_stage(Stage::Shape, sub, StageSet::All);
+            stage::run(&mut f, Stage::Shape, StageSet::All, sub);
             (f.score(floor), f)
         })
         .collect();

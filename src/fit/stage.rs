@@ -1,84 +1,16 @@
 //! The stages of a fit as values: [`Stage`] names one, [`StageRun`] runs it one iteration at a
 //! time (argmin's init / next_iter / terminate), and [`StageEnd`] says why it ended.
 
-use super::fitter::{Coarse, Fitter};
+use super::fitter::{Coarse, Fitter, StageRecord};
 use super::genus;
 use super::limits::{A_MAX, A_MIN};
 use super::options::{Correspondence, Solver};
-use super::param::StageSet;
+use super::param::{Stage, StageSet};
 use super::prepare::DataSet;
-use super::report::StopReason;
+use super::report::{StageEnd, StopReason};
 use super::solver::{self, Residual, StepState};
 use crate::model::Model;
 use crate::primitive::Uv;
-use serde::{Deserialize, Serialize};
-
-/// A stage of the schedule (its name is what the report and the trace show).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub(crate) enum Stage {
-    /// The starting model (a trace record only, no iterations).
-    Initial,
-    /// Pose and the rough component's sizes on the subset.
-    Rough,
-    /// Rough + the deformations switched on.
-    Deform,
-    /// Rough + the blending function.
-    Blend,
-    /// Everything on the subset.
-    Shape,
-    /// The nested start: the `se` fit split into a blend, everything free.
-    Split,
-    /// The genus trial's torus, fitted with its hole free.
-    Hole,
-    /// [`crate::fit::refit`]'s stage from a given model.
-    Refit,
-    /// Everything on all the data, robust weights.
-    Final,
-}
-
-impl Stage {
-    /// The name in the report and the trace.
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            Stage::Initial => "initial",
-            Stage::Rough => "rough",
-            Stage::Deform => "deform",
-            Stage::Blend => "blend",
-            Stage::Shape => "shape",
-            Stage::Split => "split",
-            Stage::Hole => "hole",
-            Stage::Refit => "refit",
-            Stage::Final => "final",
-        }
-    }
-
-    /// Whether the stage weighs the data robustly whatever the schedule: `final` and `refit`
-    /// (the others use plain springs under the dynamics or [`Coarse::Plain`]).
-    fn always_robust(self) -> bool {
-        matches!(self, Stage::Final | Stage::Refit)
-    }
-
-    /// Whether a genus-0 model may try opening a hole in this stage (not on all the data).
-    pub(crate) fn may_open_hole(self) -> bool {
-        !matches!(self, Stage::Final | Stage::Refit)
-    }
-}
-
-/// Why a stage ended (the report's `stages[].end`, the trace's `stage_end`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StageEnd {
-    /// The model came to rest (dynamics) or the energy stopped falling (LM).
-    Converged,
-    /// Three steps in a row were rejected.
-    NoProgress,
-    /// The stage used its iteration budget (`--max-stage-iterations`).
-    IterationCap,
-    /// The fit's iteration limit (`--max-iterations`) ended it.
-    IterationLimit,
-    /// The fit's time limit (`--max-seconds`) ended it.
-    TimeLimit,
-}
 
 /// Relative energy decrease that counts as progress in `stalled`. (Measured: a best-RMS-with-
 /// patience rule ends the stages of a 20 %-outlier fit too early, because reweighting makes the
@@ -311,9 +243,11 @@ impl StageRun {
     }
 }
 
-/// Runs `stage` on `f` from start to end ([`StageRun`]); nothing when a global limit has
-/// already stopped the fitter.
-pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet, max_it: usize) {
+/// Runs `stage` on `f` from start to end ([`StageRun`]), at most
+/// [`FitOptions::max_stage_iterations`](super::options::FitOptions::max_stage_iterations)
+/// iterations; nothing when a global limit has already stopped the fitter.
+pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet) {
+    let max_it = f.opts.max_stage_iterations;
     let Some(mut run) = StageRun::start(f, stage, set, max_it) else {
         return;
     };
@@ -323,18 +257,6 @@ pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet, m
         }
     };
     run.finish(f, data, end);
-}
-
-/// One finished stage (normalised units).
-#[derive(Debug, Clone)]
-pub(crate) struct StageRecord {
-    pub(crate) stage: Stage,
-    pub(crate) iterations: usize,
-    /// Data used.
-    pub(crate) points: usize,
-    /// RMS at the end.
-    pub(crate) rms: f64,
-    pub(crate) end: StageEnd,
 }
 
 #[cfg(test)]

@@ -7,9 +7,9 @@
 
 use super::fitter::Fitter;
 use super::genus::{open_shell, switch, DWELL, POLE_GAP};
-use super::param::StageSet;
+use super::param::{Stage, StageSet};
 use super::prepare::DataSet;
-use super::stage::{self, Stage};
+use super::stage;
 use crate::blend::Shape;
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
@@ -198,15 +198,14 @@ pub(crate) fn maybe_open_hole(
     // The trial torus is fitted as an accepted one is (`GenusState::only_unexplained`).
     open.genus_state.hole_accepted = true;
     open.plain_springs = true;
-    let max_it = f.opts.max_stage_iterations;
     if set == StageSet::All {
-        stage::run(&mut open, Stage::Hole, StageSet::Blend, data, max_it);
+        stage::run(&mut open, Stage::Hole, StageSet::Blend, data);
     }
-    stage::run(&mut open, Stage::Hole, set, data, max_it);
+    stage::run(&mut open, Stage::Hole, set, data);
     open.plain_springs = false;
     let mut closed = f.clone();
     closed.genus_state.next_trial = f64::INFINITY;
-    stage::run(&mut closed, stage, set, data, max_it);
+    stage::run(&mut closed, stage, set, data);
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
     let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
     if eo.beats(&ec) && hole >= HOLE_MIN && !model_is_shell(&open.model) {
