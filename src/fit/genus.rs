@@ -33,8 +33,7 @@
 //! does (96 of 96 genus 0), and the one-view rings over scan seeds 1–11 still pass 79 of 88.
 
 use super::correspond::Match;
-use super::fitter::Fitter;
-use super::param::{ParamId, Part, Stage};
+use super::param::{ParamId, Part};
 use super::prepare::DataSet;
 use super::solver::Attached;
 use crate::blend::Shape;
@@ -108,7 +107,7 @@ pub struct GenusState {
     pub node_pull: bool,
     /// Upper bounds on (a4, a5) while an unsupported hole is being shut (`hole_unsupported`).
     pub(crate) hole_cap: Option<(f64, f64)>,
-    /// The torus was accepted by the hole trial, or is the trial's own ([`maybe_open_hole`](super::trial::maybe_open_hole))
+    /// The torus was accepted by the hole trial, or is the trial's own ([`begin`](super::trial::begin))
     /// ([`GenusState::only_unexplained`]).
     pub(crate) hole_accepted: bool,
     /// The pinch test is disarmed after an unsupported hole was shut, until the poles separate
@@ -124,7 +123,7 @@ pub const REARM_C: f64 = 1.0 - 100.0 * PINCH_TOL;
 impl GenusState {
     /// Whether node pulls go only toward data the model does not explain yet
     /// ([`unclaimed_node_pulls`]): on a torus accepted by the hole trial, and on the trial's
-    /// own torus while it is fitted (`maybe_open_hole`). Its unclaimed nodes are
+    /// own torus while it is fitted (`trial::begin`). Its unclaimed nodes are
     /// mostly unseen surface (the hidden half of a one-view scan); pulling them onto the nearest
     /// seen datum, which the seen half already fits, flattened the hidden half (measured over
     /// the 8 single-view rings × 3 scan seeds: 4 of 24 passed with every pull, 10 with this rule;
@@ -138,6 +137,14 @@ impl GenusState {
     /// True while a trigger is building up (the stage should not stop then).
     pub fn pending(&self) -> bool {
         self.held > 0 || self.waiting || self.hole_cap.is_some()
+    }
+
+    /// After a switch of genus: the triggers and the dwell count start over, and no hole is
+    /// being shut.
+    pub(crate) fn switched(&mut self) {
+        self.held = 0;
+        self.since_switch = 0;
+        self.hole_cap = None;
     }
 }
 
@@ -196,82 +203,65 @@ pub fn refold_jump(m: &Model, a: NodeGrid, b: NodeGrid) -> f64 {
     worst / m.size().max(1e-300)
 }
 
-/// The genus test after a step; returns an event text when the genus switched.
-pub(crate) fn check(f: &mut Fitter, stage: Stage, data: &DataSet) -> Option<String> {
-    let closing = shut_unsupported_hole(f, data);
-    let switched = check_switch(f, stage);
-    switched.or(closing)
-}
-
-/// The switch tests of [`check`] (pinch and closed hole).
-fn check_switch(f: &mut Fitter, stage: Stage) -> Option<String> {
+/// The switch rules after a step (pinch, and a closed hole after the dwell), on `m` and its
+/// genus bookkeeping `g`: the new genus with the event text once a trigger has held for
+/// [`N_HOLD`] steps, which the caller then switches to ([`refold`], `trial::check`).
+pub(crate) fn switch_due(m: &Model, g: &mut GenusState) -> Option<(Genus, String)> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         alpha,
         ..
-    } = &f.model.shape
+    } = &m.shape
     else {
         return None;
     };
     let c = alpha.controls();
     let (c0, cl) = (c[0], c[c.len() - 1]);
     let (a4, a5) = (t.a4, t.a5);
-    f.genus_state.since_switch += 1;
+    g.since_switch += 1;
     let closed = a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9;
     if c0.min(cl) < REARM_C {
-        f.genus_state.pinch_disarmed = false;
+        g.pinch_disarmed = false;
     }
-    let trigger = match f.model.genus {
-        Genus::Zero => {
-            c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL && !f.genus_state.pinch_disarmed
-        }
-        Genus::One => closed && f.genus_state.since_switch > DWELL,
+    let trigger = match m.genus {
+        Genus::Zero => c0 >= 1.0 - PINCH_TOL && cl >= 1.0 - PINCH_TOL && !g.pinch_disarmed,
+        Genus::One => closed && g.since_switch > DWELL,
     };
     // A closed hole waiting out its dwell keeps the stage going (the switch is pending).
-    f.genus_state.waiting = f.model.genus == Genus::One && closed && !trigger;
-    f.genus_state.held = if trigger { f.genus_state.held + 1 } else { 0 };
-    if f.genus_state.held < N_HOLD {
+    g.waiting = m.genus == Genus::One && closed && !trigger;
+    g.held = if trigger { g.held + 1 } else { 0 };
+    if g.held < N_HOLD {
         return None;
     }
-    let new = match f.model.genus {
+    let new = match m.genus {
         Genus::Zero => Genus::One,
         Genus::One => Genus::Zero,
     };
     // A hole shut for lack of support must not reopen just because the model is still pinched.
-    f.genus_state.pinch_disarmed = new == Genus::Zero;
+    g.pinch_disarmed = new == Genus::Zero;
     let text = format!(
         "genus {} -> {}: c0 = {c0:.6}, cL = {cl:.6}, a4 = {a4:.6}, a5 = {a5:.6}",
-        u8::from(f.model.genus),
+        u8::from(m.genus),
         u8::from(new)
     );
-    switch(f, new, stage, &text);
-    Some(text)
+    Some((new, text))
 }
 
-/// Snaps to the pinched state (both genus constraints hold), refolds the node mesh for `new`,
-/// and records the event with the refold's own node displacement (zero by construction).
-pub(crate) fn switch(f: &mut Fitter, new: Genus, stage: Stage, trigger: &str) {
-    f.model.genus = Genus::Zero;
-    apply_fixed(&mut f.model);
-    f.model.genus = Genus::One;
-    apply_fixed(&mut f.model);
-    let old_grid = f.grid;
-    f.model.genus = new;
-    f.grid = f.grid.refold(new);
-    if let Some(d) = &mut f.model.displacements {
+/// Snaps `m` to the pinched state (both genus constraints hold) and refolds it and its node
+/// `grid` for `new`; returns the refold's own node displacement ([`refold_jump`], zero by
+/// construction).
+pub(crate) fn refold(m: &mut Model, grid: &mut NodeGrid, new: Genus) -> f64 {
+    m.genus = Genus::Zero;
+    apply_fixed(m);
+    m.genus = Genus::One;
+    apply_fixed(m);
+    let old_grid = *grid;
+    m.genus = new;
+    *grid = grid.refold(new);
+    if let Some(d) = &mut m.displacements {
         *d = d.refold(d.grid().refold(new));
     }
-    let jump = refold_jump(&f.model, old_grid, f.grid);
-    f.events.push(super::report::GenusEvent {
-        iteration: f.iterations,
-        stage: stage.name().into(),
-        genus: new.into(),
-        trigger: trigger.into(),
-        refold_jump: jump,
-    });
-    f.genus_state.held = 0;
-    f.genus_state.since_switch = 0;
-    f.genus_state.hole_cap = None;
+    refold_jump(m, old_grid, *grid)
 }
 
 /// A datum farther from the model than this many robust standard deviations ([`MAD_TO_SIGMA`] × median
@@ -348,19 +338,22 @@ pub const HOLE_SNAP: f64 = 1e-3;
 ///   at acceptance). A refit's initial torus is the caller's and is left to the data (applied
 ///   there, the reverse-transition test's ring was shut at the dwell's end and its sphere ended
 ///   at Chamfer 0.0210 of the size, over that test's 0.02).
-fn hole_unsupported(f: &mut Fitter, data: &DataSet) -> Option<String> {
+fn hole_unsupported(
+    m: &Model,
+    grid: NodeGrid,
+    hole_accepted: bool,
+    data: &DataSet,
+) -> Option<String> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         ..
-    } = &f.model.shape
+    } = &m.shape
     else {
         return None;
     };
     let shell = open_shell(t);
     let (hx, hy) = t.hole_half_widths();
     let (hx, hy) = (PASSAGE_SCALE * hx, PASSAGE_SCALE * hy);
-    let grid = f.grid;
-    let m = &f.model;
     let height = grid
         .node_positions(m)
         .iter()
@@ -390,7 +383,7 @@ fn hole_unsupported(f: &mut Fitter, data: &DataSet) -> Option<String> {
             gap / size
         ));
     }
-    (shell && f.genus_state.hole_accepted).then(|| "the tube is an open shell".to_string())
+    (shell && hole_accepted).then(|| "the tube is an open shell".to_string())
 }
 
 /// Whether a body-frame point lies in the elliptic prism |x/hx|² + |y/hy|² < 1, |z| ≤ height.
@@ -410,15 +403,20 @@ fn shrink_bound(a: f64) -> f64 {
 }
 
 /// Beyond the paper: after the dwell in genus 1, while `hole_unsupported` holds, shrinks the
-/// bounds on a4, a5 (from their current values, [`shrink_bound`]) and clamps them, so that the
-/// hole shuts and the reverse rule of [`check`] fires; the bounds are released as soon as the
+/// bounds on a4, a5 of `m` (from their current values, [`shrink_bound`]) and clamps them, so that the
+/// hole shuts and the reverse rule of [`switch_due`] fires; the bounds are released as soon as the
 /// hole is supported again. Returns a trace text when the shutting starts.
-fn shut_unsupported_hole(f: &mut Fitter, data: &DataSet) -> Option<String> {
-    if f.model.genus != Genus::One || f.genus_state.since_switch < DWELL {
-        f.genus_state.hole_cap = None;
+pub(crate) fn shut_unsupported_hole(
+    m: &mut Model,
+    grid: NodeGrid,
+    g: &mut GenusState,
+    data: &DataSet,
+) -> Option<String> {
+    if m.genus != Genus::One || g.since_switch < DWELL {
+        g.hole_cap = None;
         return None;
     }
-    let (a4, a5) = match &f.model.shape {
+    let (a4, a5) = match &m.shape {
         Shape::Blend {
             s1: Primitive::Supertoroid(t),
             ..
@@ -428,18 +426,18 @@ fn shut_unsupported_hole(f: &mut Fitter, data: &DataSet) -> Option<String> {
     if a4 <= 1.0 && a5 <= 1.0 {
         return None;
     }
-    let Some(why) = hole_unsupported(f, data) else {
-        f.genus_state.hole_cap = None;
+    let Some(why) = hole_unsupported(m, grid, g.hole_accepted, data) else {
+        g.hole_cap = None;
         return None;
     };
-    let started = f.genus_state.hole_cap.is_none();
-    let (c4, c5) = f.genus_state.hole_cap.unwrap_or((a4, a5));
+    let started = g.hole_cap.is_none();
+    let (c4, c5) = g.hole_cap.unwrap_or((a4, a5));
     let cap = (shrink_bound(c4.min(a4)), shrink_bound(c5.min(a5)));
-    f.genus_state.hole_cap = Some(cap);
+    g.hole_cap = Some(cap);
     if let Shape::Blend {
         s1: Primitive::Supertoroid(t),
         ..
-    } = &mut f.model.shape
+    } = &mut m.shape
     {
         (t.a4, t.a5) = (t.a4.min(cap.0), t.a5.min(cap.1));
     }
@@ -461,10 +459,10 @@ mod tests {
             .into_iter()
             .map(|s| s.point)
             .collect();
-        let opts = crate::fit::FitOptions::DEFAULT;
-        let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
+        let (nu, nv) = crate::fit::FitOptions::DEFAULT.grid;
+        let grid = NodeGrid::new(nu, nv, ring.genus).unwrap();
         assert_eq!(
-            hole_unsupported(&mut f, &DataSet::new(own.clone())),
+            hole_unsupported(&ring, grid, false, &DataSet::new(own.clone())),
             None,
             "a ring's own data"
         );
@@ -485,8 +483,8 @@ mod tests {
             ring.pose
                 .apply(&(0.3 * hx * Vec3::new(r * t.cos(), r * t.sin(), z)))
         }));
-        let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
-        let why = hole_unsupported(&mut f, &DataSet::new(filled)).expect("data fill the hole");
+        let why = hole_unsupported(&ring, grid, false, &DataSet::new(filled))
+            .expect("data fill the hole");
         assert!(why.starts_with("data in the passage"), "{why}");
 
         // Only the data farther from the axis than the ring's centre line.
@@ -499,8 +497,8 @@ mod tests {
             })
             .copied()
             .collect();
-        let mut f = Fitter::new(ring.clone(), &opts, std::time::Instant::now());
-        let why = hole_unsupported(&mut f, &DataSet::new(outer)).expect("no data near the rim");
+        let why = hole_unsupported(&ring, grid, false, &DataSet::new(outer))
+            .expect("no data near the rim");
         assert!(why.starts_with("rim spans empty space"), "{why}");
     }
 

@@ -9,6 +9,7 @@ use super::param::{Stage, StageSet};
 use super::prepare::DataSet;
 use super::report::{StageEnd, StopReason};
 use super::solver::{self, Residual, StepState};
+use super::trial;
 use crate::model::Model;
 use crate::primitive::Uv;
 
@@ -191,12 +192,20 @@ impl StageRun {
         );
         f.iterations += 1;
         let mut event = if f.opts.genus_change {
-            genus::check(f, self.stage, data)
+            trial::check(f, self.stage, data)
         } else {
             None
         };
         if f.opts.genus_change && self.stage.may_open_hole() && event.is_none() {
-            event = super::trial::maybe_open_hole(f, self.stage, self.set, data);
+            // The hole trial: each side runs its stages to their end, then the trial decides.
+            if let Some(mut t) = trial::begin(f, self.stage, self.set, data) {
+                for (side, runs) in t.sides() {
+                    for &(stage, set) in runs {
+                        run(side, stage, set, data);
+                    }
+                }
+                event = trial::decide(f, t, data);
+            }
             if event.is_some() {
                 self.history.clear(); // energies of the other genus are not comparable
                 self.moves.clear();

@@ -1,15 +1,17 @@
-//! The genus trial (beyond the paper, spec §8): when a genus-0 se+st model looks like a ring
-//! (both ends of α near 1, or both poles over empty space), fit a torus opened from it and the
-//! closed model side by side, each on its own clone in its own [`StageRun`]s, and keep the torus
-//! only if the data prefer it ([`TwoSided::beats`]) and its hole opened.
-//!
-//! [`StageRun`]: super::stage::StageRun
+//! The genus rules applied to a fitter (the rules themselves are [`genus`]'s, on a model and its
+//! [`GenusState`](genus::GenusState)): the genus test after each step ([`check`]: shutting an
+//! unsupported hole, switching genus) and the hole trial (beyond the paper, spec §8). When a
+//! genus-0 se+st model looks like a ring (both ends of α near 1, or both poles over empty
+//! space), the trial fits a torus opened from it and the closed model side by side, each on its
+//! own clone of the fitter ([`begin`] makes them and says which stages each runs; the stage
+//! runner runs them, `stage::StageRun::next_iter`), and [`decide`] keeps the torus only if the
+//! data prefer it (`TwoSided::beats`) and its hole opened.
 
 use super::fitter::Fitter;
-use super::genus::{open_shell, switch, DWELL, POLE_GAP};
+use super::genus::{self, open_shell, DWELL, POLE_GAP};
 use super::param::{Stage, StageSet};
 use super::prepare::DataSet;
-use super::stage;
+use super::report::GenusEvent;
 use crate::blend::Shape;
 use crate::model::{Genus, Model};
 use crate::primitive::Primitive;
@@ -41,6 +43,31 @@ pub const HOLE_MIN: f64 = 0.05;
 /// scans but one (a full box scan, seed 7, with one trial); all 6 were open shells, which are
 /// now refused ([`open_shell`]: none of the 96 ends genus 1).
 pub const POLE_TRIALS: usize = 2;
+
+/// The genus test after a step ([`genus::shut_unsupported_hole`], [`genus::switch_due`]);
+/// returns an event text when the genus switched or an unsupported hole starts to shut.
+pub(crate) fn check(f: &mut Fitter, stage: Stage, data: &DataSet) -> Option<String> {
+    let closing = genus::shut_unsupported_hole(&mut f.model, f.grid, &mut f.genus_state, data);
+    let switched = genus::switch_due(&f.model, &mut f.genus_state).map(|(new, text)| {
+        switch(f, new, stage, &text);
+        text
+    });
+    switched.or(closing)
+}
+
+/// Switches `f` to genus `new` ([`genus::refold`]) and records the event with the refold's own
+/// node displacement (zero by construction).
+fn switch(f: &mut Fitter, new: Genus, stage: Stage, trigger: &str) {
+    let jump = genus::refold(&mut f.model, &mut f.grid, new);
+    f.events.push(GenusEvent {
+        iteration: f.iterations,
+        stage: stage.name().into(),
+        genus: new.into(),
+        trigger: trigger.into(),
+        refold_jump: jump,
+    });
+    f.genus_state.switched();
+}
 
 /// The smaller hole half-width of the supertoroid component (body units; 0 without one).
 pub fn open_hole_width(m: &Model) -> f64 {
@@ -138,23 +165,24 @@ impl TwoSided {
 /// ([`POLE_GAP`]), try the
 /// switch — pinch, refold as a torus, let the data pull the hole open with plain springs until
 /// the stage converges — against staying genus 0 as long, and keep the torus only if the hole
-/// opened (≥ [`HOLE_MIN`]) and `TwoSided::beats` holds. Returns the event text on a switch.
+/// opened (≥ [`HOLE_MIN`]) and `TwoSided::beats` holds ([`decide`]). Returns the trial to run,
+/// or `None` when none is due.
 ///
 /// The trial torus is fitted as it would be once accepted, with node pulls only toward
-/// unexplained data ([`GenusState::only_unexplained`]); pulling its unseen half onto the seen
-/// data flattened it before the comparison was made. A trial started in a stage that moves every
+/// unexplained data ([`GenusState::only_unexplained`](genus::GenusState::only_unexplained));
+/// pulling its unseen half onto the seen data flattened it before the comparison was made. A trial started in a stage that moves every
 /// parameter first runs the paper's hole stage (spec §6.6 S3: the `blend` set, which holds a4 and
 /// a5, with s1's sizes and every ε fixed) and only then the full set: opening the hole with
 /// everything free let the step drive ε and the sizes to their bounds and the hole to a slit
 /// (measured on one-view rings: a5 ≈ 9 with a4 ≈ 1.1, ε at 0.1 and 2). Measured over the 8
 /// single-view rings × scan seeds 1–5 and 11: 26 of 48 passed before, 32 with the pulls rule
 /// alone, 26 with the hole stage alone, 41 with both.
-pub(crate) fn maybe_open_hole(
-    f: &mut Fitter,
+pub(crate) fn begin<'o>(
+    f: &mut Fitter<'o>,
     stage: Stage,
     set: StageSet,
     data: &DataSet,
-) -> Option<String> {
+) -> Option<Trial<'o>> {
     let Shape::Blend {
         s1: Primitive::Supertoroid(_),
         alpha,
@@ -198,14 +226,64 @@ pub(crate) fn maybe_open_hole(
     // The trial torus is fitted as an accepted one is (`GenusState::only_unexplained`).
     open.genus_state.hole_accepted = true;
     open.plain_springs = true;
+    let mut open_runs = Vec::new();
     if set == StageSet::All {
-        stage::run(&mut open, Stage::Hole, StageSet::Blend, data);
+        open_runs.push((Stage::Hole, StageSet::Blend));
     }
-    stage::run(&mut open, Stage::Hole, set, data);
-    open.plain_springs = false;
+    open_runs.push((Stage::Hole, set));
     let mut closed = f.clone();
     closed.genus_state.next_trial = f64::INFINITY;
-    stage::run(&mut closed, stage, set, data);
+    Some(Trial {
+        open,
+        open_runs,
+        closed,
+        closed_runs: vec![(stage, set)],
+        text,
+        lo,
+    })
+}
+
+/// A hole trial under way ([`begin`]): the torus opened from the fitter and the closed model,
+/// each on its own clone, with the stages each runs before [`decide`] compares them. The trial
+/// says what to run; the stage runner runs it.
+pub(crate) struct Trial<'o> {
+    /// The opened torus (plain springs while its hole is pulled open).
+    open: Fitter<'o>,
+    /// The stages `open` runs, in order.
+    open_runs: Vec<(Stage, StageSet)>,
+    /// The model kept genus 0 (no further trial on it).
+    closed: Fitter<'o>,
+    /// The stages `closed` runs: the stage the trial started in, as long.
+    closed_runs: Vec<(Stage, StageSet)>,
+    /// The event text.
+    text: String,
+    /// min(c_0, c_L) of the closed model when the trial started.
+    lo: f64,
+}
+
+impl<'o> Trial<'o> {
+    /// Each side with the stages it runs, in order: the opened torus, then the closed model.
+    pub(crate) fn sides(&mut self) -> [(&mut Fitter<'o>, &[(Stage, StageSet)]); 2] {
+        [
+            (&mut self.open, &self.open_runs),
+            (&mut self.closed, &self.closed_runs),
+        ]
+    }
+}
+
+/// Ends a trial whose sides have run their stages ([`Trial::sides`]): replaces `f` by the
+/// opened torus when the data prefer it (`TwoSided::beats`), its hole opened (≥ [`HOLE_MIN`])
+/// and its tube is no [`open_shell`], and returns the event text; otherwise keeps `f` genus 0,
+/// counts both sides' iterations and raises the bar for the next trial.
+pub(crate) fn decide<'o>(f: &mut Fitter<'o>, t: Trial<'o>, data: &DataSet) -> Option<String> {
+    let Trial {
+        mut open,
+        mut closed,
+        text,
+        lo,
+        ..
+    } = t;
+    open.plain_springs = false;
     let (eo, ec) = (two_sided(&mut open, data), two_sided(&mut closed, data));
     let hole = open_hole_width(&open.model) / open.model.size().max(1e-300);
     if eo.beats(&ec) && hole >= HOLE_MIN && !model_is_shell(&open.model) {
