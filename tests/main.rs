@@ -6,6 +6,7 @@ mod it {
     pub mod fit;
     pub mod genus;
     pub mod io;
+    pub mod layering;
     pub mod render;
     pub mod report;
     pub mod safety;

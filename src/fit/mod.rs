@@ -13,7 +13,24 @@
 //! 4. map back to user units, compute error figures and standard errors.
 //!
 //! Each iteration: correspondences (`correspond`) → frozen-match step (`solver::step`) →
-//! projection onto the constraints → genus test (`genus`).
+//! projection onto the constraints → genus test (`trial::check`, the rules of `genus`).
+//!
+//! The modules in layers, bottom up: each imports only from the lines above its own, never from
+//! this module (`tests/it/layering.rs` checks that their imports have no cycle).
+//! 1. `options`, `limits`, `report`, `param`: options, fixed limits, report types (with
+//!    [`StageEnd`]), parameter ids, `Stage` and `StageSet`; no sibling imports;
+//! 2. `error`, `init`, `correspond`: [`FitError`]; starts and normalisation; closest points;
+//! 3. `extent`, `clutter`, `restart`, `solver`: the data checks, clutter, the noise floor and
+//!    restarts, the step;
+//! 4. `view`, `quality`: the visibility pulls; the report's warnings;
+//! 5. `prepare`: the data a fit runs on (checked, clutter set aside, `DataSet`, `FitData`);
+//! 6. `genus`: the genus rules on a model and its `GenusState` (no fitter);
+//! 7. `fitter`: the state of one fit and how the data attach to it;
+//! 8. `trial`: the genus rules applied to a fitter, and the hole trial as data;
+//! 9. `stage`: `StageRun`, one stage an iteration at a time (it runs a trial's stages);
+//! 10. `result`, then `schedule`, then `select`: the one report builder, the stages of each
+//!     start, `auto`;
+//! 11. this module: [`fit`] and the public re-exports.
 
 pub(crate) mod clutter;
 pub(crate) mod correspond;
