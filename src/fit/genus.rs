@@ -1,5 +1,8 @@
 //! Genus change sphere ↔ torus during fitting (paper §3, spec §8).
 //!
+//! The rules here act on a model, its node grid and its [`GenusState`] alone, not on a fitter:
+//! `trial::check` applies them after each step, and `trial` holds the hole trial.
+//!
 //! Constraints: genus 0 keeps the supertoroid's hole closed (a4 = a5 = 1); genus 1 keeps the
 //! blend equal to the supertoroid at both ends (c_0 = c_L = 1). Both hold in the pinched state, so
 //! the switch moves no node.
