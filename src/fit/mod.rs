@@ -13,7 +13,24 @@
 //! 4. map back to user units, compute error figures and standard errors.
 //!
 //! Each iteration: correspondences (`correspond`) → frozen-match step (`solver::step`) →
-//! projection onto the constraints → genus test (`genus`).
+//! projection onto the constraints → genus test (`trial::check`, the rules of `genus`).
+//!
+//! The modules in layers, bottom up: each imports only from the lines above its own, never from
+//! this module (`tests/it/layering.rs` checks that their imports have no cycle).
+//! 1. `options`, `limits`, `report`, `param`: options, fixed limits, report types (with
+//!    [`StageEnd`]), parameter ids, `Stage` and `StageSet`; no sibling imports;
+//! 2. `error`, `init`, `correspond`: [`FitError`]; starts and normalisation; closest points;
+//! 3. `extent`, `clutter`, `restart`, `solver`: the data checks, clutter, the noise floor and
+//!    restarts, the step;
+//! 4. `view`, `quality`: the visibility pulls; the report's warnings;
+//! 5. `prepare`: the data a fit runs on (checked, clutter set aside, `DataSet`, `FitData`);
+//! 6. `genus`: the genus rules on a model and its `GenusState` (no fitter);
+//! 7. `fitter`: the state of one fit and how the data attach to it;
+//! 8. `trial`: the genus rules applied to a fitter, and the hole trial as data;
+//! 9. `stage`: `StageRun`, one stage an iteration at a time (it runs a trial's stages);
+//! 10. `result`, then `schedule`, then `select`: the one report builder, the stages of each
+//!     start, `auto`;
+//! 11. this module: [`fit`] and the public re-exports.
 
 pub(crate) mod clutter;
 pub(crate) mod correspond;
@@ -22,6 +39,7 @@ pub mod extent;
 mod fitter;
 pub(crate) mod genus;
 pub(crate) mod init;
+mod limits;
 pub mod options;
 mod param;
 mod prepare;
@@ -40,27 +58,18 @@ pub use crate::cloud::bbox_diagonal;
 pub use crate::query::surface::{surface_distances, surface_rms};
 pub use error::FitError;
 pub use fitter::MATCH_BLOCK;
+pub use limits::{A_MAX, A_MIN, MIN_POINTS};
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
-pub use report::{FitReport, StopReason, TraceRecord};
+pub use report::{FitReport, StageEnd, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
 pub use schedule::{refit, SHAPE_STARTS};
 pub use select::BENT_SE;
-pub use stage::StageEnd;
 pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
 
 use crate::cloud::PointCloud;
 use init::Normalization;
 use std::time::Instant;
-
-/// Fewest valid points accepted by [`fit`].
-pub const MIN_POINTS: usize = 10;
-/// Smallest size a_min in the normalised frame (1e−3 of the RMS radius).
-pub const A_MIN: f64 = 1e-3;
-/// Largest size in the normalised frame: 10 RMS radii. A semi-axis longer than that reaches far
-/// beyond every datum (no surface of the data is that far from their centroid), so no data
-/// support it; without the bound a cluttered scan can grow a huge flat side through a table.
-pub const A_MAX: f64 = 10.0;
 
 /// Fits `cloud` with `opts`. Deterministic for a given input and seed.
 pub fn fit(cloud: &PointCloud, opts: &FitOptions) -> Result<FitResult, FitError> {

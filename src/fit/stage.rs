@@ -1,81 +1,17 @@
 //! The stages of a fit as values: [`Stage`] names one, [`StageRun`] runs it one iteration at a
 //! time (argmin's init / next_iter / terminate), and [`StageEnd`] says why it ended.
 
-use super::fitter::{Coarse, Fitter};
-use super::param::StageSet;
+use super::fitter::{Coarse, Fitter, StageRecord};
+use super::genus;
+use super::limits::{A_MAX, A_MIN};
+use super::options::{Correspondence, Solver};
+use super::param::{Stage, StageSet};
 use super::prepare::DataSet;
+use super::report::{StageEnd, StopReason};
 use super::solver::{self, Residual, StepState};
-use super::{genus, A_MAX, A_MIN};
+use super::trial;
 use crate::model::Model;
 use crate::primitive::Uv;
-use serde::{Deserialize, Serialize};
-
-/// A stage of the schedule (its name is what the report and the trace show).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub(crate) enum Stage {
-    /// The starting model (a trace record only, no iterations).
-    Initial,
-    /// Pose and the rough component's sizes on the subset.
-    Rough,
-    /// Rough + the deformations switched on.
-    Deform,
-    /// Rough + the blending function.
-    Blend,
-    /// Everything on the subset.
-    Shape,
-    /// The nested start: the `se` fit split into a blend, everything free.
-    Split,
-    /// The genus trial's torus, fitted with its hole free.
-    Hole,
-    /// [`crate::fit::refit`]'s stage from a given model.
-    Refit,
-    /// Everything on all the data, robust weights.
-    Final,
-}
-
-impl Stage {
-    /// The name in the report and the trace.
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            Stage::Initial => "initial",
-            Stage::Rough => "rough",
-            Stage::Deform => "deform",
-            Stage::Blend => "blend",
-            Stage::Shape => "shape",
-            Stage::Split => "split",
-            Stage::Hole => "hole",
-            Stage::Refit => "refit",
-            Stage::Final => "final",
-        }
-    }
-
-    /// Whether the stage weighs the data robustly whatever the schedule: `final` and `refit`
-    /// (the others use plain springs under the dynamics or [`Coarse::Plain`]).
-    fn always_robust(self) -> bool {
-        matches!(self, Stage::Final | Stage::Refit)
-    }
-
-    /// Whether a genus-0 model may try opening a hole in this stage (not on all the data).
-    pub(crate) fn may_open_hole(self) -> bool {
-        !matches!(self, Stage::Final | Stage::Refit)
-    }
-}
-
-/// Why a stage ended (the report's `stages[].end`, the trace's `stage_end`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StageEnd {
-    /// The model came to rest (dynamics) or the energy stopped falling (LM).
-    Converged,
-    /// Three steps in a row were rejected.
-    NoProgress,
-    /// The stage used its iteration budget (`--max-stage-iterations`).
-    IterationCap,
-    /// The fit's iteration limit (`--max-iterations`) ended it.
-    IterationLimit,
-    /// The fit's time limit (`--max-seconds`) ended it.
-    TimeLimit,
-}
 
 /// Relative energy decrease that counts as progress in `stalled`. (Measured: a best-RMS-with-
 /// patience rule ends the stages of a 20 %-outlier fit too early, because reweighting makes the
@@ -159,10 +95,10 @@ impl StageRun {
         }
         f.matches.truncate(0);
         let kind = match f.opts.correspondence {
-            super::Correspondence::Surface => Residual::Projected,
-            super::Correspondence::Node => Residual::Full,
+            Correspondence::Surface => Residual::Projected,
+            Correspondence::Node => Residual::Full,
         };
-        let lm = f.opts.solver == super::Solver::Lm;
+        let lm = f.opts.solver == Solver::Lm;
         // The trust radius guards the deformation fits, where it was measured to matter (see
         // `solver::MAX_MOVE`); on the default models it only changed which local minimum real
         // scans settle in, better for some and worse for others, and slowed the reverse genus
@@ -211,7 +147,7 @@ impl StageRun {
         }
         if f.out_of_budget() {
             return Some(match f.stop {
-                Some(super::StopReason::TimeLimit) => StageEnd::TimeLimit,
+                Some(StopReason::TimeLimit) => StageEnd::TimeLimit,
                 _ => StageEnd::IterationLimit,
             });
         }
@@ -256,12 +192,20 @@ impl StageRun {
         );
         f.iterations += 1;
         let mut event = if f.opts.genus_change {
-            genus::check(f, self.stage, data)
+            trial::check(f, self.stage, data)
         } else {
             None
         };
         if f.opts.genus_change && self.stage.may_open_hole() && event.is_none() {
-            event = super::trial::maybe_open_hole(f, self.stage, self.set, data);
+            // The hole trial: each side runs its stages to their end, then the trial decides.
+            if let Some(mut t) = trial::begin(f, self.stage, self.set, data) {
+                for (side, runs) in t.sides() {
+                    for &(stage, set) in runs {
+                        run(side, stage, set, data);
+                    }
+                }
+                event = trial::decide(f, t, data);
+            }
             if event.is_some() {
                 self.history.clear(); // energies of the other genus are not comparable
                 self.moves.clear();
@@ -308,9 +252,11 @@ impl StageRun {
     }
 }
 
-/// Runs `stage` on `f` from start to end ([`StageRun`]); nothing when a global limit has
-/// already stopped the fitter.
-pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet, max_it: usize) {
+/// Runs `stage` on `f` from start to end ([`StageRun`]), at most
+/// [`FitOptions::max_stage_iterations`](super::options::FitOptions::max_stage_iterations)
+/// iterations; nothing when a global limit has already stopped the fitter.
+pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet) {
+    let max_it = f.opts.max_stage_iterations;
     let Some(mut run) = StageRun::start(f, stage, set, max_it) else {
         return;
     };
@@ -320,18 +266,6 @@ pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet, m
         }
     };
     run.finish(f, data, end);
-}
-
-/// One finished stage (normalised units).
-#[derive(Debug, Clone)]
-pub(crate) struct StageRecord {
-    pub(crate) stage: Stage,
-    pub(crate) iterations: usize,
-    /// Data used.
-    pub(crate) points: usize,
-    /// RMS at the end.
-    pub(crate) rms: f64,
-    pub(crate) end: StageEnd,
 }
 
 #[cfg(test)]
