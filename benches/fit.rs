@@ -3,6 +3,16 @@
 //! the default model (`auto`). Select sizes with a
 //! filter, e.g. `cargo bench --bench fit -- "2000 points|10000 points"`; the 100k fit takes seconds per
 //! sample.
+//!
+//! `se+se 1000000 points` (and `auto 1000000 points`) run only when the filter names them (any
+//! filter containing `1000000`), so the default run and filters such as `"2000 points"` skip them:
+//!
+//! ```text
+//! cargo bench --bench fit -- "se.se 1000000"
+//! ```
+//!
+//! (The filter is a regular expression: `+` must be escaped or matched by `.`.) Criterion takes
+//! at least 10 samples, and a 1M fit takes minutes (`auto` longer), so expect a long run.
 
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{fit, FitOptions, ModelKind};
@@ -32,6 +42,19 @@ fn bench(c: &mut Criterion) {
         b.iter(|| fit(&data, &FitOptions::DEFAULT).expect("fit"))
     });
     g.finish();
+    // 1M points: only when the filter asks for them (see the module doc).
+    if std::env::args().skip(1).any(|a| a.contains("1000000")) {
+        let mut g = c.benchmark_group("fit");
+        g.sample_size(10);
+        let data = cloud(1_000_000);
+        for (name, kind) in [("se+se", ModelKind::SeSe), ("auto", ModelKind::Auto)] {
+            let opts = FitOptions::DEFAULT.with_model(kind);
+            g.bench_function(format!("{name} 1000000 points"), |b| {
+                b.iter(|| fit(&data, &opts).expect("fit"))
+            });
+        }
+        g.finish();
+    }
 }
 
 criterion_group!(benches, bench);
