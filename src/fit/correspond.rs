@@ -6,11 +6,11 @@
 //!   from the better of the previous iteration's (u, v) and the nearest node.
 
 use super::options::Correspondence;
-use crate::math::Vec3;
+use crate::math::{Mat3, Vec3};
 use crate::mesh::{NodeGraph, NodeGrid};
-use crate::model::Model;
+use crate::model::{Model, PointEval};
 use crate::primitive::Uv;
-use crate::query::closest::{closest_point, finish};
+use crate::query::closest::{closest_point_seeded, finish, Solve};
 pub use crate::query::closest::{refine_with_ladder, Match};
 use crate::query::nearest::PointIndex;
 use rayon::prelude::*;
@@ -41,13 +41,6 @@ impl<'a> NodeSearch<'a> {
         (id, d2.sqrt())
     }
 
-    /// (u, v) of the node nearest to `z`, and its distance.
-    pub fn nearest_uv(&self, z: &Vec3) -> (f64, f64, f64) {
-        let (id, d) = self.nearest(z);
-        let uv = self.grid.node_uv(id);
-        (uv.u.theta, uv.v.theta, d)
-    }
-
     /// The nearest node found by a mesh walk from the node at (u0, v0), or by the k-d tree when
     /// the walk needs more than [`max_walk_steps`] moves. Returns (id, distance).
     pub fn walk_or_nearest(&self, graph: &NodeGraph, z: &Vec3, u0: f64, v0: f64) -> (usize, f64) {
@@ -56,6 +49,36 @@ impl<'a> NodeSearch<'a> {
             Some(end) => (end.node, end.d2.sqrt()),
             None => self.nearest(z),
         }
+    }
+}
+
+/// A node as a closest-point seed: its (u, v) and the model's tangents there, computed on first
+/// use and shared by every datum seeded from it within one pass (the same values as computing
+/// them per datum: `Model::tangents_in` at `Uv::new(u, v)` of the node's angles).
+struct NodeSeeds<'a> {
+    model: &'a Model,
+    grid: NodeGrid,
+    rot: Mat3,
+    seeds: Vec<OnceLock<(f64, f64, PointEval)>>,
+}
+
+impl<'a> NodeSeeds<'a> {
+    fn new(model: &'a Model, grid: NodeGrid) -> Self {
+        Self {
+            model,
+            grid,
+            rot: model.pose.rotation_matrix(),
+            seeds: (0..grid.n_nodes()).map(|_| OnceLock::new()).collect(),
+        }
+    }
+
+    /// (u, v) of node `id` and the model's tangents there.
+    fn get(&self, id: usize) -> (f64, f64, PointEval) {
+        *self.seeds[id].get_or_init(|| {
+            let uv = self.grid.node_uv(id);
+            let (u, v) = (uv.u.theta, uv.v.theta);
+            (u, v, self.model.tangents_in(&self.rot, &Uv::new(u, v)))
+        })
     }
 }
 
@@ -101,8 +124,13 @@ pub fn correspond_at(
     walk: Option<&NodeGraph>,
 ) {
     let search = NodeSearch::new(grid, nodes);
+    let seeds = NodeSeeds::new(model, grid);
+    let rot = seeds.rot;
     let walk = walk.filter(|g| g.grid() == grid);
     prev.resize(data.len(), None);
+    let fitting = |z: &Vec3, uv: (f64, f64), e: Option<PointEval>| {
+        closest_point_seeded(model, &rot, z, uv, e, Solve::Fitting)
+    };
     prev.par_iter_mut().zip(data.par_iter()).for_each(|(m, z)| {
         *m = Some(match mode {
             Correspondence::Node => {
@@ -110,19 +138,19 @@ pub fn correspond_at(
                     (Some(g), Some(old)) => search.walk_or_nearest(g, z, old.u, old.v).0,
                     _ => search.nearest(z).0,
                 };
-                let uv = grid.node_uv(id);
-                let (nu, nv) = (uv.u.theta, uv.v.theta);
-                finish(&model.tangents(&Uv::new(nu, nv)), z, nu, nv)
+                let (nu, nv, e) = seeds.get(id);
+                finish(&e, z, nu, nv)
             }
             Correspondence::Surface => {
-                let (nu, nv, node_dist) = search.nearest_uv(z);
+                let (id, node_dist) = search.nearest(z);
                 // Warm start from the previous match; the nearest node is the fallback when the
                 // warm result is no better than that node (the model moved a lot).
-                let warm = m.map(|old| closest_point(model, z, old.u, old.v));
+                let warm = m.map(|old| fitting(z, (old.u, old.v), None));
                 match warm {
                     Some(w) if !refresh && w.dist <= node_dist => w,
                     _ => {
-                        let from_node = closest_point(model, z, nu, nv);
+                        let (nu, nv, e) = seeds.get(id);
+                        let from_node = fitting(z, (nu, nv), Some(e));
                         match warm {
                             Some(w) if w.dist <= from_node.dist => w,
                             _ => from_node,

@@ -3,9 +3,9 @@
 //! distances exact ([`refine_with_ladder`]).
 
 use crate::math::angle::wrap_pi;
-use crate::math::Vec3;
+use crate::math::{Mat3, Vec3};
 use crate::mesh::NodeGrid;
-use crate::model::{Genus, Model};
+use crate::model::{Genus, Model, PointEval};
 use crate::primitive::Uv;
 use crate::query::nearest::PointIndex;
 use rayon::prelude::*;
@@ -103,6 +103,21 @@ pub enum Solve {
 
 /// [`closest_point`] solved as `solve` says.
 pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solve) -> Match {
+    let rot = model.pose.rotation_matrix();
+    closest_point_seeded(model, &rot, z, (u0, v0), None, solve)
+}
+
+/// [`closest_point_with`] with `rot` = [`crate::pose::Pose::rotation_matrix`] given and,
+/// optionally, `seed_eval` = `model.tangents_in(rot, &Uv::new(u0, v0))` already computed (a node
+/// seed shared by many data): the same result, bit for bit, with one surface evaluation fewer.
+pub fn closest_point_seeded(
+    model: &Model,
+    rot: &Mat3,
+    z: &Vec3,
+    (u0, v0): (f64, f64),
+    seed_eval: Option<PointEval>,
+    solve: Solve,
+) -> Match {
     let exact = solve == Solve::Exact;
     let iterations = if exact {
         LADDER_ITERATIONS
@@ -111,16 +126,21 @@ pub fn closest_point_with(model: &Model, z: &Vec3, u0: f64, v0: f64, solve: Solv
     };
     let point_tol = 1e-12 * (1.0 + z.norm());
     let (mut u, mut v) = (u0, v0);
-    let rot = model.pose.rotation_matrix();
+    let rot = *rot;
+    let mut start = seed_eval;
     // At a pole of the sphere chart every v gives the same point; the chart rules handle it.
     let pole = model.genus == Genus::Zero && FRAC_PI_2 - u.abs() < 1e-9;
     if !pole && model.deformation.is_some() {
-        let e0 = model.tangents_in(&rot, &Uv::new(u, v));
+        let e0 = start.unwrap_or_else(|| model.tangents_in(&rot, &Uv::new(u, v)));
         let tiny = 1e-12 * (e0.xu.norm() + e0.xv.norm() + e0.x.norm() + 1e-300);
         let off = |t: &Vec3| if t.norm() <= tiny { SEED_NUDGE } else { 0.0 };
-        (u, v) = chart(model.genus, u + off(&e0.xu), v + off(&e0.xv));
+        let (nu, nv) = chart(model.genus, u + off(&e0.xu), v + off(&e0.xv));
+        // Not moved (the usual case): the seed's evaluation is the start's, bit for bit.
+        let same = nu.to_bits() == u.to_bits() && nv.to_bits() == v.to_bits();
+        start = same.then_some(e0);
+        (u, v) = (nu, nv);
     }
-    let mut e = model.tangents_in(&rot, &Uv::new(u, v));
+    let mut e = start.unwrap_or_else(|| model.tangents_in(&rot, &Uv::new(u, v)));
     let mut phi = (e.x - z).norm_squared();
     let mut mu = MU_START;
     // Exact: the pattern search's step in ln |offset| for u and v (a decade to start).
@@ -258,7 +278,7 @@ fn log_steps(theta: f64, lines: &[f64], s: f64) -> Option<[f64; 2]> {
     (off != 0.0 && off.abs() <= LOG_OFFSET_MAX).then(|| [off * s.exp_m1(), off * (-s).exp_m1()])
 }
 
-pub(crate) fn finish(e: &crate::model::PointEval, z: &Vec3, u: f64, v: f64) -> Match {
+pub(crate) fn finish(e: &PointEval, z: &Vec3, u: f64, v: f64) -> Match {
     let r = z - e.x;
     let dist = r.norm();
     let n = e.xv.cross(&e.xu);
@@ -330,6 +350,7 @@ pub fn refine_with_ladder(
         .map(|(u, v)| model.position(&Uv::new(*u, *v)))
         .collect();
     let index = PointIndex::new(&pos);
+    let rot = model.pose.rotation_matrix();
     matches
         .par_iter_mut()
         .zip(data.par_iter())
@@ -338,10 +359,12 @@ pub fn refine_with_ladder(
                 return;
             };
             let (u, v) = seeds[id];
+            // The seed evaluated once for both solves.
+            let e = model.tangents_in(&rot, &Uv::new(u, v));
             // Both solves, the closer kept: neither converges from every seed (measured: with the
             // exact solve alone one-view bullet pose 13 reported 1.26 σ, with both below 1.2 σ).
             for solve in [Solve::Fitting, Solve::Exact] {
-                let fresh = closest_point_with(model, z, u, v, solve);
+                let fresh = closest_point_seeded(model, &rot, z, (u, v), Some(e), solve);
                 if m.is_none_or(|old| fresh.dist < old.dist) {
                     *m = Some(fresh);
                 }
