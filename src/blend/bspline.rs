@@ -283,11 +283,47 @@ impl BlendFunction {
         self.eval_inner(u, true)
     }
 
+    /// [`Self::eval`] without allocation: the knot derivatives as the (at most four) non-zero
+    /// entries of `dknots`, each `(j, 0 + g)` exactly as [`Self::eval`] accumulates it into its
+    /// zeroed vector (the entries are distinct); the other entries of `dknots` are 0.
+    pub fn eval_sparse(&self, u: f64) -> (AlphaEval, [Option<(usize, f64)>; 4]) {
+        let (e, g) = self.eval_core(u, true);
+        let l = self.knots.len();
+        let k = e.first_control + 2;
+        let sparse = [k - 1, k, k + 1, k + 2]
+            .into_iter()
+            .zip(g)
+            .map(|(i, g)| (3..=l).contains(&i).then(|| (i - 3, 0.0 + g)));
+        let mut out = [None; 4];
+        for (o, s) in out.iter_mut().zip(sparse) {
+            *o = s;
+        }
+        (e, out)
+    }
+
     /// Inlined so that [`Self::value`] and [`Self::value_du`], on every surface point of a
     /// closest-point search, compile to the value path alone.
     #[inline(always)]
     fn eval_inner(&self, u: f64, with_knots: bool) -> AlphaEval {
-        let l = self.knots.len();
+        let (mut e, g) = self.eval_core(u, with_knots);
+        if with_knots {
+            let l = self.knots.len();
+            let k = e.first_control + 2;
+            e.dknots = vec![0.0; l.saturating_sub(2)];
+            // Entry t_i is movable knot j = i − 3 (t_{j+3} = knots[j+1]) for i in 3..=L.
+            for (i, g) in [(k - 1, g[0]), (k, g[1]), (k + 1, g[2]), (k + 2, g[3])] {
+                if (3..=l).contains(&i) {
+                    e.dknots[i - 3] += g;
+                }
+            }
+        }
+        e
+    }
+
+    /// α(u) and its derivatives with an empty `dknots`, and the derivatives with respect to the
+    /// knot-vector entries t_{k−1}, t_k, t_{k+1}, t_{k+2} of the span k (0 unless `with_knots`).
+    #[inline(always)]
+    fn eval_core(&self, u: f64, with_knots: bool) -> (AlphaEval, [f64; 4]) {
         let u = u.clamp(-FRAC_PI_2, FRAC_PI_2);
         let k = self.span(u);
         let (tkm1, tk, tk1, tk2) = (self.t(k - 1), self.t(k), self.t(k + 1), self.t(k + 2));
@@ -304,9 +340,8 @@ impl BlendFunction {
             (1.0 - b) * a1 + b * (1.0 - a2),
             b * a2,
         ];
-        let mut dknots = Vec::new();
+        let mut g = [0.0; 4];
         if with_knots {
-            dknots = vec![0.0; l.saturating_sub(2)];
             let sq = |x: f64| x * x;
             let g_km1 = (1.0 - b) * (d1 - d0) * (u - tk1) / sq(tk1 - tkm1);
             let g_k =
@@ -314,20 +349,16 @@ impl BlendFunction {
             let g_k1 = -(p2 - p1) * (u - tk) / sq(tk1 - tk)
                 - (1.0 - b) * (d1 - d0) * (u - tkm1) / sq(tk1 - tkm1);
             let g_k2 = -b * (d2 - d1) * (u - tk) / sq(tk2 - tk);
-            // Entry t_i is movable knot j = i − 3 (t_{j+3} = knots[j+1]) for i in 3..=L.
-            for (i, g) in [(k - 1, g_km1), (k, g_k), (k + 1, g_k1), (k + 2, g_k2)] {
-                if (3..=l).contains(&i) {
-                    dknots[i - 3] += g;
-                }
-            }
+            g = [g_km1, g_k, g_k1, g_k2];
         }
-        AlphaEval {
+        let e = AlphaEval {
             value,
             du,
             first_control: k - 2,
             dcontrols,
-            dknots,
-        }
+            dknots: Vec::new(),
+        };
+        (e, g)
     }
 
     /// Greville abscissae `(t_{i+1} + t_{i+2})/2` of the control values (where each c_i "sits").
@@ -340,5 +371,46 @@ impl BlendFunction {
     /// Sets control i (used by the genus switch to snap c_0 = c_L = 1).
     pub fn set_control(&mut self, i: usize, value: f64) {
         self.controls[i] = value.clamp(0.0, 1.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sparse knot derivatives are the dense ones, bit for bit (zeros elsewhere), on a
+    /// non-uniform spline with a double knot, at knots, ends and between.
+    #[test]
+    fn sparse_knot_derivatives_equal_the_dense_ones() {
+        for l in [2, 3, 9] {
+            let mut f = BlendFunction::linear(l).unwrap();
+            let mut q = f.params();
+            for (i, x) in q.iter_mut().enumerate().skip(l + 1) {
+                *x += 0.05 * (i as f64).sin();
+            }
+            if l == 9 {
+                q[l + 3] = q[l + 2]; // a double knot
+            }
+            f.set_params(&q);
+            f.project();
+            for k in 0..=400 {
+                let u = -FRAC_PI_2 + std::f64::consts::PI * k as f64 / 400.0;
+                let dense = f.eval(u);
+                let (e, sparse) = f.eval_sparse(u);
+                let mut d = vec![0.0; l - 2];
+                for &(j, g) in sparse.iter().flatten() {
+                    d[j] = g;
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&d), bits(&dense.dknots), "L = {l}, u = {u}");
+                assert_eq!(
+                    AlphaEval {
+                        dknots: dense.dknots.clone(),
+                        ..e
+                    },
+                    dense
+                );
+            }
+        }
     }
 }

@@ -152,12 +152,12 @@ impl Shape {
             }
             Shape::Blend { s1, s2, alpha } => {
                 let (d1, d2) = (deformed(s1, uv, logs, t), deformed(s2, uv, logs, t));
-                let a = alpha.eval(uv.u.theta);
+                let (a, dknots) = alpha.eval_sparse(uv.u.theta);
                 let (w1, w2) = (a.value, 1.0 - a.value);
                 cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));
                 cols.extend(d2.dparams[..s2.n_params()].iter().map(|c| c * w2));
                 let diff = d1.pos - d2.pos;
-                push_blend_columns(&a, alpha.n_knots(), diff, cols);
+                push_blend_columns(&a, &dknots, alpha.n_knots(), diff, cols);
                 if t.is_some() {
                     cols.extend((0..5).map(|k| d1.ddeform[k] * w1 + d2.ddeform[k] * w2));
                 }
@@ -176,12 +176,24 @@ fn blend_vec(a: f64, p: Vec3, q: Vec3) -> Vec3 {
     p * a + q * (1.0 - a)
 }
 
-/// J_b = (s1 − s2) ⊗ ∂α/∂q_b, pushed in q_b order (L + 1 controls, L − 2 movable knots).
-fn push_blend_columns(a: &AlphaEval, l: usize, diff: Vec3, cols: &mut Vec<Vec3>) {
+/// J_b = (s1 − s2) ⊗ ∂α/∂q_b, pushed in q_b order (L + 1 controls, L − 2 movable knots), the
+/// knot derivatives given sparsely ([`BlendFunction::eval_sparse`]): each column is
+/// `diff · ∂α/∂knot`, `diff · 0` where the derivative is 0 (the same values as the dense form).
+fn push_blend_columns(
+    a: &AlphaEval,
+    dknots: &[Option<(usize, f64)>; 4],
+    l: usize,
+    diff: Vec3,
+    cols: &mut Vec<Vec3>,
+) {
     let start = cols.len();
     cols.resize(start + l + 1, Vec3::zeros());
     for (k, w) in a.dcontrols.iter().enumerate() {
         cols[start + a.first_control + k] = diff * *w;
     }
-    cols.extend(a.dknots.iter().map(|g| diff * *g));
+    let knots = cols.len();
+    cols.extend((0..l.saturating_sub(2)).map(|_| diff * 0.0));
+    for &(j, g) in dknots.iter().flatten() {
+        cols[knots + j] = diff * g;
+    }
 }
