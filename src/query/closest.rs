@@ -114,11 +114,28 @@ pub fn closest_point_seeded(
     model: &Model,
     rot: &Mat3,
     z: &Vec3,
-    (u0, v0): (f64, f64),
+    uv0: (f64, f64),
     seed_eval: Option<PointEval>,
     solve: Solve,
 ) -> Match {
-    let exact = solve == Solve::Exact;
+    // One compiled solve per mode: the fitting solve, on every datum every iteration, carries
+    // none of the exact solve's branches and state.
+    match solve {
+        Solve::Fitting => solve_from::<false>(model, rot, z, uv0, seed_eval),
+        Solve::Exact => solve_from::<true>(model, rot, z, uv0, seed_eval),
+    }
+}
+
+/// [`closest_point_seeded`] for `EXACT` = (`solve` == [`Solve::Exact`]).
+#[inline]
+fn solve_from<const EXACT: bool>(
+    model: &Model,
+    rot: &Mat3,
+    z: &Vec3,
+    (u0, v0): (f64, f64),
+    seed_eval: Option<PointEval>,
+) -> Match {
+    let exact = EXACT;
     let iterations = if exact {
         LADDER_ITERATIONS
     } else {
