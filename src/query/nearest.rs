@@ -10,8 +10,10 @@ use std::sync::OnceLock;
 
 /// Sets of at most this many points answer [`PointIndex::nearest`] from a small k-d tree of our
 /// own ([`SmallTree`]): a fit's node mesh (~250 nodes, queried by every datum every iteration),
-/// a subset or a 2k scan. Measured on 242 nodes: ~400 instructions a query against kiddo's
-/// ~1300. Larger sets keep kiddo's tree alone, tuned for millions of points.
+/// a subset or a 2k scan. Measured over a 2k `se+se` fit (nodes and data queried together):
+/// ~1.0k instructions a query with the build against kiddo's ~1.6k, and 280–410 µs against
+/// 525–545 µs for 2000 data to 242 nodes (`benches/kernels.rs`, a loaded machine). The limit is
+/// not tuned: larger sets keep kiddo's tree alone, built for millions of points.
 pub const SMALL_MAX: usize = 8192;
 
 /// Points per leaf of a [`SmallTree`]: a leaf is scanned linearly, a split costs a branch.
