@@ -1,4 +1,4 @@
-//! Fit benchmarks on synthetic clouds: a 2k-point `se+se` fit (issue target ≤ 20 ms), 10k and
+//! Fit benchmarks on synthetic clouds: a 2k-point `se+se` fit, 10k and
 //! 100k points (time should grow linearly with the number of points), and a 2k-point fit with
 //! the default model (`auto`). Select sizes with a
 //! filter, e.g. `cargo bench --bench fit -- "2000 points|10000 points"`; the 100k fit takes seconds per
