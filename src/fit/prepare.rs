@@ -281,7 +281,8 @@ mod tests {
 
     /// A plane of 300 distinct points with three distinct points (40 copies each) above it: the
     /// support-plane rule marks exactly the plane, but what would remain (three distinct points)
-    /// could not be fitted, so nothing is set aside.
+    /// could not be fitted, so nothing is set aside, and the cloud is fitted (before: the plane
+    /// was set aside and three points "fitted").
     #[test]
     fn a_support_plane_is_kept_when_what_remains_could_not_be_fitted() {
         let mut pts: Vec<Vec3> = (0..300)
@@ -307,5 +308,10 @@ mod tests {
         let mut kept = pts.clone();
         assert_eq!(set_aside(&mut kept, Some(mask)), 0);
         assert_eq!(kept, pts);
+        let cloud = PointCloud::from_points_dropping_nonfinite(pts).0;
+        let opts = FitOptions::DEFAULT.with_model(super::super::ModelKind::Se);
+        let r = super::super::fit(&cloud, &opts).unwrap();
+        assert_eq!(r.report.support_plane, 0);
+        assert!(r.report.rms.is_finite());
     }
 }

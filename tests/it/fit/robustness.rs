@@ -27,34 +27,6 @@ fn too_few_and_identical_points_are_typed_errors() {
     ));
 }
 
-/// A plane of 300 distinct points with three distinct points (40 copies each) above it: the
-/// support-plane rule would set the plane aside and leave three distinct points, which no fit
-/// can work with (`fit::extent::check`). The plane is kept instead, and the cloud is fitted
-/// (before: the plane was set aside and three points "fitted").
-#[test]
-fn a_support_plane_is_not_set_aside_when_what_remains_could_not_be_fitted() {
-    let mut pts: Vec<Vector3<f64>> = (0..300)
-        .map(|i| {
-            Vector3::new(
-                (i % 20) as f64 * 0.2 - 2.0,
-                (i / 20) as f64 * 0.27 - 2.0,
-                0.0,
-            )
-        })
-        .collect();
-    for top in [
-        Vector3::new(0.0, 0.0, 1.0),
-        Vector3::new(0.2, 0.1, 0.8),
-        Vector3::new(-0.1, 0.2, 0.6),
-    ] {
-        pts.extend(std::iter::repeat_n(top, 40));
-    }
-    // (That the plane is one by the support-plane rule itself: `fit::prepare`'s unit test.)
-    let r = fit(&cloud(pts), &FitOptions::DEFAULT.with_model(ModelKind::Se)).unwrap();
-    assert_eq!(r.report.support_plane, 0);
-    assert!(r.report.rms.is_finite());
-}
-
 /// Data that do not determine a model are typed errors that say what is wrong (before: each
 /// was fitted and reported "converged", e.g. two points for sizes 0.04, 0.22 and 3.1).
 #[test]
