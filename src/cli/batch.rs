@@ -135,7 +135,7 @@ fn earlier_rows(dir: &Path) -> Result<BTreeMap<String, Row>> {
         return Ok(BTreeMap::new());
     }
     let bytes =
-        blendfit::io::read_regular_file(&path, blendfit::io::limits::MAX_TRACE_BYTES, "summary")?;
+        blendfit::io::read_regular_file(&path, blendfit::io::limits::MAX_SUMMARY_BYTES, "summary")?;
     let mut rows = BTreeMap::new();
     for (k, line) in String::from_utf8_lossy(&bytes).lines().enumerate() {
         if line.trim().is_empty() {

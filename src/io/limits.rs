@@ -18,3 +18,7 @@ pub const MAX_MODEL_FILE_BYTES: u64 = 256 << 20;
 /// A `fit --trace` file: 1 GiB (a record is under 2 kB for the largest models, so several
 /// hundred thousand iterations).
 pub const MAX_TRACE_BYTES: u64 = 1 << 30;
+
+/// A `batch` run's `summary.jsonl`, read back to resume it: 1 GiB (a row is under 1 kB, so
+/// about a million scans).
+pub const MAX_SUMMARY_BYTES: u64 = 1 << 30;
