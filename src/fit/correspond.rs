@@ -110,8 +110,9 @@ pub fn correspond(
     correspond_at(model, grid, &nodes, data, mode, prev, refresh, walk);
 }
 
-/// [`correspond`] with the model's node positions given (the fitter's visibility rules use
-/// the same positions in the same iteration: computed once).
+/// Updates every datum's match for `model` (as `correspond`, the form the tests call), with the
+/// model's node positions given (the fitter's visibility rules use the same positions in the
+/// same iteration: computed once).
 #[allow(clippy::too_many_arguments)]
 pub fn correspond_at(
     model: &Model,

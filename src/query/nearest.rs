@@ -9,7 +9,7 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use std::sync::OnceLock;
 
 /// Sets of at most this many points answer [`PointIndex::nearest`] from a small k-d tree of our
-/// own ([`SmallTree`]): a fit's node mesh (~250 nodes, queried by every datum every iteration),
+/// own (`SmallTree`): a fit's node mesh (~250 nodes, queried by every datum every iteration),
 /// a subset or a 2k scan. Measured over a 2k `se+se` fit (nodes and data queried together):
 /// ~1.0k instructions a query with the build against kiddo's ~1.6k, and 280–410 µs against
 /// 525–545 µs for 2000 data to 242 nodes (`benches/kernels.rs`, a loaded machine). The limit is
