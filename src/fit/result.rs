@@ -110,7 +110,7 @@ pub(crate) struct Figures {
     pub(crate) genus_events: Vec<GenusEvent>,
     /// The noise floor of the data (input units).
     pub(crate) noise_floor: Option<f64>,
-    /// Of `outliers`, those also unexplained by the data's noise ([`quality::discarded`]).
+    /// Data farther from the model than the data's noise explains ([`quality::discarded`]).
     pub(crate) discarded: usize,
     /// Where a limit stopped the fitter.
     pub(crate) stopped_in: Option<String>,
@@ -162,7 +162,7 @@ pub(crate) fn build(
         ),
         None => (Vec::new(), None, f.iterations, f.stop_reason, f.stopped_in),
     };
-    let report = FitReport {
+    let mut report = FitReport {
         model: f.model.into(),
         genus: f.genus,
         points: f.points,
@@ -187,7 +187,6 @@ pub(crate) fn build(
         stopped_in,
         warnings,
     };
-    let mut report = report;
     if let Some(step) = set_aside.cut {
         report.stop_reason = StopReason::TimeLimit;
         report.stopped_in = Some(step.into());
