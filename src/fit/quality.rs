@@ -67,7 +67,8 @@ pub fn floor_warning(d: &[f64], outlier_at: f64, floor: Option<f64>) -> Option<S
 }
 
 /// The warning for a fit that a limit ended ([`super::FitReport::stop_reason`] not
-/// `converged`), saying which and where ([`super::FitReport::stopped_in`]).
+/// `converged`), saying which and where ([`super::FitReport::stopped_in`]). It holds no time:
+/// the report's `seconds` has it, and a warning is the same on every run of a fit.
 pub fn limit_warning(r: &FitReport, opts: &FitOptions) -> Option<String> {
     let limit = match r.stop_reason {
         StopReason::Converged => return None,
@@ -82,9 +83,9 @@ pub fn limit_warning(r: &FitReport, opts: &FitOptions) -> Option<String> {
     };
     let at = r.stopped_in.as_deref().unwrap_or("the fit");
     Some(format!(
-        "{limit} ended the fit in {at} after {} iterations and {:.2} s: the model is the best \
-         one so far, not a converged fit",
-        r.iterations, r.seconds
+        "{limit} ended the fit in {at} after {} iterations: the model is the best one so far, \
+         not a converged fit",
+        r.iterations
     ))
 }
 
