@@ -112,6 +112,15 @@ fn bench(c: &mut Criterion) {
     g.bench_function("normal equations 2000", |b| {
         b.iter(|| normal_equations(black_box(&model), &attached, &active, Residual::Projected))
     });
+    let coverage_mesh = NodeGrid::new(33, 33, model.genus)
+        .expect("grid")
+        .to_trimesh(&model);
+    let data_index = PointIndex::new(&data);
+    g.bench_function("support measure 33x33 all round", |b| {
+        b.iter(|| {
+            blendfit::fit::support::measure(black_box(&coverage_mesh), &data_index, None, 0.01)
+        })
+    });
     let cloud = PointCloud::from_points_dropping_nonfinite(data.clone()).0;
     let mut opts = FitOptions::DEFAULT;
     opts.max_stage_iterations = 5;

@@ -21,6 +21,35 @@ pub const MAX_OUTLIER_SHARE: f64 = 0.25;
 /// to their noise (docs/decisions.md, Warnings).
 pub const FAR_FLOORS: f64 = 3.0;
 
+/// A fit warns when more than this share (per cent) of the surface it should support has no
+/// datum near it ([`support_warnings`], [`super::support`]): a tenth. A correct model of a
+/// randomly sampled surface leaves about 0.2 % ([`super::support::SPACINGS`]).
+pub const MAX_UNSUPPORTED_PCT: f64 = 10.0;
+
+/// A fit warns when more than this share (per cent) of its surface is folded
+/// ([`support_warnings`]): 1 %, about twenty faces of the measuring mesh (2 048 faces, one
+/// 0.05 %), so that one stray face on a pinch does not fire it while a fold ring does.
+pub const MAX_FOLDED_PCT: f64 = 1.0;
+
+/// The warnings for surface no datum supports and for folds, each when its share exceeds
+/// [`MAX_UNSUPPORTED_PCT`] or [`MAX_FOLDED_PCT`].
+pub fn support_warnings(s: &super::support::Support) -> Vec<String> {
+    let mut out = Vec::new();
+    if s.unsupported_area_pct > MAX_UNSUPPORTED_PCT {
+        out.push(format!(
+            "{:.1} % of the model's surface has no datum near it (more than {MAX_UNSUPPORTED_PCT}              %), up to {:.4e} input units from the data: surface the scan does not show (a              bulge, a brim, a spike, or a side the sensor should have seen)",
+            s.unsupported_area_pct, s.max_excursion
+        ));
+    }
+    if s.folded_area_pct > MAX_FOLDED_PCT {
+        out.push(format!(
+            "{:.1} % of the model's surface is folded (turns inside out or cuts through itself;              more than {MAX_FOLDED_PCT} %): the mesh shows it as back faces",
+            s.folded_area_pct
+        ));
+    }
+    out
+}
+
 /// How many of the data at distances `d` (input units) the fit leaves unexplained: those beyond
 /// [`UNEXPLAINED_AT`] noise floors `floor` (input units; none without a floor). The robust
 /// scale is no measure of it: on noise-free data it is the model's own approximation error (81

@@ -177,6 +177,20 @@ pub struct FitReport {
     /// outliers above 3 noise floors.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// Share of the model's surface (per cent of its area) farther from every datum than 6
+    /// noise floors plus 3 data spacings: surface no datum supports (a spike, a brim, a bulge).
+    /// On a one-view scan only the surface the sensor would have seen counts: what faces it
+    /// and is not hidden by the model. See `fit::support`.
+    #[serde(default)]
+    pub unsupported_area_pct: f64,
+    /// Share of the model's surface (per cent of its area) that turns inside out or lies inside
+    /// the model's own solid, where the surface cuts through itself.
+    #[serde(default)]
+    pub folded_area_pct: f64,
+    /// The largest distance from the surface counted by `unsupported_area_pct` to its nearest
+    /// datum (input units).
+    #[serde(default)]
+    pub max_excursion: f64,
 }
 
 /// One line of `--trace`: the state after one iteration.

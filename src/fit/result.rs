@@ -10,6 +10,7 @@ use super::report::{
     TraceRecord,
 };
 use super::solver::{self, Residual};
+use super::support::{self, Support};
 use super::view;
 use super::{correspond, quality};
 use crate::blend::Shape;
@@ -116,6 +117,9 @@ pub(crate) struct Figures {
     pub(crate) stopped_in: Option<String>,
     /// The fit's own warnings ([`quality::floor_warning`], [`quality::sample_warning`]).
     pub(crate) warnings: Vec<String>,
+    /// Surface no datum supports and folded surface ([`support::measure`]), excursion in
+    /// input units.
+    pub(crate) support: Support,
 }
 
 /// What `auto` chose by ([`super::select::auto`]).
@@ -148,6 +152,7 @@ pub(crate) fn build(
         f.discarded + set_aside.sparse,
         f.points + set_aside.sparse,
     ));
+    warnings.extend(quality::support_warnings(&f.support));
     let (candidates, selected_by, iterations, stop_reason, stopped_in) = match selection {
         Some(s) => (
             s.candidates,
@@ -186,6 +191,9 @@ pub(crate) fn build(
         noise_floor: f.noise_floor,
         stopped_in,
         warnings,
+        unsupported_area_pct: f.support.unsupported_area_pct,
+        folded_area_pct: f.support.folded_area_pct,
+        max_excursion: f.support.max_excursion,
     };
     if let Some(step) = set_aside.cut {
         report.stop_reason = StopReason::TimeLimit;
@@ -262,11 +270,17 @@ impl Fitter<'_> {
             .map(|m| m.map_or(0.0, |m| m.dist) * s)
             .collect();
         let n = d.len() as f64;
+        let support;
         let coverage = {
             let fine = NodeGrid::new(COVERAGE_MESH, COVERAGE_MESH, self.model.genus)
                 .expect("a valid resolution")
                 .to_trimesh(&self.model);
             let index = data.index();
+            let reach = support::reach(floor, data.spacing());
+            let sight = view::estimate(self.grid, &normals, &self.matches);
+            let mut measured = support::measure(&fine, &index, sight.as_ref(), reach);
+            measured.max_excursion *= s;
+            support = measured;
             Coverage {
                 data_to_surface: d.iter().sum::<f64>() / n.max(1.0),
                 surface_to_data: view::surface_to_data(&fine, &index) * s,
@@ -335,6 +349,7 @@ impl Fitter<'_> {
             discarded,
             stopped_in,
             warnings,
+            support,
         };
         Fitted {
             model: user,

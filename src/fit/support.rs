@@ -24,6 +24,11 @@ use super::view::{self, View};
 use crate::math::Vec3;
 use crate::mesh::TriMesh;
 use crate::query::nearest::PointIndex;
+use bvh::aabb::{Aabb, Bounded};
+use bvh::bounding_hierarchy::BHShape;
+use bvh::bvh::Bvh;
+use bvh::ray::Ray;
+use nalgebra::Point3;
 use rayon::prelude::*;
 
 /// How many noise floors a datum may lie off the model and still support it: noise alone puts a
@@ -56,17 +61,42 @@ pub fn reach(floor: Option<f64>, spacing: f64) -> f64 {
 
 /// One face of the mesh: its corners, centroid, area and outward unit normal (zero for a face
 /// of no area, such as the pole triangles of a grid that merges a pole).
+#[derive(Debug, Clone)]
 struct Face {
     corners: [Vec3; 3],
     centroid: Vec3,
     area: f64,
     normal: Vec3,
+    /// The face's index in the mesh.
+    id: usize,
+    /// Its node in the [`Bvh`].
+    node: usize,
+}
+
+impl Bounded<f64, 3> for Face {
+    fn aabb(&self) -> Aabb<f64, 3> {
+        let [a, b, c] = self.corners;
+        Aabb::with_bounds(
+            Point3::from(a.inf(&b).inf(&c)),
+            Point3::from(a.sup(&b).sup(&c)),
+        )
+    }
+}
+
+impl BHShape<f64, 3> for Face {
+    fn set_bh_node_index(&mut self, index: usize) {
+        self.node = index;
+    }
+    fn bh_node_index(&self) -> usize {
+        self.node
+    }
 }
 
 fn faces(mesh: &TriMesh) -> Vec<Face> {
     mesh.faces
         .iter()
-        .map(|f| {
+        .enumerate()
+        .map(|(id, f)| {
             let corners = f.map(|k| mesh.vertices[k as usize]);
             let [a, b, c] = corners;
             let cross = (b - a).cross(&(c - a));
@@ -77,9 +107,39 @@ fn faces(mesh: &TriMesh) -> Vec<Face> {
                 centroid: (a + b + c) / 3.0,
                 area: if ok { 0.5 * twice } else { 0.0 },
                 normal: if ok { cross / twice } else { Vec3::zeros() },
+                id,
+                node: 0,
             }
         })
         .collect()
+}
+
+/// The faces of some area, with a bounding-volume hierarchy over them for ray casts.
+struct Surface {
+    faces: Vec<Face>,
+    bvh: Bvh<f64, 3>,
+}
+
+impl Surface {
+    fn new(mut faces: Vec<Face>) -> Self {
+        faces.retain(|f| f.area > 0.0);
+        let bvh = if faces.is_empty() {
+            Bvh { nodes: Vec::new() }
+        } else {
+            Bvh::build(&mut faces)
+        };
+        Surface { faces, bvh }
+    }
+
+    /// The faces but `skip` that the ray `p + t·dir`, t > 0, crosses.
+    fn crossed<'a>(&'a self, p: &Vec3, dir: &Vec3, skip: usize) -> impl Iterator<Item = &'a Face> {
+        let ray = Ray::new(Point3::from(*p), *dir);
+        let (p, dir) = (*p, *dir);
+        self.bvh
+            .traverse(&ray, &self.faces)
+            .into_iter()
+            .filter(move |g| g.id != skip && view::ray_distance(&p, &dir, g.corners).is_some())
+    }
 }
 
 /// A point just off face `f` along its normal: a thousandth of the face's size, so that no other
@@ -91,13 +151,10 @@ fn just_outside(f: &Face) -> Vec3 {
 /// The winding number of the mesh at `p`, counted along the ray `p + t·dir` (t > 0): the number
 /// of faces it leaves the solid through (`n·dir > 0`) minus those it enters through, skipping
 /// face `skip`. 0 outside a closed outward mesh, 1 inside, −1 inside an inside-out one.
-fn winding(p: &Vec3, dir: &Vec3, faces: &[Face], skip: usize) -> i64 {
-    faces
-        .iter()
-        .enumerate()
-        .filter(|&(k, g)| k != skip && g.area > 0.0)
-        .filter(|(_, g)| view::ray_distance(p, dir, g.corners).is_some())
-        .map(|(_, g)| if g.normal.dot(dir) > 0.0 { 1 } else { -1 })
+fn winding(p: &Vec3, dir: &Vec3, surface: &Surface, skip: usize) -> i64 {
+    surface
+        .crossed(p, dir, skip)
+        .map(|g| if g.normal.dot(dir) > 0.0 { 1 } else { -1 })
         .sum()
 }
 
@@ -105,63 +162,56 @@ fn winding(p: &Vec3, dir: &Vec3, faces: &[Face], skip: usize) -> i64 {
 /// vertices that a grid mesh's symmetry lines up with them.
 const TILT: [f64; 3] = [0.013_7, -0.007_3, 0.011_9];
 
-/// Whether face `k`'s outer side is not outside ([`winding`] ≠ 0 just off it).
-fn folded(k: usize, faces: &[Face]) -> bool {
-    let f = &faces[k];
-    if f.area == 0.0 {
-        return false;
-    }
+/// Whether face `f`'s outer side is not outside ([`winding`] ≠ 0 just off it).
+fn folded(f: &Face, surface: &Surface) -> bool {
     let dir = (f.normal + Vec3::from(TILT)).normalize();
-    winding(&just_outside(f), &dir, faces, k) != 0
+    winding(&just_outside(f), &dir, surface, f.id) != 0
 }
 
-/// Whether a sensor in direction `dir` sees face `k`: the face turns toward it (normal · dir >
+/// Whether a sensor in direction `dir` sees face `f`: the face turns toward it (normal · dir >
 /// [`view::FRONT_COS`]) and no other face crosses the ray from just off it toward the sensor.
-fn seen(k: usize, faces: &[Face], dir: &Vec3) -> bool {
-    let f = &faces[k];
-    f.normal.dot(dir) > view::FRONT_COS && {
-        let p = just_outside(f);
-        !faces.iter().enumerate().any(|(j, g)| {
-            j != k && g.area > 0.0 && view::ray_distance(&p, dir, g.corners).is_some()
-        })
-    }
+fn seen(f: &Face, surface: &Surface, dir: &Vec3) -> bool {
+    f.normal.dot(dir) > view::FRONT_COS
+        && surface
+            .crossed(&just_outside(f), dir, f.id)
+            .next()
+            .is_none()
 }
 
 /// The figures of the module doc for `mesh` against the data of `index`, with the sensor's
 /// direction `view` for a one-view scan (`None`: seen all round) and the support distance
 /// `reach` ([`reach`]). All zero for a mesh of no area or without data.
 pub fn measure(mesh: &TriMesh, index: &PointIndex, view: Option<&View>, reach: f64) -> Support {
-    let faces = faces(mesh);
+    let surface = Surface::new(faces(mesh));
     let distance = |p: &Vec3| index.nearest(p).map_or(0.0, |(_, d2)| d2.sqrt());
-    let per_face: Vec<(bool, bool, f64)> = (0..faces.len())
-        .into_par_iter()
-        .map(|k| {
-            let f = &faces[k];
-            let counted = f.area > 0.0 && view.is_none_or(|v| seen(k, &faces, &v.dir));
-            let far = if counted {
-                f.corners
-                    .iter()
-                    .chain([&f.centroid])
-                    .map(distance)
-                    .fold(0.0, f64::max)
+    // Per face: (area, counted, folded, its largest distance, its centroid's distance).
+    let per_face: Vec<(f64, bool, bool, f64, f64)> = surface
+        .faces
+        .par_iter()
+        .map(|f| {
+            let counted = view.is_none_or(|v| seen(f, &surface, &v.dir));
+            let (far, centre) = if counted {
+                let far = f.corners.iter().map(distance).fold(0.0, f64::max);
+                let centre = distance(&f.centroid);
+                (far.max(centre), centre)
             } else {
-                0.0
+                (0.0, 0.0)
             };
-            (counted, folded(k, &faces), far)
+            (f.area, counted, folded(f, &surface), far, centre)
         })
         .collect();
-    let (mut counted, mut unsupported, mut folded_area, mut total, mut max) =
-        (0.0, 0.0, 0.0, 0.0, 0.0f64);
-    for (f, &(c, fold, far)) in faces.iter().zip(&per_face) {
-        total += f.area;
+    let (mut counted, mut unsupported, mut folded_area, mut total) = (0.0, 0.0, 0.0, 0.0);
+    let mut max = 0.0f64;
+    for &(area, c, fold, far, centre) in &per_face {
+        total += area;
         if fold {
-            folded_area += f.area;
+            folded_area += area;
         }
         if c {
-            counted += f.area;
+            counted += area;
             max = max.max(far);
-            if distance(&f.centroid) > reach {
-                unsupported += f.area;
+            if centre > reach {
+                unsupported += area;
             }
         }
     }
