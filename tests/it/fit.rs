@@ -5,6 +5,7 @@ mod real;
 mod recovery;
 mod robustness;
 mod select;
+mod support;
 
 pub(crate) use robustness::sphere_among_outliers;
 
