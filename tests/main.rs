@@ -10,5 +10,6 @@ mod it {
     pub mod render;
     pub mod report;
     pub mod safety;
+    pub mod summary;
     pub mod synth;
 }

@@ -4,7 +4,7 @@ use super::fit::{print_summary, write_outputs};
 use super::flags::{output_mesh, OUTPUT_MESH};
 use super::{check_folder_files, ensure_dir, synthetic_scan};
 use anyhow::Result;
-use blendfit::fit::{self, FitOptions, ModelKind};
+use blendfit::fit::{self, FitOptions};
 use blendfit::io::write_text;
 use clap::Args;
 use std::path::PathBuf;
@@ -35,8 +35,8 @@ pub fn demo(a: DemoArgs) -> Result<()> {
     let cloud = synthetic_scan(&truth, 2000, 0.005 * truth.size(), 1)?;
     let scan = a.output.join("scan.ply");
     blendfit::io::write_cloud_ply(&scan, &cloud, a.force)?;
-    let opts = FitOptions::DEFAULT.with_model(ModelKind::SeSe);
-    let r = fit::fit(&cloud, &opts)?;
+    // The default model (`auto`), as `blendfit fit` would fit the scan.
+    let r = fit::fit(&cloud, &FitOptions::DEFAULT)?;
     write_outputs(
         &r,
         &scan,

@@ -11,7 +11,7 @@ use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::render::{render, RenderOptions, Scene};
 use blendfit::report::{point_radius_for, Figure, FigureKind, Report, Table, TableRow};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// `blendfit experiments [-o DIR] [--quick]`: writes `DIR/index.html` (the Figure 6 table
 /// linking one report per fit, `DIR/<name>/index.html`, and real scans under `DIR/real/`),
@@ -22,9 +22,10 @@ pub struct ExperimentArgs {
     /// Output folder for data, models and meshes.
     #[arg(short, long, default_value = "blendfit-experiments")]
     output: PathBuf,
-    /// Folder of real scans to fit as well (skipped if missing).
-    #[arg(long, default_value = "../shared/data/real")]
-    real: PathBuf,
+    /// Folder of real scans (its `*_2k.ply` files) to fit as well; none by default, skipped if
+    /// missing.
+    #[arg(long)]
+    real: Option<PathBuf>,
     /// A quarter of the points, at most 150 iterations per fit, no real scans: a fast check
     /// that the pipeline and the reports work (the numbers are not the paper's).
     #[arg(long)]
@@ -194,7 +195,10 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
             ),
         )?);
     }
-    println!("(our MSE % is spec §9's surface-residual definition; the paper's normalisation is unknown)");
+    println!(
+        "(our MSE % is 100 · mean(r²) / S², r the distance to the surface, S² the data's mean \
+         squared distance from their centroid; the paper's normalisation is unknown)"
+    );
     let mut tables = vec![Table {
         title: "Figure 6 of the paper, and ours (each name links to its report)".into(),
         header: [
@@ -220,7 +224,7 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
         tables.push(Table {
             title: format!(
                 "Real scans in {} (--model auto; each name links to its report)",
-                a.real.display()
+                a.real.as_deref().unwrap_or(Path::new("")).display()
             ),
             header: [
                 "scan",
@@ -251,7 +255,8 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
             ),
             (
                 "MSE".into(),
-                "spec §9's surface-residual definition; the paper's normalisation is unknown"
+                "100 · mean(r²) / S², r the distance to the surface, S² the data's mean squared \
+                 distance from their centroid; the paper's normalisation is unknown"
                     .into(),
             ),
         ],
@@ -272,11 +277,11 @@ pub fn experiments(a: ExperimentArgs) -> Result<()> {
 /// and writes a report under `OUTPUT/real/<name>/` for each; returns the index rows.
 fn real_scans(a: &ExperimentArgs) -> Result<Vec<TableRow>> {
     let mut rows = Vec::new();
-    if a.quick || !a.real.is_dir() {
+    let Some(dir) = a.real.as_deref().filter(|d| !a.quick && d.is_dir()) else {
         return Ok(rows);
-    }
-    println!("\nreal scans in {}:", a.real.display());
-    let mut files: Vec<_> = std::fs::read_dir(&a.real)?
+    };
+    println!("\nreal scans in {}:", dir.display());
+    let mut files: Vec<_> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.to_string_lossy().ends_with("_2k.ply"))
         .collect();

@@ -216,6 +216,7 @@ pub fn print_summary(r: &FitReport, name: &str) {
         "  {} iterations, {:.3} s, solver {}, stop: {:?}",
         r.iterations, r.seconds, r.solver, r.stop_reason
     );
+    super::readable::print_model(r);
     for e in &r.genus_events {
         println!(
             "  genus change at iteration {} ({}): {}",
@@ -231,14 +232,13 @@ pub fn print_summary(r: &FitReport, name: &str) {
     if let Some(by) = &r.selected_by {
         println!("  kept the lowest {by} (README: `selected_by`)");
     }
+    super::readable::print_stages(r);
     println!(
         "  {:<18} {:>14} {:>12}  unit",
         "parameter", "value", "std error"
     );
     for p in &r.parameters {
-        let se = p
-            .std_error
-            .map_or("fixed".to_string(), |s| format!("{s:.3e}"));
+        let se = super::readable::std_error_cell(p);
         println!("  {:<18} {:>14.6} {:>12}  {}", p.name, p.value, se, p.unit);
     }
 }

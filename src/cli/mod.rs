@@ -6,6 +6,7 @@ mod experiments;
 mod fit;
 mod flags;
 mod pictures;
+mod readable;
 mod shapes;
 
 use anyhow::{bail, Context, Result};

@@ -17,8 +17,10 @@
 //!
 //! The modules in layers, bottom up: each imports only from the lines above its own, never from
 //! this module (`tests/it/layering.rs` checks that their imports have no cycle).
-//! 1. `options`, `limits`, `report`, `param`: options, fixed limits, report types (with
-//!    [`StageEnd`]), parameter ids, `Stage` and `StageSet`; no sibling imports;
+//! 1. `options`, `limits`, `summary`, `param`: options, fixed limits, the model in words
+//!    ([`summary`], on the model alone), parameter ids, `Stage` and `StageSet`; no sibling
+//!    imports; then `report` (report types, with [`StageEnd`]) and `determined` (whether the
+//!    data determine a parameter);
 //! 2. `error`, `init`, `correspond`: [`FitError`]; starts and normalisation; closest points;
 //! 3. `extent`, `clutter`, `restart`, `solver`: the data checks, clutter, the noise floor and
 //!    restarts, the step;
@@ -34,6 +36,7 @@
 
 pub(crate) mod clutter;
 pub(crate) mod correspond;
+pub mod determined;
 mod error;
 pub mod extent;
 mod fitter;
@@ -51,6 +54,7 @@ mod schedule;
 pub(crate) mod select;
 pub(crate) mod solver;
 mod stage;
+pub mod summary;
 mod trial;
 pub(crate) mod view;
 
@@ -61,11 +65,12 @@ pub use fitter::MATCH_BLOCK;
 pub use limits::{A_MAX, A_MIN, MIN_POINTS};
 pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
-pub use report::{FitReport, StageEnd, StopReason, TraceRecord};
+pub use report::{Determination, FitReport, StageEnd, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
 pub use schedule::{refit, SHAPE_STARTS};
 pub use select::BENT_SE;
 pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
+pub use summary::{summarize, Summary};
 
 use crate::cloud::PointCloud;
 use init::Normalization;

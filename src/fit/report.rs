@@ -4,9 +4,10 @@
 //! * `rms` — RMS of the closest-point distance from every valid datum to the fitted surface, in
 //!   input units;
 //! * `rms_pct` — `rms` as a percentage of the input's bounding-box diagonal;
-//! * `mse_pct` — spec §9: `100 · mean(r²) / S²`, S² the mean squared distance of the data from
+//! * `mse_pct` — `100 · mean(r²) / S²`, S² the mean squared distance of the data from
 //!   their centroid (unexplained variance, %).
 
+use super::summary::Summary;
 use serde::{Deserialize, Serialize};
 
 /// One named parameter.
@@ -20,6 +21,32 @@ pub struct ParamReport {
     pub std_error: Option<f64>,
     /// Unit: the input's length unit (`length`), `rad`, or `1` (dimensionless).
     pub unit: String,
+    /// Whether the data determine it ([`super::determined`]): `determined`, `fixed`, or
+    /// undetermined as `on_bound` or `wide_error`.
+    #[serde(default)]
+    pub determination: Determination,
+}
+
+/// Whether the data determine a parameter (the rule: [`super::determined`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Determination {
+    /// The data determine it: `value ± std_error` is a one-sigma interval inside its range.
+    #[default]
+    Determined,
+    /// Not fitted (`std_error` null).
+    Fixed,
+    /// Undetermined: it sits on a bound of its allowed range, held there by the constraint.
+    OnBound,
+    /// Undetermined: `value ± std_error` is wider than its allowed range (for a size: reaches 0).
+    WideError,
+}
+
+impl Determination {
+    /// `on_bound` or `wide_error`: shown as "undetermined" instead of `± std_error`.
+    pub fn is_undetermined(self) -> bool {
+        matches!(self, Determination::OnBound | Determination::WideError)
+    }
 }
 
 /// Why a stage ended (the report's `stages[].end`, the trace's `stage_end`).
@@ -53,6 +80,11 @@ pub struct StageReport {
     /// Why the stage ended.
     #[serde(default)]
     pub end: Option<StageEnd>,
+    /// The model family whose fit the stage belongs to: with `auto`, each candidate's stages
+    /// are listed in the order they ran, the kept one's those whose `candidate` is `model`;
+    /// otherwise the family fitted.
+    #[serde(default)]
+    pub candidate: String,
 }
 
 /// A genus switch.
@@ -134,9 +166,10 @@ pub struct FitReport {
     pub rms: f64,
     /// RMS as % of the input bounding-box diagonal.
     pub rms_pct: f64,
-    /// Spec §9 MSE (%).
+    /// MSE (%): `100 · mean(r²) / S²`, S² the mean squared distance of the data from their
+    /// centroid.
     pub mse_pct: f64,
-    /// Total iterations.
+    /// Total iterations: the sum of the `stages` rows' (with `auto`, of every candidate).
     pub iterations: usize,
     /// Fit time (s).
     pub seconds: f64,
@@ -152,6 +185,10 @@ pub struct FitReport {
     pub stages: Vec<StageReport>,
     /// Genus switches.
     pub genus_events: Vec<GenusEvent>,
+    /// The fitted model in words: each part's kind and dimensions, the axis and rotation, and
+    /// where a blend turns from one part into the other ([`super::summary`]).
+    #[serde(default)]
+    pub summary: Summary,
     /// Candidates (auto only).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<CandidateReport>,

@@ -11,7 +11,7 @@ use super::report::{
 };
 use super::solver::{self, Residual};
 use super::view;
-use super::{correspond, quality};
+use super::{correspond, determined, quality, summary};
 use crate::blend::Shape;
 use crate::cloud::{bbox_diagonal, PointCloud};
 use crate::math::stats::{median, MAD_TO_SIGMA};
@@ -124,6 +124,8 @@ pub(crate) struct Selection {
     pub(crate) selected_by: &'static str,
     /// Iterations of every candidate together.
     pub(crate) iterations: usize,
+    /// The stages of every candidate, in the order they ran (each row names its candidate).
+    pub(crate) stages: Vec<StageReport>,
     /// The limit that ended the search, if one did.
     pub(crate) stop: Option<StopReason>,
     /// Where it ended it: the candidate (and its stage), or the candidate not started.
@@ -148,11 +150,12 @@ pub(crate) fn build(
         f.discarded + set_aside.sparse,
         f.points + set_aside.sparse,
     ));
-    let (candidates, selected_by, iterations, stop_reason, stopped_in) = match selection {
+    let (candidates, selected_by, iterations, stages, stop_reason, stopped_in) = match selection {
         Some(s) => (
             s.candidates,
             Some(s.selected_by.to_string()),
             s.iterations,
+            s.stages,
             s.stop.unwrap_or(f.stop_reason),
             if s.stop.is_some() {
                 s.stopped_in
@@ -160,7 +163,14 @@ pub(crate) fn build(
                 f.stopped_in
             },
         ),
-        None => (Vec::new(), None, f.iterations, f.stop_reason, f.stopped_in),
+        None => (
+            Vec::new(),
+            None,
+            f.iterations,
+            f.stages,
+            f.stop_reason,
+            f.stopped_in,
+        ),
     };
     let mut report = FitReport {
         model: f.model.into(),
@@ -179,8 +189,9 @@ pub(crate) fn build(
         solver: f.solver.into(),
         parameters: f.parameters,
         shape_parameters: f.shape_parameters,
-        stages: f.stages,
+        stages,
         genus_events: f.genus_events,
+        summary: summary::summarize(&fitted.model),
         candidates,
         selected_by,
         noise_floor: f.noise_floor,
@@ -328,6 +339,7 @@ impl Fitter<'_> {
                     points: r.points,
                     rms: r.rms * s,
                     end: Some(r.end),
+                    candidate: kind.name().into(),
                 })
                 .collect(),
             genus_events: self.events.clone(),
@@ -368,11 +380,17 @@ impl Fitter<'_> {
                 let unit = param_unit(n);
                 let k = active.iter().position(|&a| a == i);
                 let factor = if unit == "length" { norm.scale } else { 1.0 };
+                let std_error = k.map(|k| cov[(k, k)].max(0.0).sqrt() * factor);
                 ParamReport {
                     name: n.clone(),
                     value: values[i],
-                    std_error: k.map(|k| cov[(k, k)].max(0.0).sqrt() * factor),
+                    std_error,
                     unit: unit.into(),
+                    determination: determined::determination(
+                        values[i],
+                        std_error,
+                        determined::range(n, norm.scale),
+                    ),
                 }
             })
             .collect()

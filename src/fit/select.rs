@@ -89,6 +89,9 @@ pub(crate) fn auto(
         .with_deform(opts.taper, opts.bend || bent);
         let mut r = fit_kind(cloud, &prepared, &o, k, norm, start);
         r.figures.model = name;
+        for s in &mut r.figures.stages {
+            s.candidate = name.into();
+        }
         left = left.saturating_sub(r.figures.iterations);
         let limited = r.figures.stop_reason != StopReason::Converged;
         if limited {
@@ -129,11 +132,16 @@ pub(crate) fn auto(
         .min_by(|&a, &b| score(&candidates[a]).total_cmp(&score(&candidates[b])))
         .expect("at least one candidate");
     let iterations = results.iter().map(|r| r.figures.iterations).sum::<usize>();
+    let stages = results
+        .iter()
+        .flat_map(|r| r.figures.stages.iter().cloned())
+        .collect();
     let chosen = results.swap_remove(best);
     let selection = Selection {
         candidates,
         selected_by: if all_round { "two_sided_bic" } else { "bic" },
         iterations,
+        stages,
         stop,
         stopped_in,
     };

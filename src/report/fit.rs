@@ -315,7 +315,11 @@ pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> R
     for (i, _, mut cap) in sequence(trace) {
         let t = &trace[i];
         if cap.starts_with("end of stage") {
-            if let Some(s) = rep.stages.iter().find(|s| s.name == t.stage) {
+            if let Some(s) = rep
+                .stages
+                .iter()
+                .find(|s| s.name == t.stage && s.candidate == rep.model)
+            {
                 cap = cap.replace(
                     &format!("RMS {:.4})", t.rms),
                     &format!("RMS {:.4} over {} data)", t.rms, s.points),
@@ -368,6 +372,7 @@ pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> R
                 value: p.value,
                 std_error: p.std_error,
                 unit: unit_text(&p.unit),
+                undetermined: p.determination.is_undetermined(),
             })
             .collect(),
         tables: tables(result),
@@ -377,8 +382,13 @@ pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> R
              radians; shape exponents, blend values and rotation quaternion components are \
              dimensionless."
                 .into(),
-            "MSE is spec §9's: 100 · mean(r²) / S², S² the mean squared distance of the data \
-             from their centroid."
+            "MSE is 100 · mean(r²) / S², S² the mean squared distance of the data from their \
+             centroid."
+                .into(),
+            UNDETERMINED_NOTE.into(),
+            STAGE_RMS_NOTE.into(),
+            "Euler angles are intrinsic Z-Y-X (yaw about z, then pitch about the new y, then \
+             roll about the newest x), in degrees: R = Rz · Ry · Rx, x = centre + R p."
                 .into(),
         ],
     }
@@ -402,6 +412,38 @@ fn convergence(trace: &[TraceRecord]) -> Plot {
     convergence_plot(&series, &marks, &opts)
 }
 
+/// Why a parameter reads "undetermined" (the rule of [`crate::fit::determined`]).
+pub const UNDETERMINED_NOTE: &str = "A parameter reads \"undetermined\" when the data do not \
+    fix it: it sits on a bound of its allowed range (the constraint holds it there), or value ± \
+    standard error is wider than that range (for a size: reaches 0).";
+
+/// Why the stage table's last RMS can differ from the summary's (README, "Reading the results").
+pub const STAGE_RMS_NOTE: &str = "A stage's RMS is over the data that stage used (a subset in \
+    the coarse stages) at the matches of its last step; the summary RMS is over all points, at \
+    their exact closest points on the final model. With --model auto the stages of every \
+    candidate are listed (their iterations add up to the total) and the last row may be \
+    another candidate's than the one kept.";
+
+/// The summary's rows of the model in words ([`crate::fit::summary::describe`]).
+fn model_rows(result: &FitResult) -> Vec<(String, String)> {
+    let lines = crate::fit::summary::describe(&result.report.summary, "input units");
+    let n = result.report.summary.parts.len();
+    lines
+        .into_iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let key = if i < n {
+                "part"
+            } else if l.starts_with("axis") {
+                "axis, rotation"
+            } else {
+                "transition"
+            };
+            (key.to_string(), l)
+        })
+        .collect()
+}
+
 fn summary(result: &FitResult) -> Vec<(String, String)> {
     let rep = &result.report;
     let mut genus = rep.genus.to_string();
@@ -413,9 +455,9 @@ fn summary(result: &FitResult) -> Vec<(String, String)> {
     }
     let warnings = rep.warnings.iter().map(|w| ("warning".into(), w.clone()));
     warnings
+        .chain([("model".into(), rep.model.clone()), ("genus".into(), genus)])
+        .chain(model_rows(result))
         .chain([
-            ("model".into(), rep.model.clone()),
-            ("genus".into(), genus),
             (
                 "points".into(),
                 format!(
@@ -435,7 +477,10 @@ fn summary(result: &FitResult) -> Vec<(String, String)> {
                 "parameters (p)".into(),
                 format!("{} (the paper's # Parm)", rep.shape_parameters),
             ),
-            ("iterations".into(), rep.iterations.to_string()),
+            (
+                "iterations".into(),
+                format!("{} (the stage table's sum)", rep.iterations),
+            ),
             ("time".into(), format!("{:.3} s", rep.seconds)),
             (
                 "solver, stop".into(),
@@ -449,8 +494,16 @@ fn tables(result: &FitResult) -> Vec<Table> {
     let rep = &result.report;
     let row = |cells: Vec<String>| TableRow { cells, link: None };
     let mut out = vec![Table {
-        title: "Stages".into(),
+        title: if rep.candidates.is_empty() {
+            "Stages".into()
+        } else {
+            format!(
+                "Stages of every candidate, in the order they ran ({} iterations in all)",
+                rep.iterations
+            )
+        },
         header: vec![
+            "candidate".into(),
             "stage".into(),
             "iterations".into(),
             "data used".into(),
@@ -460,7 +513,13 @@ fn tables(result: &FitResult) -> Vec<Table> {
             .stages
             .iter()
             .map(|s| {
+                let kept = if s.candidate == rep.model && !rep.candidates.is_empty() {
+                    " (kept)"
+                } else {
+                    ""
+                };
                 row(vec![
+                    format!("{}{kept}", s.candidate),
                     s.name.clone(),
                     s.iterations.to_string(),
                     s.points.to_string(),

@@ -100,10 +100,11 @@ fn parameters(h: &mut String, report: &Report) {
          <tr><th>name</th><th>value</th><th>std. error</th><th>unit</th></tr>\n",
     );
     for p in &report.parameters {
-        let se = p
-            .std_error
-            .map(|s| format!("± {}", sig6(s)))
-            .unwrap_or_else(|| "—".into());
+        let se = match p.std_error {
+            _ if p.undetermined => "undetermined".into(),
+            Some(s) => format!("± {}", sig6(s)),
+            None => "—".into(),
+        };
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td></tr>",

@@ -70,6 +70,10 @@ pub struct ParamRow {
     pub value: f64,
     /// One-sigma standard error in `unit`, if known; shown as `± …` or `—`.
     pub std_error: Option<f64>,
+    /// The data do not determine the value
+    /// ([`Determination::is_undetermined`](crate::fit::Determination::is_undetermined)):
+    /// shown as `undetermined` instead of the standard error.
+    pub undetermined: bool,
     /// Unit text (e.g. `m`, `rad`, or empty for dimensionless).
     pub unit: String,
 }

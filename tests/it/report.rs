@@ -59,12 +59,14 @@ fn sample_report() -> Report {
                 value: 1.000123456,
                 std_error: Some(0.0012),
                 unit: "m".into(),
+                undetermined: false,
             },
             ParamRow {
                 name: "eps1".into(),
                 value: 0.5,
                 std_error: None,
                 unit: String::new(),
+                undetermined: false,
             },
         ],
         tables: vec![],
@@ -452,4 +454,39 @@ fn fit_report_summary_starts_with_the_warnings() {
         ("warning".to_string(), "second".to_string())
     );
     assert_eq!(warned.summary[2..], plain.summary[..]);
+}
+
+/// An undetermined parameter reads "undetermined" in the HTML table, not `± …`.
+#[test]
+fn html_parameter_table_says_undetermined_instead_of_the_error() {
+    let mut rep = sample_report();
+    rep.parameters[0].undetermined = true;
+    let html = blendfit::report::render_html(&rep);
+    assert!(html.contains(">undetermined<"), "{html}");
+    assert!(!html.contains("± 0.0012"));
+    rep.parameters[0].undetermined = false;
+    assert!(blendfit::report::render_html(&rep).contains("± 0.0012"));
+}
+
+/// The fit report's summary has the model in words (parts, axis and rotation), its stage
+/// table names each row's candidate, and no text cites what a user lacks.
+#[test]
+fn fit_report_reads_the_model_and_cites_nothing_the_user_lacks() {
+    let opts = FitOptions::DEFAULT.with_model(ModelKind::Se);
+    let (r, pts) = small_fit("box", 300, &opts);
+    let rep = fit_report(&r, &pts, "box");
+    let rows: Vec<&str> = rep.summary.iter().map(|(k, _)| k.as_str()).collect();
+    assert!(
+        rows.contains(&"part") && rows.contains(&"axis, rotation"),
+        "{rows:?}"
+    );
+    let part = rep.summary.iter().find(|(k, _)| k == "part").unwrap();
+    assert!(part.1.starts_with("s1: box-like"), "{part:?}");
+    assert_eq!(rep.tables[0].header[0], "candidate");
+    assert!(rep.tables[0].rows.iter().all(|row| row.cells[0] == "se"));
+    let html = blendfit::report::render_html(&rep);
+    for bad in ["spec §", "../shared"] {
+        assert!(!html.contains(bad), "the report cites {bad:?}");
+    }
+    assert!(html.contains("intrinsic Z-Y-X"));
 }
