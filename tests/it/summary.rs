@@ -105,8 +105,8 @@ fn a_known_rotation_gives_its_matrix_axis_and_euler_angles() {
     m.pose = Pose::new(Vector3::new(1.0, 2.0, 3.0), q);
     let s = summarize(&m);
     let want = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]];
-    for i in 0..3 {
-        assert_dims(s.rotation_matrix[i], want[i]);
+    for (row, want) in s.rotation_matrix.iter().zip(want) {
+        assert_dims(*row, want);
     }
     assert_dims(s.axis, [0.0, -1.0, 0.0]);
     assert_dims(s.euler_zyx_deg, [0.0, 0.0, 90.0]);
@@ -281,7 +281,7 @@ fn cube_points(n: usize) -> Vec<Vector3<f64>> {
         .map(|_| {
             let face = (next() * 6.0) as usize % 6;
             let (a, b) = (2.0 * next() - 1.0, 2.0 * next() - 1.0);
-            let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if face.is_multiple_of(2) { 1.0 } else { -1.0 };
             match face / 2 {
                 0 => Vector3::new(sign, a, b),
                 1 => Vector3::new(a, sign, b),
@@ -320,9 +320,8 @@ fn a_sharp_cube_leaves_its_exponents_on_their_bound_and_reads_as_a_box() {
     } else {
         2.0
     };
-    let want = [side, side, 2.0];
-    for k in 0..3 {
-        assert!(close(p.dimensions[k], want[k], 0.05), "{p:?}");
+    for (got, want) in p.dimensions.iter().zip([side, side, 2.0]) {
+        assert!(close(*got, want, 0.05), "{p:?}");
     }
 }
 
