@@ -3,6 +3,7 @@
 mod it {
     pub mod batch;
     pub mod cli;
+    pub mod demo;
     pub mod fit;
     pub mod genus;
     pub mod io;
