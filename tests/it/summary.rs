@@ -257,6 +257,10 @@ fn the_determination_rule_fires_on_bounds_and_wide_errors_only() {
         Determination::Determined
     );
     assert_eq!(determination(1.0, None, a), Determination::Fixed);
+    // A quaternion component of ±1 is the unit norm, not a clamp: w = 1 is the identity.
+    let w = range("rotation.w", 1.0);
+    assert_eq!(determination(1.0, Some(0.01), w), Determination::Determined);
+    assert_eq!(determination(0.5, Some(1.5), w), Determination::WideError);
     // The centre has no bounds.
     assert_eq!(range("center.x", 1.0), None);
     assert_eq!(
