@@ -3,6 +3,7 @@
 mod it {
     pub mod batch;
     pub mod cli;
+    pub mod demo;
     pub mod fit;
     pub mod genus;
     pub mod io;
@@ -10,5 +11,6 @@ mod it {
     pub mod render;
     pub mod report;
     pub mod safety;
+    pub mod summary;
     pub mod synth;
 }
