@@ -112,6 +112,47 @@ impl TriMesh {
         })
     }
 
+    /// Total area of the faces.
+    pub fn area(&self) -> f64 {
+        self.faces.iter().map(|f| self.face_area(f)).sum()
+    }
+
+    fn face_area(&self, f: &[u32; 3]) -> f64 {
+        let [a, b, c] = f.map(|i| self.vertices[i as usize]);
+        0.5 * (b - a).cross(&(c - a)).norm()
+    }
+
+    /// `n` points uniform by area on the faces (a face drawn with probability ∝ its area, then
+    /// a uniform point of it: barycentrics (r, t) uniform on the unit square, folded into the
+    /// triangle where r + t > 1), from a ChaCha8 stream seeded with `seed`. Empty for a mesh of
+    /// no (finite) area.
+    pub fn area_samples(&self, n: usize, seed: u64) -> Vec<Vector3<f64>> {
+        use rand::{Rng, SeedableRng};
+        let mut cum = Vec::with_capacity(self.faces.len());
+        let mut total = 0.0;
+        for f in &self.faces {
+            let a = self.face_area(f);
+            total += if a.is_finite() { a } else { 0.0 };
+            cum.push(total);
+        }
+        if !(total > 0.0 && total.is_finite()) {
+            return Vec::new();
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|_| {
+                let x = rng.random_range(0.0..total);
+                let k = cum.partition_point(|&s| s <= x).min(self.faces.len() - 1);
+                let [a, b, c] = self.faces[k].map(|i| self.vertices[i as usize]);
+                let (mut r, mut t) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
+                if r + t > 1.0 {
+                    (r, t) = (1.0 - r, 1.0 - t);
+                }
+                a + r * (b - a) + t * (c - a)
+            })
+            .collect()
+    }
+
     /// Signed enclosed volume (positive for a closed, outward-oriented mesh).
     pub fn signed_volume(&self) -> f64 {
         self.faces

@@ -160,3 +160,43 @@ fn node_positions_equal_the_model_positions_at_the_nodes() {
         }
     }
 }
+
+/// `TriMesh::area_samples` draws faces by area and points uniformly in them: of two triangles
+/// of areas 1/2 and 3/2 the first gets 1/4 of 40 000 samples (binomial σ = 0.2 %), every sample
+/// lies in its triangle, and the first triangle's samples have their mean at its centroid
+/// (1/3, 1/3) within 0.01 (σ of a coordinate's mean ≈ 0.24/√10 000).
+#[test]
+fn area_samples_are_uniform_by_area() {
+    use nalgebra::Vector3;
+    let mesh = TriMesh {
+        vertices: vec![
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(-1.0, 0.0, 0.0),
+            Vector3::new(-1.0, -3.0, 0.0),
+        ],
+        normals: Vec::new(),
+        // Legs 1 × 1 at the origin; legs 1 × 3 at (−1, 0), hypotenuse y = 3x.
+        faces: vec![[0, 1, 2], [0, 4, 3]],
+    };
+    assert!((mesh.area() - 2.0).abs() < 1e-12, "{}", mesh.area());
+    let s = mesh.area_samples(40_000, 5);
+    assert_eq!(s.len(), 40_000);
+    let first: Vec<_> = s.iter().filter(|p| p.x > 0.0 || p.y > 0.0).collect();
+    let share = first.len() as f64 / s.len() as f64;
+    assert!((share - 0.25).abs() < 0.01, "{share}");
+    let eps = 1e-12;
+    for p in &s {
+        assert_eq!(p.z, 0.0);
+        let in_first = p.x >= -eps && p.y >= -eps && p.x + p.y <= 1.0 + eps;
+        let in_second = p.x >= -1.0 - eps && p.y <= eps && p.y >= 3.0 * p.x - eps;
+        assert!(in_first || in_second, "{p:?}");
+    }
+    let mean = first.iter().fold(Vector3::zeros(), |m, p| m + **p) / first.len() as f64;
+    assert!(
+        (mean.x - 1.0 / 3.0).abs() < 0.01 && (mean.y - 1.0 / 3.0).abs() < 0.01,
+        "{mean:?}"
+    );
+    assert!(TriMesh::default().area_samples(10, 1).is_empty());
+}

@@ -8,33 +8,6 @@ use blendfit::gallery::gallery;
 use blendfit::mesh::NodeGrid;
 use blendfit::query::nearest::PointIndex;
 
-/// `n` points uniform by area on `mesh` (triangles drawn by area, uniform barycentrics): a
-/// sampling with no gaps of its own (the scanner simulation's parameter-space sampling leaves
-/// flat faces sparse, docs/decisions.md).
-fn area_sample(mesh: &blendfit::mesh::TriMesh, n: usize, seed: u64) -> Vec<nalgebra::Vector3<f64>> {
-    use rand::{Rng, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let tri = |f: &[u32; 3]| f.map(|k| mesh.vertices[k as usize]);
-    let mut cum = Vec::with_capacity(mesh.faces.len());
-    let mut total = 0.0;
-    for f in &mesh.faces {
-        let [a, b, c] = tri(f);
-        total += 0.5 * (b - a).cross(&(c - a)).norm();
-        cum.push(total);
-    }
-    (0..n)
-        .map(|_| {
-            let x = rng.random_range(0.0..total);
-            let [a, b, c] = tri(&mesh.faces[cum.partition_point(|&s| s < x)]);
-            let (mut r, mut t) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
-            if r + t > 1.0 {
-                (r, t) = (1.0 - r, 1.0 - t);
-            }
-            a + r * (b - a) + t * (c - a)
-        })
-        .collect()
-}
-
 /// Every gallery shape (blends, tapered, bent, the torus) measured against a dense sample of
 /// itself: no fold, and no more unsupported area than random sampling's own holes (0.2 % of
 /// the area lies beyond 3 median spacings of a random sampling, `support::SPACINGS`).
@@ -42,7 +15,7 @@ fn area_sample(mesh: &blendfit::mesh::TriMesh, n: usize, seed: u64) -> Vec<nalge
 fn the_gallery_shapes_have_no_folds_and_are_supported_by_their_own_scans() {
     for (name, m) in gallery() {
         let fine = NodeGrid::new(129, 129, m.genus).unwrap().to_trimesh(&m);
-        let data = area_sample(&fine, 20_000, 7);
+        let data = fine.area_samples(20_000, 7);
         let index = PointIndex::new(&data);
         let spacing = {
             let mut d: Vec<f64> = data
