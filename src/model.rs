@@ -15,7 +15,7 @@
 //! | deformation (if any) | `deform.taper_x taper_y bend_amount bend_offset bend_extent` | 5 |
 //! | displacements (if any) | `d.0.x d.0.y d.0.z d.1.x …` (node ids of the displacement grid) | 3·nodes |
 
-use crate::blend::{BlendError, Shape};
+use crate::blend::{AlphaError, BlendError, Shape};
 use crate::deform::Deformation;
 use crate::displacement::{DisplacementError, Displacements};
 use crate::math::spow::ln_abs;
@@ -49,6 +49,9 @@ pub enum ModelError {
     /// The blending function is invalid.
     #[error("blend.{0}")]
     Blend(#[from] BlendError),
+    /// An invalid transition blending function.
+    #[error("blend: {0}")]
+    Transition(#[from] crate::blend::TransitionError),
     /// Components or genus do not fit together.
     #[error("{0}")]
     Structure(String),
@@ -174,7 +177,11 @@ impl Model {
             Shape::Blend { s1, s2, alpha } => {
                 check_prim("s1", s1)?;
                 check_prim("s2", s2)?;
-                alpha.check()?;
+                match alpha.check() {
+                    Err(AlphaError::Spline(e)) => return Err(e.into()),
+                    Err(AlphaError::Transition(e)) => return Err(e.into()),
+                    Ok(()) => {}
+                }
                 self.check_blend_genus(s1, s2, alpha)?;
             }
         }
@@ -213,6 +220,11 @@ impl Model {
                 return structure("genus: 1 needs a supertoroid as s1");
             }
             Primitive::Superellipsoid(_) => return Ok(()),
+        };
+        let Some(alpha) = alpha.as_spline() else {
+            return structure(
+                "shape.alpha: a transition blending function is for se+se blends; a supertoroid (se+st) needs the spline",
+            );
         };
         let c = alpha.controls();
         match self.genus {

@@ -78,12 +78,12 @@ pub struct AlphaEval {
 /// A clamped quadratic B-spline blending function on [−π/2, π/2].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BlendFunction {
+pub struct Spline {
     controls: Vec<f64>,
     knots: Vec<f64>,
 }
 
-impl BlendFunction {
+impl Spline {
     /// α ≡ value with L uniform knots (the paper's initialisation uses value = 0).
     pub fn constant(l: usize, value: f64) -> Result<Self, BlendError> {
         if !(MIN_KNOTS..=MAX_KNOTS).contains(&l) {
@@ -383,7 +383,7 @@ mod tests {
     #[test]
     fn sparse_knot_derivatives_equal_the_dense_ones() {
         for l in [2, 3, 9] {
-            let mut f = BlendFunction::linear(l).unwrap();
+            let mut f = Spline::linear(l).unwrap();
             let mut q = f.params();
             for (i, x) in q.iter_mut().enumerate().skip(l + 1) {
                 *x += 0.05 * (i as f64).sin();

@@ -6,8 +6,12 @@
 //! (eq. 13–14). A single primitive is the same type without a blend ([`Shape::Single`]).
 
 pub mod bspline;
+pub mod function;
+pub mod transition;
 
-pub use bspline::{AlphaEval, BlendError, BlendFunction};
+pub use bspline::{AlphaEval, BlendError, Spline};
+pub use function::{AlphaError, BlendFunction, BlendKind};
+pub use transition::{Direction, Transition, TransitionError, TransitionEval};
 
 use crate::deform::{Deformation, DeformedEval};
 use crate::math::Vec3;
@@ -152,18 +156,32 @@ impl Shape {
             }
             Shape::Blend { s1, s2, alpha } => {
                 let (d1, d2) = (deformed(s1, uv, logs, t), deformed(s2, uv, logs, t));
-                let (a, dknots) = alpha.eval_sparse(uv.u.theta);
-                let (w1, w2) = (a.value, 1.0 - a.value);
-                cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));
-                cols.extend(d2.dparams[..s2.n_params()].iter().map(|c| c * w2));
                 let diff = d1.pos - d2.pos;
-                push_blend_columns(&a, &dknots, alpha.n_knots(), diff, cols);
+                let push_components = |cols: &mut Vec<Vec3>, w1: f64, w2: f64| {
+                    cols.extend(d1.dparams[..s1.n_params()].iter().map(|c| c * w1));
+                    cols.extend(d2.dparams[..s2.n_params()].iter().map(|c| c * w2));
+                };
+                let (value, da) = match alpha {
+                    BlendFunction::Spline(alpha) => {
+                        let (a, dknots) = alpha.eval_sparse(uv.u.theta);
+                        push_components(cols, a.value, 1.0 - a.value);
+                        push_blend_columns(&a, &dknots, alpha.n_knots(), diff, cols);
+                        (a.value, a.du)
+                    }
+                    BlendFunction::Transition(t) => {
+                        let a = t.eval(uv.u.theta);
+                        push_components(cols, a.value, 1.0 - a.value);
+                        cols.extend(a.dparams.iter().map(|g| diff * *g));
+                        (a.value, a.du)
+                    }
+                };
+                let (w1, w2) = (value, 1.0 - value);
                 if t.is_some() {
                     cols.extend((0..5).map(|k| d1.ddeform[k] * w1 + d2.ddeform[k] * w2));
                 }
                 ShapeEval {
                     pos: blend_vec(w1, d1.pos, d2.pos),
-                    du: diff * a.du + d1.du * w1 + d2.du * w2,
+                    du: diff * da + d1.du * w1 + d2.du * w2,
                     dv: d1.dv * w1 + d2.dv * w2,
                 }
             }
@@ -177,7 +195,7 @@ fn blend_vec(a: f64, p: Vec3, q: Vec3) -> Vec3 {
 }
 
 /// J_b = (s1 − s2) ⊗ ∂α/∂q_b, pushed in q_b order (L + 1 controls, L − 2 movable knots), the
-/// knot derivatives given sparsely ([`BlendFunction::eval_sparse`]): each column is
+/// knot derivatives given sparsely ([`Spline::eval_sparse`]): each column is
 /// `diff · ∂α/∂knot`, `diff · 0` where the derivative is 0 (the same values as the dense form).
 fn push_blend_columns(
     a: &AlphaEval,

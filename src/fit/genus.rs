@@ -169,7 +169,10 @@ pub(crate) fn fixed_params(m: &Model) -> Vec<ParamId> {
             },
             Genus::One,
         ) => {
-            vec![ParamId::Control(0), ParamId::Control(alpha.n_knots())]
+            // A supertoroid's blend is a spline (the model check refuses a transition).
+            alpha.as_spline().map_or_else(Vec::new, |s| {
+                vec![ParamId::Control(0), ParamId::Control(s.n_knots())]
+            })
         }
         _ => Vec::new(),
     }
@@ -187,9 +190,11 @@ pub fn apply_fixed(m: &mut Model) {
         match genus {
             Genus::Zero => (t.a4, t.a5) = (1.0, 1.0),
             Genus::One => {
-                let l = alpha.n_knots();
-                alpha.set_control(0, 1.0);
-                alpha.set_control(l, 1.0);
+                if let Some(alpha) = alpha.as_spline_mut() {
+                    let l = alpha.n_knots();
+                    alpha.set_control(0, 1.0);
+                    alpha.set_control(l, 1.0);
+                }
             }
         }
     }
@@ -218,8 +223,7 @@ pub(crate) fn switch_due(m: &Model, g: &mut GenusState) -> Option<(Genus, String
     else {
         return None;
     };
-    let c = alpha.controls();
-    let (c0, cl) = (c[0], c[c.len() - 1]);
+    let (c0, cl) = alpha.ends();
     let (a4, a5) = (t.a4, t.a5);
     g.since_switch += 1;
     let closed = a4 <= 1.0 + 1e-9 && a5 <= 1.0 + 1e-9;

@@ -2,7 +2,7 @@
 //! ([`ParamId`]), the groups that stages free ([`ParamGroup`]), the stages of the schedule
 //! ([`Stage`]) and the sets a stage frees ([`StageSet`]).
 
-use crate::blend::Shape;
+use crate::blend::{BlendFunction, Shape, Transition};
 #[cfg(test)]
 use crate::deform::Deformation;
 use crate::model::Model;
@@ -34,6 +34,8 @@ pub(crate) enum ParamId {
     Control(usize),
     /// The blending function's movable knot `blend.knot{j}` (1-based as in the paper).
     Knot(usize),
+    /// The transition's `blend.u0`, `blend.log_w`, `blend.character` (0, 1, 2).
+    Transition(usize),
     /// `deform.taper_x|y` (0, 1).
     Taper(usize),
     /// `deform.bend_amount|offset|extent` (0, 1, 2).
@@ -67,7 +69,9 @@ impl ParamId {
         match self {
             ParamId::Center(_) | ParamId::Rotation(_) => ParamGroup::Pose,
             ParamId::Size(p, _) => ParamGroup::Size(p),
-            ParamId::Hole(..) | ParamId::Control(_) | ParamId::Knot(_) => ParamGroup::Blend,
+            ParamId::Hole(..) | ParamId::Control(_) | ParamId::Knot(_) | ParamId::Transition(_) => {
+                ParamGroup::Blend
+            }
             ParamId::Exponent(..) => ParamGroup::Exponent,
             ParamId::Taper(_) => ParamGroup::Taper,
             ParamId::Bend(_) => ParamGroup::Bend,
@@ -100,6 +104,7 @@ impl ParamId {
             ParamId::Exponent(p, i) => format!("{}.eps{}", part(p), i + 1),
             ParamId::Control(i) => format!("blend.c{i}"),
             ParamId::Knot(j) => format!("blend.knot{j}"),
+            ParamId::Transition(k) => format!("blend.{}", Transition::param_names()[k]),
             ParamId::Taper(i) => format!("deform.{}", Deformation::PARAM_NAMES[i]),
             ParamId::Bend(i) => format!("deform.{}", Deformation::PARAM_NAMES[2 + i]),
             ParamId::Displacement(k) => format!("d.{}.{}", k / 3, ["x", "y", "z"][k % 3]),
@@ -131,9 +136,16 @@ pub(crate) fn param_ids(m: &Model) -> Vec<ParamId> {
         Shape::Blend { s1, s2, alpha } => {
             ids.extend(primitive_ids(Part::S1, s1));
             ids.extend(primitive_ids(Part::S2, s2));
-            let l = alpha.n_knots();
-            ids.extend((0..=l).map(ParamId::Control));
-            ids.extend((2..l).map(ParamId::Knot));
+            match alpha {
+                BlendFunction::Spline(alpha) => {
+                    let l = alpha.n_knots();
+                    ids.extend((0..=l).map(ParamId::Control));
+                    ids.extend((2..l).map(ParamId::Knot));
+                }
+                BlendFunction::Transition(_) => {
+                    ids.extend((0..Transition::N_PARAMS).map(ParamId::Transition));
+                }
+            }
         }
     }
     if m.deformation.is_some() {

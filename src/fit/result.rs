@@ -398,8 +398,8 @@ fn trace_record(
     }
     match &m.shape {
         Shape::Blend { s1, alpha, .. } => {
-            let c = alpha.controls();
-            c_ends = Some([c[0], c[c.len() - 1]]);
+            let (c0, cl) = alpha.ends();
+            c_ends = Some([c0, cl]);
             holes = match s1 {
                 Primitive::Supertoroid(t) => Some([t.a4, t.a5]),
                 _ => None,

@@ -191,8 +191,8 @@ pub(crate) fn begin<'o>(
     else {
         return None;
     };
-    let c = alpha.controls().to_vec();
-    let lo = c[0].min(c[c.len() - 1]);
+    let (c0, cl) = alpha.ends();
+    let lo = c0.min(cl);
     if f.model.genus != Genus::Zero {
         return None;
     }
@@ -217,8 +217,7 @@ pub(crate) fn begin<'o>(
     };
     let text = format!(
         "trial ({why}): genus 0 -> 1 at c0 = {:.4}, cL = {:.4}",
-        c[0],
-        c[c.len() - 1]
+        c0, cl
     );
     let mut open = f.clone();
     switch(&mut open, Genus::One, stage, &text);

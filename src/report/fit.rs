@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 
 use super::{Figure, FigureKind, ParamRow, Report, Table, TableRow};
-use crate::blend::Shape;
+use crate::blend::{BlendFunction, Shape};
 use crate::fit::{FitResult, TraceRecord};
 use crate::mesh::NodeGrid;
 use crate::model::{Genus, Model};
@@ -81,12 +81,25 @@ pub fn alpha_plot_of(model: &Model, opts: &PlotOptions) -> Option<Plot> {
             (u, alpha.value(u))
         })
         .collect();
-    let controls: Vec<(f64, f64)> = alpha
-        .greville()
-        .into_iter()
-        .zip(alpha.controls().iter().copied())
-        .collect();
-    Some(alpha_plot(&curve, alpha.knots(), &controls, opts))
+    match alpha {
+        BlendFunction::Spline(alpha) => {
+            let controls: Vec<(f64, f64)> = alpha
+                .greville()
+                .into_iter()
+                .zip(alpha.controls().iter().copied())
+                .collect();
+            Some(alpha_plot(&curve, alpha.knots(), &controls, opts))
+        }
+        // The location u0 and the 10–90 % width marked where a spline's knots are.
+        BlendFunction::Transition(t) => {
+            let (lo, hi) = t.span_10_90();
+            let marks: Vec<f64> = [lo, t.u0, hi]
+                .into_iter()
+                .filter(|u| u.abs() <= std::f64::consts::FRAC_PI_2)
+                .collect();
+            Some(alpha_plot(&curve, &marks, &[], opts))
+        }
+    }
 }
 
 /// The `q`-quantile of the finite values (0 when there are none).

@@ -1,7 +1,7 @@
 //! Finite-difference checks. Convention: central differences with step h (stated per test) and
 //! the tolerance `|analytic − fd| ≤ tol·(1 + |analytic|)`, i.e. relative for large values.
 
-use crate::blend::{BlendFunction, Shape};
+use crate::blend::{Shape, Spline};
 use crate::deform::Deformation;
 use crate::displacement::Displacements;
 use crate::math::Vec3;
@@ -44,7 +44,7 @@ pub fn random_st(r: &mut ChaCha8Rng) -> Supertoroid {
     }
 }
 
-pub fn random_alpha(r: &mut ChaCha8Rng, l: usize) -> BlendFunction {
+pub fn random_alpha(r: &mut ChaCha8Rng, l: usize) -> Spline {
     let mut inner: Vec<f64> = (0..l - 2)
         .map(|_| r.random_range(-FRAC_PI_2 + 0.05..FRAC_PI_2 - 0.05))
         .collect();
@@ -53,7 +53,7 @@ pub fn random_alpha(r: &mut ChaCha8Rng, l: usize) -> BlendFunction {
     knots.extend(inner);
     knots.push(FRAC_PI_2);
     let controls = (0..=l).map(|_| r.random_range(0.0..1.0)).collect();
-    let mut b = BlendFunction::new(controls, knots).expect("valid random blend");
+    let mut b = Spline::new(controls, knots).expect("valid random blend");
     b.project();
     b
 }
@@ -98,12 +98,12 @@ pub fn random_model(r: &mut ChaCha8Rng, kind: usize, deform: bool) -> Model {
         2 => Shape::Blend {
             s1: Primitive::Superellipsoid(random_se(r)),
             s2: Primitive::Superellipsoid(random_se(r)),
-            alpha: random_alpha(r, l),
+            alpha: random_alpha(r, l).into(),
         },
         _ => Shape::Blend {
             s1: Primitive::Supertoroid(random_st(r)),
             s2: Primitive::Superellipsoid(random_se(r)),
-            alpha: random_alpha(r, l),
+            alpha: random_alpha(r, l).into(),
         },
     };
     let genus = if kind % 4 == 1 {
@@ -229,7 +229,7 @@ fn knot_derivatives_match_fd_with_coincident_knots() {
                 // Make a double knot (a C0 corner) and check derivatives away from it.
                 let mut k = a.knots().to_vec();
                 k[2] = k[3];
-                a = BlendFunction::new(a.controls().to_vec(), k).expect("double knot is valid");
+                a = Spline::new(a.controls().to_vec(), k).expect("double knot is valid");
             }
             let q = a.params();
             for _ in 0..20 {

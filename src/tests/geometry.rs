@@ -1,7 +1,7 @@
 //! Closed-form oracles for the geometry (spec §10 items 4–6, 8–11, 13, 16–18, 21, 22, 25–28).
 
 use super::fd::{random_alpha, random_deform, random_model, random_se, random_st, rng};
-use crate::blend::{BlendFunction, Shape};
+use crate::blend::{Shape, Spline};
 use crate::deform::Deformation;
 use crate::math::Vec3;
 use crate::model::{Genus, Model};
@@ -197,7 +197,7 @@ fn deformation_oracles() {
 fn bspline_oracles() {
     let mut r = rng(4);
     for &l in &[2usize, 3, 4, 5, 9] {
-        let a = BlendFunction::constant(l, 0.37).unwrap();
+        let a = Spline::constant(l, 0.37).unwrap();
         for k in 0..50 {
             let u = -FRAC_PI_2 + PI * k as f64 / 49.0;
             let e = a.eval(u);
@@ -232,7 +232,7 @@ fn bspline_oracles() {
             }
             // Greville linear precision.
             let g = a.greville();
-            let lin = BlendFunction::new(
+            let lin = Spline::new(
                 g.iter().map(|x| (x + FRAC_PI_2) / PI).collect(),
                 a.knots().to_vec(),
             )
@@ -246,7 +246,7 @@ fn bspline_oracles() {
 }
 
 /// Independent evaluation of Σ c_i N_{i,2}(u) by the Cox–de Boor recursion.
-fn cox_de_boor(a: &BlendFunction, u: f64) -> f64 {
+fn cox_de_boor(a: &Spline, u: f64) -> f64 {
     let k = a.knots();
     let l = k.len();
     let mut t = vec![k[0], k[0]];
@@ -270,7 +270,7 @@ fn cox_de_boor(a: &BlendFunction, u: f64) -> f64 {
 #[test]
 fn double_knot_is_a_corner_and_sorting_is_harmless() {
     let knots = vec![-FRAC_PI_2, -0.5, 0.2, 0.2, 0.9, FRAC_PI_2];
-    let a = BlendFunction::new(vec![0.0, 0.1, 0.9, 0.2, 0.8, 0.3, 1.0], knots).unwrap();
+    let a = Spline::new(vec![0.0, 0.1, 0.9, 0.2, 0.8, 0.3, 1.0], knots).unwrap();
     let h = 1e-9;
     assert!(
         (a.value(0.2 - h) - a.value(0.2 + h)).abs() < 1e-7,
@@ -294,17 +294,17 @@ fn double_knot_is_a_corner_and_sorting_is_harmless() {
     }
     let tri = vec![-FRAC_PI_2, 0.1, 0.1, 0.1, FRAC_PI_2];
     assert!(
-        BlendFunction::new(vec![0.5; 6], tri).is_err(),
+        Spline::new(vec![0.5; 6], tri).is_err(),
         "triple knot rejected"
     );
 }
 
-/// `BlendFunction::linear` is the ramp (u + π/2)/π, exactly (Greville linear precision), for
+/// `Spline::linear` is the ramp (u + π/2)/π, exactly (Greville linear precision), for
 /// every knot count, and a valid blending function (controls in [0, 1], ends 0 and 1).
 #[test]
 fn the_linear_blending_function_is_the_ramp() {
     for &l in &[2usize, 3, 5, 9, 17] {
-        let a = BlendFunction::linear(l).unwrap();
+        let a = Spline::linear(l).unwrap();
         a.check().unwrap();
         assert_eq!((a.controls()[0], a.controls()[l]), (0.0, 1.0));
         for k in 0..=60 {
@@ -334,7 +334,7 @@ fn alpha_one_gives_s1_alpha_zero_gives_s2() {
             let shape = Shape::Blend {
                 s1,
                 s2,
-                alpha: BlendFunction::constant(9, c).unwrap(),
+                alpha: Spline::constant(9, c).unwrap().into(),
             };
             let single = Shape::Single { s1: want };
             for uv in grid_uv(9) {
@@ -347,7 +347,7 @@ fn alpha_one_gives_s1_alpha_zero_gives_s2() {
         let same = Shape::Blend {
             s1: s2,
             s2,
-            alpha: random_alpha(&mut r, 5),
+            alpha: random_alpha(&mut r, 5).into(),
         };
         let mut cols = Vec::new();
         same.eval(&Uv::new(0.3, 0.4), d.as_ref(), &mut cols);
@@ -363,7 +363,7 @@ fn pinched_blend_has_both_poles_at_the_origin() {
     let m = |c: f64| Shape::Blend {
         s1: Primitive::Supertoroid(t),
         s2: Primitive::Superellipsoid(e),
-        alpha: BlendFunction::constant(9, c).unwrap(),
+        alpha: Spline::constant(9, c).unwrap().into(),
     };
     for v in [-3.0, 0.0, 1.0, PI] {
         assert_eq!(m(1.0).position(&Uv::new(FRAC_PI_2, v), None), Vec3::zeros());
@@ -420,7 +420,10 @@ fn genus_one_merged_row_positions_and_jacobians_agree() {
     for trial in 0..60 {
         let mut m = random_model(&mut r, 3, trial % 2 == 0);
         m.genus = Genus::One;
-        if let Shape::Blend { alpha, .. } = &mut m.shape {
+        if let Some(alpha) = match &mut m.shape {
+            Shape::Blend { alpha, .. } => alpha.as_spline_mut(),
+            Shape::Single { .. } => None,
+        } {
             let last = alpha.controls().len() - 1;
             alpha.set_control(0, 1.0);
             alpha.set_control(last, 1.0);

@@ -1,7 +1,7 @@
 //! Mesh tests (spec §10 item 31): counts, Euler characteristic, manifoldness, orientation,
 //! exact poles — over a grid of shapes including ε = 0.1 and the pinched state.
 
-use crate::blend::{BlendFunction, Shape};
+use crate::blend::{Shape, Spline};
 use crate::mesh::{NodeGrid, TriMesh};
 use crate::model::{Genus, Model};
 use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
@@ -59,7 +59,7 @@ fn shapes() -> Vec<Model> {
             eps2: e,
         };
         out.push(Model::single(Primitive::Supertoroid(st)));
-        let mut alpha = BlendFunction::constant(9, 0.0).unwrap();
+        let mut alpha = Spline::constant(9, 0.0).unwrap();
         let mut q = alpha.params();
         q[5] = 1.0;
         alpha.set_params(&q);
@@ -67,7 +67,7 @@ fn shapes() -> Vec<Model> {
             shape: Shape::Blend {
                 s1: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)),
                 s2: Primitive::Superellipsoid(se),
-                alpha,
+                alpha: alpha.into(),
             },
             ..Model::single(Primitive::Superellipsoid(se))
         });
@@ -120,7 +120,7 @@ fn pinched_sphere_mesh_is_still_a_sphere_and_refolds_seamlessly() {
         shape: Shape::Blend {
             s1: Primitive::Supertoroid(Supertoroid::closed(1.0, 0.5)),
             s2: Primitive::Superellipsoid(Superellipsoid::sphere(1.0)),
-            alpha: BlendFunction::constant(9, 1.0).unwrap(),
+            alpha: Spline::constant(9, 1.0).unwrap().into(),
         },
         ..Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)))
     };

@@ -6,3 +6,4 @@ mod displacement;
 pub(crate) mod fd;
 mod geometry;
 mod mesh;
+mod transition;

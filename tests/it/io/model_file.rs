@@ -309,7 +309,9 @@ fn fuzz_find_long_decimals_read_correctly_rounded_and_round_trip() {
     let f = ModelFile::parse(&text, "m.json").unwrap();
     assert_round_trip(&f);
     let knots = match &f.model.shape {
-        blendfit::blend::Shape::Blend { alpha, .. } => alpha.knots().to_vec(),
+        blendfit::blend::Shape::Blend { alpha, .. } => {
+            alpha.as_spline().expect("a spline").knots().to_vec()
+        }
         _ => unreachable!(),
     };
     assert_eq!(knots[2], "-1.0000001383272778".parse::<f64>().unwrap());
