@@ -12,7 +12,8 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
 /// Which kind of blending function (`--blend`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum BlendKind {
     /// The clamped quadratic B-spline with L knots (2L − 1 parameters).
     #[default]

@@ -1,31 +1,37 @@
 //! The reduced blending function of the paper's conclusion: one smooth transition from 0 to 1
 //! with a location, a width and a "character" (issue 22).
 //!
-//! `α(u) = T(y)`, `y = s (u − u0) / w + c(ν)`, `ν = e^ρ`, with the generalized logistic
-//! (Richards) step
+//! `α(u) = T(y)`, `y = c(ν) + k(ν) z`, `z = s (u − u0) / w`, `ν = e^ρ`, with the generalized
+//! logistic (Richards) step
 //!
 //! `T(y) = (1 + e^{−y})^{−ν} = exp(−ν · softplus(−y))`, `softplus(x) = ln(1 + e^x)`,
 //!
-//! and the centring `c(ν) = −ln(2^{1/ν} − 1)` that puts the half-way point at the location:
-//! `α(u0) = 1/2` for every character. `s = +1` rises from 0 (at u = −π/2) to 1 (at u = π/2),
-//! `s = −1` falls ([`Direction`]). The character ρ is the log of the Richards exponent: ρ = 0 is
-//! the symmetric logistic, ρ > 0 a transition that leaves 0 sharply (the tail
-//! below u0 decays like e^{νy}) and approaches 1 slowly (like 1 − ν e^{−y}), ρ < 0 the opposite. T maps ℝ onto (0, 1) monotonically,
-//! so α ∈ [0, 1] always; the limits are exact: w → 0 is the step at u0, w → ∞ the constant 1/2.
+//! its level `y_p(ν) = −ln(e^{a_p} − 1)`, `a_p = −ln p / ν` (T(y_p) = p), the centring
+//! `c = y_{1/2}` that puts the half-way point at the location (`α(u0) = 1/2` for every
+//! character), and the scale `k = (y_{0.9} − y_{0.1}) / (2 ln 9)` that makes the 10–90 % part of
+//! the transition `2 ln 9 · w ≈ 4.39 w` long in u for every character (k = 1 for the logistic):
+//! so w is the width and ρ only the asymmetry, which keeps the two apart in the fit (without k,
+//! a change of ρ also widened the transition, and fits crept along that valley to the
+//! iteration cap). `s = +1` rises from 0 (at u = −π/2) to 1 (at u = π/2), `s = −1` falls
+//! ([`Direction`]). The character ρ is the log of the Richards exponent: ρ = 0 is the symmetric
+//! logistic, ρ > 0 a transition that leaves 0 sharply (the tail below u0 decays like e^{νy}) and
+//! approaches 1 slowly (like 1 − ν e^{−y}), ρ < 0 the opposite. T maps ℝ onto (0, 1)
+//! monotonically, so α ∈ [0, 1] always; the limits are exact: w → 0 is the step at u0, w → ∞
+//! the constant 1/2.
 //!
 //! Fitted parameters `q_b = (u0, λ = ln w, ρ)` (3): ln w because the width's useful range spans
 //! decades (a crease at 0.01 rad to a ramp over π) and a step in λ is a relative change of w;
 //! [`Transition::project`] keeps `u0 ∈ [−π/2, π/2]`, `w ∈ [W_MIN, W_MAX]`, `ρ ∈ [−RHO_MAX,
-//! RHO_MAX]` (docs/decisions.md). Derivatives (with `T_y = ν T σ(−y)`, `σ(x) = 1/(1 + e^{−x})`):
+//! RHO_MAX]` (docs/decisions.md). Derivatives, with `T_y = ν T σ(−y)`, `σ(x) = 1/(1 + e^{−x})`
+//! and `dy_p/dρ = a_p / (1 − e^{−a_p})`:
 //!
-//! - `∂α/∂u = T_y s / w`, `∂α/∂u0 = −T_y s / w`, `∂α/∂λ = −T_y s (u − u0) / w`,
-//! - `∂α/∂ρ = T (−ν softplus(−y) + σ(−y) g ln 2 / (g − 1))`, `g = 2^{1/ν}` (the second term is
-//!   ν² σ(−y) c'(ν)).
+//! - `∂α/∂u = T_y k s / w`, `∂α/∂u0 = −T_y k s / w`, `∂α/∂λ = −T_y k z`,
+//! - `∂α/∂ρ = T_y (dc/dρ + z dk/dρ) − ν T softplus(−y)`.
 //!
 //! u is clamped to [−π/2, π/2] like the spline's.
 
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{FRAC_PI_2, LN_2};
+use std::f64::consts::FRAC_PI_2;
 
 /// Smallest width w (rad): a transition over 0.06° is a crease at any mesh resolution.
 pub const W_MIN: f64 = 1e-3;
@@ -112,6 +118,27 @@ impl Transition {
     /// Number of parameters (u0, ln w, ρ).
     pub const N_PARAMS: usize = 3;
 
+    /// The fit's opening α for `--blend transition` (the spline's α ≡ 0 has no transition):
+    /// rising, at the upper end u0 = π/2, w = 0.25, symmetric, so α ≤ 0.12 below u = π/2 − 0.5
+    /// and s2 is the model but for the top cap, where ∂α/∂(u0, ln w) let the blend stage move
+    /// the transition down.
+    pub const OPENING: Self = Self {
+        direction: Direction::Rising,
+        u0: FRAC_PI_2,
+        w: 0.25,
+        character: 0.0,
+    };
+
+    /// The nested start's α (s1 = s2, so α does not change the surface): rising at the
+    /// equator, w = 0.4, so α(±π/2) = σ(±3.9) ≈ 0.02 / 0.98, like the spline's linear ramp
+    /// giving the components different weights along u.
+    pub const NESTED: Self = Self {
+        direction: Direction::Rising,
+        u0: 0.0,
+        w: 0.4,
+        character: 0.0,
+    };
+
     /// A validated transition.
     pub fn new(
         direction: Direction,
@@ -169,59 +196,65 @@ impl Transition {
         self.character = fix(self.character, -RHO_MAX, RHO_MAX, 0.0);
     }
 
-    /// `(ν, g = 2^{1/ν}, c(ν) = −ln(g − 1))`.
-    fn shape(&self) -> (f64, f64, f64) {
+    /// `(ν, c, k, dc/dρ, dk/dρ)` of the character (module docs).
+    fn shape(&self) -> (f64, f64, f64, f64, f64) {
         let nu = self.character.exp();
-        let g = (LN_2 / nu).exp();
-        (nu, g, -(LN_2 / nu).exp_m1().ln())
+        // y_p and dy_p/dρ for the level p.
+        let level = |p: f64| {
+            let a = -p.ln() / nu;
+            (-a.exp_m1().ln(), a / -(-a).exp_m1())
+        };
+        let (c, dc) = level(0.5);
+        let ((y9, d9), (y1, d1)) = (level(0.9), level(0.1));
+        let span = 2.0 * 9f64.ln();
+        (nu, c, (y9 - y1) / span, dc, (d9 - d1) / span)
     }
 
-    /// The argument y at u (clamped to [−π/2, π/2]) and (ν, g).
-    fn y(&self, u: f64) -> (f64, f64, f64) {
+    /// `(z, y)` at u (clamped to [−π/2, π/2]) and the character's `(ν, c, k, dc/dρ, dk/dρ)`.
+    #[inline]
+    fn y(&self, u: f64) -> (f64, f64, (f64, f64, f64, f64, f64)) {
         let u = u.clamp(-FRAC_PI_2, FRAC_PI_2);
-        let (nu, g, c) = self.shape();
-        (self.direction.sign() * (u - self.u0) / self.w + c, nu, g)
+        let sh = self.shape();
+        let z = self.direction.sign() * (u - self.u0) / self.w;
+        (z, sh.1 + sh.2 * z, sh)
     }
 
     /// α(u).
     pub fn value(&self, u: f64) -> f64 {
-        let (y, nu, _) = self.y(u);
+        let (_, y, (nu, ..)) = self.y(u);
         (-nu * softplus(-y)).exp()
     }
 
     /// (α(u), ∂α/∂u).
     pub fn value_du(&self, u: f64) -> (f64, f64) {
-        let (y, nu, _) = self.y(u);
+        let (_, y, (nu, _, k, ..)) = self.y(u);
         let t = (-nu * softplus(-y)).exp();
-        (t, nu * t * sigmoid(-y) * self.direction.sign() / self.w)
+        (t, nu * t * sigmoid(-y) * k * self.direction.sign() / self.w)
     }
 
     /// α(u) with all derivatives (module docs).
     pub fn eval(&self, u: f64) -> TransitionEval {
-        let uc = u.clamp(-FRAC_PI_2, FRAC_PI_2);
-        let (y, nu, g) = self.y(uc);
+        let (z, y, (nu, _, k, dc, dk)) = self.y(u);
         let sp = softplus(-y);
         let t = (-nu * sp).exp();
-        let sm = sigmoid(-y);
-        let ty = nu * t * sm;
+        let ty = nu * t * sigmoid(-y);
         let s = self.direction.sign();
         TransitionEval {
             value: t,
-            du: ty * s / self.w,
+            du: ty * k * s / self.w,
             dparams: [
-                -ty * s / self.w,
-                -ty * s * (uc - self.u0) / self.w,
-                t * (-nu * sp + sm * g * LN_2 / (g - 1.0)),
+                -ty * k * s / self.w,
+                -ty * k * z,
+                ty * (dc + z * dk) - nu * t * sp,
             ],
         }
     }
 
-    /// The u where α = p (p ∈ (0, 1)), unclamped: `y = −ln(p^{−1/ν} − 1)`,
-    /// `u = u0 + s w (y − c)`.
+    /// The u where α = p (p ∈ (0, 1)), unclamped: `u = u0 + s w (y_p − c) / k`.
     pub fn level(&self, p: f64) -> f64 {
-        let (nu, _, c) = self.shape();
+        let (nu, c, k, ..) = self.shape();
         let y = -((-p.ln() / nu).exp_m1()).ln();
-        self.u0 + self.direction.sign() * self.w * (y - c)
+        self.u0 + self.direction.sign() * self.w * (y - c) / k
     }
 
     /// The 10–90 % interval of u (ordered low, high; may reach beyond the ends).

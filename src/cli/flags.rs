@@ -3,6 +3,7 @@
 
 use super::parse_res;
 use anyhow::{Context, Result};
+use blendfit::blend::BlendKind;
 use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Genus;
@@ -59,6 +60,15 @@ pub enum RobustArg {
     None,
 }
 
+/// `--blend`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BlendArg {
+    /// The clamped quadratic B-spline (2L − 1 parameters).
+    Spline,
+    /// One transition: location, width, character (3 parameters).
+    Transition,
+}
+
 /// `--deform`.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DeformArg {
@@ -86,6 +96,10 @@ pub struct FitFlags {
     /// Knot count L of the blending function.
     #[arg(long, default_value_t = FitOptions::DEFAULT_KNOTS)]
     knots: usize,
+    /// Blending function of se+se: the B-spline (with --knots knots) or one transition
+    /// (location, width, character; not for se+st).
+    #[arg(long, value_enum, default_value_t = BlendArg::Spline)]
+    blend: BlendArg,
     /// Node mesh NUxNV.
     #[arg(long, default_value_t = default_grid())]
     grid: String,
@@ -167,6 +181,10 @@ pub fn options(a: &FitFlags) -> Result<FitOptions> {
         .with_restarts(!a.no_restarts)
         .with_nested_start(!a.no_nested_start)
         .with_knots(a.knots)?
+        .with_blend(match a.blend {
+            BlendArg::Spline => BlendKind::Spline,
+            BlendArg::Transition => BlendKind::Transition,
+        })?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {
         o = o.with_max_seconds(s)?;

@@ -8,7 +8,7 @@
 //! ellipsoid's surface seen as a sphere); the fitter keeps the best after a subset fit.
 
 use super::options::{FitOptions, ModelKind};
-use crate::blend::{BlendFunction, Shape};
+use crate::blend::{BlendFunction, BlendKind, Shape, Transition};
 use crate::deform::Deformation;
 use crate::math::{Mat3, Vec3};
 use crate::model::{Genus, Model};
@@ -147,10 +147,23 @@ pub fn candidate_frames(
 /// one primitive does not fit. `None` when `single` is already a blend or `knots` is not a valid
 /// knot count.
 pub fn nested_blend(single: &Model, knots: usize) -> Option<Model> {
+    nested_blend_with(single, BlendFunction::linear(knots).ok()?)
+}
+
+/// The nested start with the options' blending function: [`nested_blend`] for the spline, the
+/// ramp-like [`Transition::NESTED`] for `--blend transition`.
+pub fn nested_start_model(single: &Model, opts: &FitOptions) -> Option<Model> {
+    match opts.blend {
+        BlendKind::Spline => nested_blend(single, opts.knots),
+        BlendKind::Transition => nested_blend_with(single, Transition::NESTED.into()),
+    }
+}
+
+/// `single` split into s1 = s2 = its primitive with blending function `alpha`.
+fn nested_blend_with(single: &Model, alpha: BlendFunction) -> Option<Model> {
     let Shape::Single { s1 } = &single.shape else {
         return None;
     };
-    let alpha = BlendFunction::linear(knots).ok()?;
     Some(Model {
         shape: Shape::Blend {
             s1: *s1,
@@ -176,7 +189,11 @@ pub(crate) fn initial_model(
         eps1: 1.0,
         eps2: 1.0,
     };
-    let alpha = || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
+    let spline = || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
+    let alpha = || match opts.blend {
+        BlendKind::Spline => spline(),
+        BlendKind::Transition => Transition::OPENING.into(),
+    };
     let shape = match kind {
         ModelKind::Se | ModelKind::Auto => Shape::Single {
             s1: Primitive::Superellipsoid(se),
@@ -189,7 +206,7 @@ pub(crate) fn initial_model(
         ModelKind::SeSt => Shape::Blend {
             s1: Primitive::Supertoroid(Supertoroid::closed(1.0, 1.0)),
             s2: Primitive::Superellipsoid(se),
-            alpha: alpha(),
+            alpha: spline(),
         },
     };
     Model {

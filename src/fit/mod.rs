@@ -51,6 +51,7 @@ mod schedule;
 pub(crate) mod select;
 pub(crate) mod solver;
 mod stage;
+pub mod transition;
 mod trial;
 pub(crate) mod view;
 

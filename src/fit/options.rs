@@ -1,5 +1,6 @@
 //! Fitting options (lyon-style: a `DEFAULT` constant, `with_*` builders that validate).
 
+use crate::blend::BlendKind;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -105,6 +106,12 @@ pub struct FitOptions {
     pub correspondence: Correspondence,
     /// Knot count L of the blending function. Default value: 9 (the paper's).
     pub knots: usize,
+    /// The blending function of `se+se` (`--blend`): the spline with [`Self::knots`] knots, or
+    /// one transition (location, width, character: `blend::transition`). `se+st` always uses the
+    /// spline (its genus change pins the spline's end control values), also as a candidate of
+    /// `auto`. Default value: spline.
+    #[serde(default)]
+    pub blend: BlendKind,
     /// Node mesh N_u × N_v. Default value: 17 × 17 (the paper's).
     pub grid: (usize, usize),
     /// Enable tapering. Default value: false.
@@ -206,6 +213,7 @@ impl FitOptions {
         solver: Solver::Lm,
         correspondence: Correspondence::Surface,
         knots: Self::DEFAULT_KNOTS,
+        blend: BlendKind::Spline,
         grid: Self::DEFAULT_GRID,
         taper: false,
         bend: false,
@@ -250,6 +258,19 @@ impl FitOptions {
             });
         }
         self.knots = l;
+        Ok(self)
+    }
+    /// Sets the blending function of `se+se`; `transition` with `se+st` is an error (the
+    /// genus change needs the spline), so set the model first.
+    pub fn with_blend(mut self, b: BlendKind) -> Result<Self, OptionError> {
+        if b == BlendKind::Transition && self.model == ModelKind::SeSt {
+            return Err(OptionError {
+                name: "--blend",
+                value: b.name().to_string(),
+                why: "is for se+se blends (without a genus change); se+st needs the spline",
+            });
+        }
+        self.blend = b;
         Ok(self)
     }
     /// Sets the node mesh (each side in 4..=257).

@@ -152,6 +152,9 @@ pub struct FitReport {
     pub stages: Vec<StageReport>,
     /// Genus switches.
     pub genus_events: Vec<GenusEvent>,
+    /// The transition's location and width (`--blend transition` only, `fit::transition`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transition: Option<super::transition::TransitionReport>,
     /// Candidates (auto only).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<CandidateReport>,

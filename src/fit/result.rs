@@ -181,6 +181,7 @@ pub(crate) fn build(
         shape_parameters: f.shape_parameters,
         stages: f.stages,
         genus_events: f.genus_events,
+        transition: super::transition::transition_report(&fitted.model),
         candidates,
         selected_by,
         noise_floor: f.noise_floor,
@@ -430,7 +431,7 @@ fn trace_record(
 pub fn param_unit(name: &str) -> &'static str {
     if init::is_length(name) {
         "length"
-    } else if name.starts_with("blend.knot") {
+    } else if name.starts_with("blend.knot") || name == "blend.u0" {
         "rad"
     } else {
         "1"

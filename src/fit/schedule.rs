@@ -178,13 +178,13 @@ fn nested_start<'o>(
         return None;
     }
     let single = f.model.clone();
-    f.model = init::nested_blend(&single, opts.knots)?;
+    f.model = init::nested_start_model(&single, opts)?;
     // The trace so far holds the single model's parameters: recorded as the blends with the
     // same surfaces, so that every record has the final layout.
     for t in &mut f.trace {
         let mut m = single.clone();
         m.set_params(&t.q);
-        t.q = init::nested_blend(&m, opts.knots)?.params();
+        t.q = init::nested_start_model(&m, opts)?.params();
     }
     f.matches.clear();
     f.last_attach = None;

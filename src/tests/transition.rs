@@ -193,7 +193,8 @@ fn level_inverts_the_transition() {
             }
         }
         let (lo, hi) = t.span_10_90();
-        assert!(lo < hi);
+        // The scale k makes w the width whatever the character: 2 ln 9 · w from 10 % to 90 %.
+        assert!((hi - lo - 2.0 * 9f64.ln() * t.w).abs() < 1e-9 * (1.0 + t.w), "{t:?}");
         assert!((t.level(0.5) - t.u0).abs() < 1e-12);
     }
 }
@@ -290,4 +291,56 @@ fn spline_model_files_are_unchanged() {
         n += 1;
     }
     assert_eq!(n, 3);
+}
+
+/// `--blend transition` is refused for `se+st` (its genus change needs the spline), accepted for
+/// `se+se`; the default stays the spline.
+#[test]
+fn blend_option_is_validated() {
+    use crate::blend::BlendKind;
+    use crate::fit::{FitOptions, ModelKind};
+    assert_eq!(FitOptions::DEFAULT.blend, BlendKind::Spline);
+    let e = FitOptions::DEFAULT
+        .with_model(ModelKind::SeSt)
+        .with_blend(BlendKind::Transition)
+        .unwrap_err();
+    assert_eq!(e.name, "--blend");
+    assert!(e.why.contains("se+se"), "{}", e.why);
+    let o = FitOptions::DEFAULT
+        .with_model(ModelKind::SeSe)
+        .with_blend(BlendKind::Transition)
+        .unwrap();
+    assert_eq!(o.blend, BlendKind::Transition);
+}
+
+/// A `--blend transition` fit of a noisy full bullet scan: the model's α is a transition, the
+/// report charges 3 blending parameters (5 + 5 + 3) and reads the transition, and the fit is
+/// not a failed one (those end at 5 σ and more): within 3 noise σ. It is not at the noise
+/// floor: the logistic's tails cannot follow the bullet's compact spline step (this scan 2.4 σ,
+/// docs/decisions.md).
+#[test]
+fn a_transition_fit_reports_its_transition() {
+    use crate::blend::BlendKind;
+    use crate::fit::{FitOptions, ModelKind};
+    let truth = crate::gallery::by_name("bullet").unwrap();
+    let sigma = 0.005 * truth.size();
+    let pts: Vec<_> = crate::synth::sample_surface(&truth, 2000, sigma, 3)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.point)
+        .collect();
+    let (cloud, _) = crate::PointCloud::from_points_dropping_nonfinite(pts);
+    let o = FitOptions::DEFAULT
+        .with_model(ModelKind::SeSe)
+        .with_blend(BlendKind::Transition)
+        .unwrap();
+    let r = crate::fit(&cloud, &o).unwrap();
+    let Shape::Blend { alpha, .. } = &r.model.shape else {
+        panic!("a blend");
+    };
+    assert!(alpha.as_transition().is_some());
+    assert_eq!(r.report.shape_parameters, 13);
+    let t = r.report.transition.as_ref().expect("the report reads the transition");
+    assert!(t.width > 0.0 && t.location.abs() < truth.size());
+    assert!(r.report.rms < 3.0 * sigma, "rms {} σ", r.report.rms / sigma);
 }
