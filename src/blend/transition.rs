@@ -37,8 +37,8 @@ use std::f64::consts::FRAC_PI_2;
 pub const W_MIN: f64 = 1e-3;
 /// Largest width w (rad): over ±π/2, w = 100 makes α within 0.4 % of 1/2 (constant).
 pub const W_MAX: f64 = 100.0;
-/// Largest |ρ|: the Richards exponent ν = e^ρ in [0.05, 20].
-pub const RHO_MAX: f64 = 3.0;
+/// Largest |ρ|: the Richards exponent ν = e^ρ in [0.22, 4.5] (3 let fits creep to the bound, docs/decisions.md).
+pub const RHO_MAX: f64 = 1.5;
 
 /// Which way the transition goes along u.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -70,7 +70,7 @@ pub enum TransitionError {
     #[error("w = {0}: the width must be in [0.001, 100] rad")]
     Width(f64),
     /// ρ outside [−RHO_MAX, RHO_MAX] or not finite.
-    #[error("character = {0}: the character must be in [-3, 3]")]
+    #[error("character = {0}: the character must be in [-1.5, 1.5]")]
     Character(f64),
 }
 

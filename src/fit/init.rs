@@ -189,7 +189,8 @@ pub(crate) fn initial_model(
         eps1: 1.0,
         eps2: 1.0,
     };
-    let spline = || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
+    let spline =
+        || BlendFunction::constant(opts.knots, 0.0).expect("knots validated by FitOptions");
     let alpha = || match opts.blend {
         BlendKind::Spline => spline(),
         BlendKind::Transition => Transition::OPENING.into(),

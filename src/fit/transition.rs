@@ -33,7 +33,10 @@ pub struct TransitionReport {
 /// The body-frame axial coordinate of `m`'s reference surface at u (v = 0).
 fn axial(m: &Model, u: f64) -> f64 {
     m.shape
-        .position(&Uv::new(u.clamp(-FRAC_PI_2, FRAC_PI_2), 0.0), m.deformation.as_ref())
+        .position(
+            &Uv::new(u.clamp(-FRAC_PI_2, FRAC_PI_2), 0.0),
+            m.deformation.as_ref(),
+        )
         .z
 }
 

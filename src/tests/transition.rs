@@ -125,7 +125,7 @@ fn the_transition_is_centred_and_monotone() {
 }
 
 /// The limits: w → 0 is the step at u0 (0 and 1 within 1e-4 at 200 widths from u0 for every
-/// character: the heavier tail, ν = e^{−3}, decays like e^{−ν·200} = 4.5e-5), w → ∞ the
+/// character: the heavier tail, at ρ = −RHO_MAX, decays like e^{ν k z} with ν k z below −10), w → ∞ the
 /// constant 1/2 (within the slope π/(4w) of the logistic over ±π/2).
 #[test]
 fn the_transition_limits_are_a_step_and_a_constant() {
@@ -194,7 +194,10 @@ fn level_inverts_the_transition() {
         }
         let (lo, hi) = t.span_10_90();
         // The scale k makes w the width whatever the character: 2 ln 9 · w from 10 % to 90 %.
-        assert!((hi - lo - 2.0 * 9f64.ln() * t.w).abs() < 1e-9 * (1.0 + t.w), "{t:?}");
+        assert!(
+            (hi - lo - 2.0 * 9f64.ln() * t.w).abs() < 1e-9 * (1.0 + t.w),
+            "{t:?}"
+        );
         assert!((t.level(0.5) - t.u0).abs() < 1e-12);
     }
 }
@@ -340,7 +343,29 @@ fn a_transition_fit_reports_its_transition() {
     };
     assert!(alpha.as_transition().is_some());
     assert_eq!(r.report.shape_parameters, 13);
-    let t = r.report.transition.as_ref().expect("the report reads the transition");
+    let t = r
+        .report
+        .transition
+        .as_ref()
+        .expect("the report reads the transition");
     assert!(t.width > 0.0 && t.location.abs() < truth.size());
     assert!(r.report.rms < 3.0 * sigma, "rms {} σ", r.report.rms / sigma);
+}
+
+/// The α plot of a transition marks the location and the 10–90 % width (three knot marks, no
+/// control polygon); a spline keeps its knots and controls.
+#[test]
+fn the_alpha_plot_marks_the_transition() {
+    let mut r = rng(226);
+    let mut m = transition_model(&mut r);
+    if let Shape::Blend { alpha, .. } = &mut m.shape {
+        *alpha = Transition::new(Direction::Rising, 0.1, 0.1, 0.0)
+            .unwrap()
+            .into();
+    }
+    let svg = crate::report::alpha_plot_of(&m, &Default::default())
+        .unwrap()
+        .to_svg();
+    assert_eq!(svg.matches("knot-line").count(), 3, "{svg}");
+    assert!(!svg.contains("control-polygon"));
 }
