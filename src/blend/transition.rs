@@ -119,13 +119,13 @@ impl Transition {
     pub const N_PARAMS: usize = 3;
 
     /// The fit's opening α for `--blend transition` (the spline's α ≡ 0 has no transition):
-    /// rising, at the upper end u0 = π/2, w = 0.25, symmetric, so α ≤ 0.12 below u = π/2 − 0.5
-    /// and s2 is the model but for the top cap, where ∂α/∂(u0, ln w) let the blend stage move
-    /// the transition down.
+    /// rising at u0 = 1.2, w = 0.15, symmetric, so α < 0.01 below u = 0.5 and s2 is the model
+    /// but for the top cap, where ∂α/∂(u0, ln w) let the blend stage move the transition down.
+    /// At u0 = π/2, w = 0.25 one full bullet scan of 4 kept u0 at the bound (docs/decisions.md).
     pub const OPENING: Self = Self {
         direction: Direction::Rising,
-        u0: FRAC_PI_2,
-        w: 0.25,
+        u0: 1.2,
+        w: 0.15,
         character: 0.0,
     };
 
