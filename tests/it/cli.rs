@@ -692,3 +692,48 @@ fn fit_warnings_go_to_stderr_and_into_the_json() {
         serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
     assert_eq!(v["warnings"], serde_json::json!([]));
 }
+
+/// `--blend transition` fits se+se with 3 blending parameters and reports the transition
+/// (location and width along the axis); the saved model file holds `"kind": "transition"` and
+/// `mesh` reads it; with se+st it is refused naming the flag, before any fitting.
+#[test]
+fn blend_transition_is_fitted_reported_saved_and_refused_for_se_st() {
+    let (d, pts) = gallery_scan("blend_transition", "light_bulb", "800");
+    let saved = d.join("t.json");
+    let out = run(&[
+        "fit",
+        &pts,
+        "--model",
+        "se+se",
+        "--blend",
+        "transition",
+        "--save",
+        saved.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert_eq!(v["shape_parameters"], 13);
+    let t = &v["transition"];
+    assert!(t["width"].as_f64().is_some_and(|w| w > 0.0), "{t}");
+    assert!(t["location"].as_f64().is_some_and(f64::is_finite), "{t}");
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(text.contains("\"kind\": \"transition\""), "{text}");
+    let mesh = d.join("t.obj");
+    let m = run(&[
+        "mesh",
+        saved.to_str().unwrap(),
+        "-o",
+        mesh.to_str().unwrap(),
+    ]);
+    assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
+    let out = run(&["fit", &pts, "--model", "se+st", "--blend", "transition"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--blend") && err.contains("se+se"), "{err}");
+}
