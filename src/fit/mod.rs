@@ -56,6 +56,7 @@ pub(crate) mod solver;
 mod stage;
 pub mod summary;
 pub mod support;
+pub mod transition;
 mod trial;
 pub(crate) mod view;
 

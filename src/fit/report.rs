@@ -189,6 +189,9 @@ pub struct FitReport {
     /// where a blend turns from one part into the other ([`super::summary`]).
     #[serde(default)]
     pub summary: Summary,
+    /// The transition's location and width (`--blend transition` only, `fit::transition`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transition: Option<super::transition::TransitionReport>,
     /// Candidates (auto only).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub candidates: Vec<CandidateReport>,

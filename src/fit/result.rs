@@ -197,6 +197,7 @@ pub(crate) fn build(
         stages,
         genus_events: f.genus_events,
         summary: summary::summarize(&fitted.model),
+        transition: super::transition::transition_report(&fitted.model),
         candidates,
         selected_by,
         noise_floor: f.noise_floor,
@@ -431,8 +432,8 @@ fn trace_record(
     }
     match &m.shape {
         Shape::Blend { s1, alpha, .. } => {
-            let c = alpha.controls();
-            c_ends = Some([c[0], c[c.len() - 1]]);
+            let (c0, cl) = alpha.ends();
+            c_ends = Some([c0, cl]);
             holes = match s1 {
                 Primitive::Supertoroid(t) => Some([t.a4, t.a5]),
                 _ => None,
@@ -463,7 +464,7 @@ fn trace_record(
 pub fn param_unit(name: &str) -> &'static str {
     if init::is_length(name) {
         "length"
-    } else if name.starts_with("blend.knot") {
+    } else if name.starts_with("blend.knot") || name == "blend.u0" {
         "rad"
     } else {
         "1"
