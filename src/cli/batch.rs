@@ -31,7 +31,7 @@ const SUMMARY_CSV: &str = "summary.csv";
 #[derive(Args)]
 pub struct BatchArgs {
     /// Scans: files, folders (the point-cloud files directly inside, by extension: .ply, .pcd,
-    /// .xyz, .csv, .txt, .obj, .stl) and glob patterns (quoted, e.g. 'scans/*_2k.ply').
+    /// .xyz, .csv, .txt, .obj, .stl, .las, .laz) and glob patterns (quoted, e.g. 'scans/*_2k.ply').
     #[arg(required = true)]
     inputs: Vec<String>,
     /// Output folder: NAME.json (model file) and NAME.MESH-FORMAT per scan, summary.jsonl and
@@ -71,6 +71,10 @@ struct Row {
     rms_pct: Option<f64>,
     /// Points in the scan (after dropping non-finite ones).
     points: Option<usize>,
+    /// The length unit of the scan (and of `rms`): its header's or `--units`; absent when
+    /// unknown (and in rows written before it was recorded).
+    #[serde(default)]
+    units: Option<String>,
     /// Wall time of this scan (read, fit, write), seconds.
     seconds: f64,
     /// Why the scan failed; absent when it was fitted.
@@ -170,12 +174,13 @@ fn fit_one(
         rms: None,
         rms_pct: None,
         points: None,
+        units: None,
         seconds: 0.0,
         error: None,
     };
     let work = || -> Result<blendfit::fit::FitReport> {
         let loaded = read_cloud(scan)?;
-        let r = fit_loaded(&loaded, opts, scan)?;
+        let r = fit_loaded(&loaded, opts, &row.file, a.flags.units.as_deref())?;
         let mesh = a.output.join(format!("{name}.{}", a.mesh_format));
         let save = a.output.join(format!("{name}.json"));
         let res = output_mesh(&a.flags.mesh_resolution)?;
@@ -190,6 +195,7 @@ fn fit_one(
             row.rms = Some(rep.rms);
             row.rms_pct = Some(rep.rms_pct);
             row.points = Some(rep.points);
+            row.units = rep.units;
         }
         Ok(Err(e)) => row.error = Some(crate::message(&e)),
         Err(p) => {

@@ -1,25 +1,37 @@
 //! `fit`: one scan in, a report, mesh, model file and trace out.
 
-use super::flags::{options, output_mesh, FitFlags};
-use anyhow::{Context, Result};
+use super::flags::{options, output_mesh, CloudFormatArg, FitFlags, MeshFormatArg};
+use anyhow::{bail, Context, Result};
 use blendfit::fit::{self, FitOptions, FitReport, FitResult};
-use blendfit::io::model_file::{file_sha256, FitRecord, MeshResolution, ModelFile};
-use blendfit::io::{read_cloud, write_mesh, write_text, LoadedCloud};
+use blendfit::io::model_file::{bytes_sha256, file_sha256, FitRecord, MeshResolution, ModelFile};
+use blendfit::io::{
+    is_stdio, read_cloud_as, read_cloud_stdin, write_mesh, write_mesh_stdout, write_text,
+    LoadedCloud, MeshFormat, STDIN_NAME, STDOUT_NAME,
+};
 use clap::Args;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 /// `blendfit fit INPUT [options]`
 #[derive(Args)]
 pub struct FitArgs {
-    /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj or .stl.
+    /// Point cloud: .ply, .pcd, .xyz, .csv, .txt, .obj, .stl, .las or .laz; `-` reads standard
+    /// input (PLY, PCD and LAS/LAZ are told by their first bytes, other formats need --format).
     input: PathBuf,
+    /// The input's format, instead of its extension's (standard input: instead of its first
+    /// bytes).
+    #[arg(long, value_enum)]
+    format: Option<CloudFormatArg>,
     #[command(flatten)]
     flags: FitFlags,
-    /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame.
+    /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame; `-`
+    /// writes it to standard output as --mesh-format.
     #[arg(long)]
     mesh: Option<PathBuf>,
-    /// Write the model file that `blendfit mesh` reads.
+    /// The format of `--mesh -` (a file's format is its extension's).
+    #[arg(long, value_enum, default_value_t = MeshFormatArg::Ply)]
+    mesh_format: MeshFormatArg,
+    /// Write the model file that `blendfit mesh` reads; `-` writes it to standard output.
     #[arg(long)]
     save: Option<PathBuf>,
     /// Print exactly one JSON object (the report) on stdout.
@@ -28,7 +40,7 @@ pub struct FitArgs {
     /// Write an HTML report (renders, α(u), convergence, residuals) into this folder.
     #[arg(long)]
     report: Option<PathBuf>,
-    /// Write one JSON line per iteration.
+    /// Write one JSON line per iteration; `-` writes them to standard output.
     #[arg(long)]
     trace: Option<PathBuf>,
     /// No progress indicator and no summary.
@@ -39,43 +51,113 @@ pub struct FitArgs {
     force: bool,
 }
 
-/// Refuses to start a long fit whose outputs would be refused at the end: an output that is
-/// the input or another output (compared as files, not strings; refused even with `--force`),
-/// an existing file or link without `--force` (for `--report`, its `index.html`), a folder
-/// that does not exist or takes no files, or a `--mesh` of unknown format.
+/// Refuses to start a long fit whose outputs would be refused at the end: two outputs on
+/// standard output, an output that is the input or another output (compared as files, not
+/// strings; refused even with `--force`), an existing file or link without `--force` (for
+/// `--report`, its `index.html`), a folder that does not exist or takes no files, or a
+/// `--mesh` of unknown format.
 fn check_outputs(a: &FitArgs) -> Result<()> {
-    let report_page = a.report.as_ref().map(|d| d.join("index.html"));
     let files = [
         ("--mesh", a.mesh.as_deref()),
         ("--save", a.save.as_deref()),
         ("--trace", a.trace.as_deref()),
     ];
+    let mut on_stdout: Vec<String> = a.json.then(|| "--json".to_string()).into_iter().collect();
+    on_stdout.extend(
+        files
+            .iter()
+            .filter(|(_, p)| p.is_some_and(is_stdio))
+            .map(|(flag, _)| format!("{flag} -")),
+    );
+    if on_stdout.len() > 1 {
+        let all = if on_stdout.len() == 2 { "both" } else { "all" };
+        bail!(
+            "{} would {all} write to standard output: send all but one to files (checked \
+             before fitting)",
+            on_stdout.join(" and ")
+        );
+    }
+    if a.report.as_deref().is_some_and(is_stdio) {
+        bail!("--report -: the report is a folder of files, not one stream; name a folder");
+    }
+    let report_page = a.report.as_ref().map(|d| d.join("index.html"));
     let files: Vec<(&str, &Path)> = files
         .into_iter()
         .filter_map(|(flag, p)| p.map(|p| (flag, p)))
+        .filter(|(_, p)| !is_stdio(p))
         .collect();
     let mut all = files.clone();
     if let Some(page) = &report_page {
         all.push(("--report", page));
     }
-    blendfit::io::check_distinct(&[("input", a.input.as_path())], &all)?;
+    let inputs: Vec<(&str, &Path)> = [("input", a.input.as_path())]
+        .into_iter()
+        .filter(|(_, p)| !is_stdio(p))
+        .collect();
+    blendfit::io::check_distinct(&inputs, &all)?;
     for (_, p) in &files {
         blendfit::io::check_output(p, a.force)?;
     }
     if let Some(dir) = &a.report {
         blendfit::report::check_report_dir(dir, a.force).context("--report")?;
     }
-    if let Some(m) = &a.mesh {
+    if let Some(m) = a.mesh.as_deref().filter(|m| !is_stdio(m)) {
         blendfit::io::MeshFormat::from_path(m).context("--mesh")?;
     }
     Ok(())
+}
+
+/// Where a scan came from: a file, or standard input (its bytes, for their SHA-256).
+pub(super) enum Source<'a> {
+    /// A file, by the path given.
+    File(&'a Path),
+    /// Standard input, with all its bytes.
+    Stdin(&'a [u8]),
+}
+
+impl Source<'_> {
+    /// The name messages and the model file's record give the scan.
+    pub(super) fn name(&self) -> String {
+        match self {
+            Source::File(p) => p.display().to_string(),
+            Source::Stdin(_) => STDIN_NAME.to_string(),
+        }
+    }
+
+    /// SHA-256 of the scan's bytes.
+    fn sha256(&self) -> Result<String> {
+        Ok(match self {
+            Source::File(p) => file_sha256(p)?,
+            Source::Stdin(bytes) => bytes_sha256(bytes),
+        })
+    }
+}
+
+/// Reads the scan `fit` was given: a file, or with `-` standard input (refused when it is a
+/// terminal, which would wait for typing). Returns the cloud and, for standard input, its bytes.
+fn read_input(a: &FitArgs) -> Result<(LoadedCloud, Option<Vec<u8>>)> {
+    let format = a.format.map(CloudFormatArg::format);
+    if !is_stdio(&a.input) {
+        return Ok((read_cloud_as(&a.input, format)?, None));
+    }
+    let stdin = std::io::stdin();
+    if stdin.is_terminal() {
+        bail!("{STDIN_NAME}: is a terminal; pipe a point cloud in (e.g. `blendfit fit - < scan.ply`)");
+    }
+    let (loaded, bytes) = read_cloud_stdin(stdin.lock(), format)?;
+    Ok((loaded, Some(bytes)))
 }
 
 pub fn fit(a: FitArgs) -> Result<()> {
     let opts = options(&a.flags)?;
     let mesh_res = output_mesh(&a.flags.mesh_resolution)?;
     check_outputs(&a)?;
-    let loaded = read_cloud(&a.input)?;
+    let (loaded, stdin_bytes) = read_input(&a)?;
+    let source = match &stdin_bytes {
+        Some(b) => Source::Stdin(b),
+        None => Source::File(&a.input),
+    };
+    let name = source.name();
     let spinner = (!a.quiet && !a.json && std::io::stderr().is_terminal()).then(|| {
         let pb = indicatif::ProgressBar::new_spinner();
         pb.set_message(format!(
@@ -92,34 +174,37 @@ pub fn fit(a: FitArgs) -> Result<()> {
         }
         _ => opts,
     };
-    let result = fit_loaded(&loaded, &opts, &a.input);
+    let result = fit_loaded(&loaded, &opts, &name, a.flags.units.as_deref());
     if let Some(pb) = spinner {
         pb.finish_and_clear();
     }
     let result = result?;
-    print_warnings(&result.report, &a.input, a.quiet);
-    write_outputs(
-        &result,
-        &a.input,
-        a.mesh.as_deref(),
-        a.save.as_deref(),
-        a.trace.as_deref(),
-        mesh_res,
-        a.force,
-    )?;
+    print_warnings(&result.report, &name, a.quiet);
+    let outputs = Outputs {
+        mesh: a.mesh.as_deref(),
+        mesh_format: a.mesh_format.format(),
+        save: a.save.as_deref(),
+        trace: a.trace.as_deref(),
+        mesh_resolution: mesh_res,
+        force: a.force,
+    };
+    write_outputs_to(&result, &source, &outputs)?;
     if let Some(dir) = &a.report {
-        super::pictures::write_fit_report(
-            dir,
-            &result,
-            &loaded.cloud,
-            &a.input.display().to_string(),
-            a.force,
-        )?;
+        super::pictures::write_fit_report(dir, &result, &loaded.cloud, &name, a.force)?;
     }
+    // A stream of data on stdout: the summary goes to stderr, so the stream stays whole.
+    let data_on_stdout = [&a.mesh, &a.save, &a.trace]
+        .iter()
+        .any(|p| p.as_deref().is_some_and(is_stdio));
     if a.json {
         println!("{}", serde_json::to_string(&result.report)?);
     } else if !a.quiet {
-        print_summary(&result.report, &a.input.display().to_string());
+        let text = summary(&result.report, &name);
+        if data_on_stdout {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
     }
     Ok(())
 }
@@ -142,96 +227,166 @@ fn with_steps(opts: FitOptions, pb: indicatif::ProgressBar, n: usize) -> FitOpti
 
 /// The report's warnings on stderr, one `warning: INPUT: …` line each: also with `--json`,
 /// whose stdout stays one JSON object (which holds them too); not with `--quiet`.
-fn print_warnings(r: &blendfit::fit::FitReport, input: &Path, quiet: bool) {
+fn print_warnings(r: &blendfit::fit::FitReport, input: &str, quiet: bool) {
     if quiet {
         return;
     }
     for w in &r.warnings {
-        eprintln!("warning: {}: {w}", input.display());
+        eprintln!("warning: {input}: {w}");
     }
 }
 
-/// Fits a scan read from `input` as `fit` does: the report counts the points the reader
-/// dropped, and an error names the file.
+/// Fits a scan read from `input` (its name) as `fit` does: the report counts the points the
+/// reader dropped and names the unit (`units`, the `--units` override, else the input's own),
+/// and an error names the input.
 pub(super) fn fit_loaded(
     loaded: &LoadedCloud,
     opts: &FitOptions,
-    input: &Path,
+    input: &str,
+    units: Option<&str>,
 ) -> Result<FitResult> {
-    let mut r = fit::fit(&loaded.cloud, opts).with_context(|| input.display().to_string())?;
+    let mut r = fit::fit(&loaded.cloud, opts).with_context(|| input.to_string())?;
     r.report.dropped = loaded.dropped_nonfinite;
+    r.report
+        .set_units(units.map(str::to_string).or_else(|| loaded.units.clone()));
     Ok(r)
 }
 
-/// Writes what a fit of the scan `input` was asked for: the mesh at the output resolution, the
-/// model file (with its [`FitRecord`]: the input's name and SHA-256, the fit's quality) and the
-/// trace.
+/// The outputs a fit was asked for (a path `-` is standard output).
+pub(super) struct Outputs<'a> {
+    /// `--mesh`.
+    pub mesh: Option<&'a Path>,
+    /// The format of a mesh on standard output.
+    pub mesh_format: MeshFormat,
+    /// `--save`.
+    pub save: Option<&'a Path>,
+    /// `--trace`.
+    pub trace: Option<&'a Path>,
+    /// `--mesh-resolution`, checked.
+    pub mesh_resolution: (usize, usize),
+    /// `--force`.
+    pub force: bool,
+}
+
+/// Writes what a fit of the scan `source` was asked for: the mesh at the output resolution,
+/// the model file (with its [`FitRecord`]: the input's name and SHA-256, the fit's quality,
+/// the unit) and the trace.
+pub(super) fn write_outputs_to(r: &FitResult, source: &Source, o: &Outputs) -> Result<()> {
+    let (nu, nv) = o.mesh_resolution;
+    if let Some(p) = o.mesh {
+        let mesh = r.mesh_at(nu, nv).context("--mesh-resolution")?;
+        if is_stdio(p) {
+            write_mesh_stdout(&mut std::io::stdout().lock(), &mesh, o.mesh_format)?;
+        } else {
+            write_mesh(p, &mesh, o.force)?;
+        }
+    }
+    if let Some(p) = o.save {
+        let mut f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
+        f.fit = Some(FitRecord {
+            input: source.name(),
+            input_sha256: source.sha256()?,
+            points: r.report.points,
+            rms: r.report.rms,
+            rms_pct: r.report.rms_pct,
+            model: r.report.model.clone(),
+            blendfit: env!("CARGO_PKG_VERSION").to_string(),
+            units: r.report.units.clone(),
+        });
+        write_text_to(p, &f.to_json(), o.force)?;
+    }
+    if let Some(p) = o.trace {
+        let mut s = String::new();
+        for t in &r.trace {
+            s += &serde_json::to_string(t)?;
+            s.push('\n');
+        }
+        write_text_to(p, &s, o.force)?;
+    }
+    Ok(())
+}
+
+/// [`write_outputs_to`] for a scan file and outputs that are files (`demo`, `experiments`).
 pub(super) fn write_outputs(
     r: &FitResult,
     input: &Path,
     mesh: Option<&Path>,
     save: Option<&Path>,
     trace: Option<&Path>,
-    (nu, nv): (usize, usize),
+    mesh_resolution: (usize, usize),
     force: bool,
 ) -> Result<()> {
-    if let Some(p) = mesh {
-        write_mesh(p, &r.mesh_at(nu, nv).context("--mesh-resolution")?, force)?;
-    }
-    if let Some(p) = save {
-        let mut f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
-        f.fit = Some(FitRecord {
-            input: input.display().to_string(),
-            input_sha256: file_sha256(input)?,
-            points: r.report.points,
-            rms: r.report.rms,
-            rms_pct: r.report.rms_pct,
-            model: r.report.model.clone(),
-            blendfit: env!("CARGO_PKG_VERSION").to_string(),
-        });
-        write_text(p, &f.to_json(), force)?;
-    }
-    if let Some(p) = trace {
-        let mut s = String::new();
-        for t in &r.trace {
-            s += &serde_json::to_string(t)?;
-            s.push('\n');
-        }
-        write_text(p, &s, force)?;
+    let outputs = Outputs {
+        mesh,
+        mesh_format: MeshFormat::Ply,
+        save,
+        trace,
+        mesh_resolution,
+        force,
+    };
+    write_outputs_to(r, &Source::File(input), &outputs)
+}
+
+/// Writes `text` to the file `p`, or with `-` to standard output.
+fn write_text_to(p: &Path, text: &str, force: bool) -> Result<()> {
+    if is_stdio(p) {
+        let mut out = std::io::stdout().lock();
+        out.write_all(text.as_bytes())
+            .and_then(|()| out.flush())
+            .map_err(|source| blendfit::io::IoError::Unwritable {
+                path: STDOUT_NAME.into(),
+                source,
+            })?;
+    } else {
+        write_text(p, text, force)?;
     }
     Ok(())
 }
 
-/// The human-readable summary (units: the input's length unit, seconds, %).
+/// Prints [`summary`] on standard output.
 pub fn print_summary(r: &FitReport, name: &str) {
-    println!(
+    print!("{}", summary(r, name));
+}
+
+/// The human-readable summary (units: the input's length unit, named when known, seconds, %).
+pub fn summary(r: &FitReport, name: &str) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let length = r.units.as_deref().unwrap_or("(input units)");
+    let _ = writeln!(
+        out,
         "{name}: model {} (genus {}), {} points ({} dropped, {} outliers, {} on a support plane set aside)",
         r.model, r.genus, r.points, r.dropped, r.outliers, r.support_plane
     );
-    println!(
-        "  rms {:.6} (input units) = {:.3} % of bbox diagonal;  mse {:.4} %",
+    let _ = writeln!(
+        out,
+        "  rms {:.6} {length} = {:.3} % of bbox diagonal;  mse {:.4} %",
         r.rms, r.rms_pct, r.mse_pct
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  {} iterations, {:.3} s, solver {}, stop: {:?}",
         r.iterations, r.seconds, r.solver, r.stop_reason
     );
     for e in &r.genus_events {
-        println!(
+        let _ = writeln!(
+            out,
             "  genus change at iteration {} ({}): {}",
             e.iteration, e.stage, e.trigger
         );
     }
     for c in &r.candidates {
-        println!(
+        let _ = writeln!(
+            out,
             "  candidate {:<7} genus {} rms {:.6}  two-sided {:.6}  params {:>2}  bic {:.1}  two_sided_bic {:.1}",
             c.model, c.genus, c.rms, c.two_sided, c.parameters, c.bic, c.two_sided_bic
         );
     }
     if let Some(by) = &r.selected_by {
-        println!("  kept the lowest {by} (README: `selected_by`)");
+        let _ = writeln!(out, "  kept the lowest {by} (README: `selected_by`)");
     }
-    println!(
+    let _ = writeln!(
+        out,
         "  {:<18} {:>14} {:>12}  unit",
         "parameter", "value", "std error"
     );
@@ -239,6 +394,7 @@ pub fn print_summary(r: &FitReport, name: &str) {
         let se = p
             .std_error
             .map_or("fixed".to_string(), |s| format!("{s:.3e}"));
-        println!("  {:<18} {:>14.6} {:>12}  {}", p.name, p.value, se, p.unit);
+        let _ = writeln!(out, "  {:<18} {:>14.6} {:>12}  {}", p.name, p.value, se, p.unit);
     }
+    out
 }

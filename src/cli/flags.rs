@@ -4,6 +4,7 @@
 use super::parse_res;
 use anyhow::{Context, Result};
 use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver};
+use blendfit::io::{normalise_units, CloudFormat, MeshFormat, MAX_UNIT_CHARS};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Genus;
 use clap::Args;
@@ -68,6 +69,74 @@ pub enum DeformArg {
     Bend,
 }
 
+/// `fit --format`: the format of the input (of standard input above all).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CloudFormatArg {
+    /// Stanford PLY.
+    Ply,
+    /// Point Cloud Library PCD.
+    Pcd,
+    /// Delimited text: x y z per line (also .csv, .txt).
+    #[value(alias = "csv", alias = "txt")]
+    Xyz,
+    /// Wavefront OBJ, `v` lines.
+    Obj,
+    /// STL, ASCII or binary.
+    Stl,
+    /// ASPRS LAS or LAZ.
+    #[value(alias = "laz")]
+    Las,
+}
+
+impl CloudFormatArg {
+    /// The library's format.
+    pub fn format(self) -> CloudFormat {
+        match self {
+            CloudFormatArg::Ply => CloudFormat::Ply,
+            CloudFormatArg::Pcd => CloudFormat::Pcd,
+            CloudFormatArg::Xyz => CloudFormat::Xyz,
+            CloudFormatArg::Obj => CloudFormat::Obj,
+            CloudFormatArg::Stl => CloudFormat::Stl,
+            CloudFormatArg::Las => CloudFormat::Las,
+        }
+    }
+}
+
+/// The format of a mesh written to standard output (`fit --mesh -`, `mesh -o -`).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MeshFormatArg {
+    /// Wavefront OBJ (text).
+    Obj,
+    /// PLY, binary little endian.
+    Ply,
+    /// STL, binary.
+    Stl,
+    /// glTF 2.0 binary.
+    Glb,
+}
+
+impl MeshFormatArg {
+    /// The library's format.
+    pub fn format(self) -> MeshFormat {
+        match self {
+            MeshFormatArg::Obj => MeshFormat::Obj,
+            MeshFormatArg::Ply => MeshFormat::Ply,
+            MeshFormatArg::Stl => MeshFormat::Stl,
+            MeshFormatArg::Glb => MeshFormat::Glb,
+        }
+    }
+}
+
+/// `--units NAME`: a unit name, normalised (`metres` → `m`, README "Units").
+pub fn parse_units(s: &str) -> std::result::Result<String, String> {
+    normalise_units(s).ok_or_else(|| {
+        format!(
+            "'{s}' is not a unit name: expected 1 to {MAX_UNIT_CHARS} letters, digits, spaces \
+             or -_.µ, e.g. m, mm, metres"
+        )
+    })
+}
+
 /// The options that choose how a scan is fitted, shared by `fit` and `batch`.
 #[derive(Args, Clone)]
 pub struct FitFlags {
@@ -126,6 +195,11 @@ pub struct FitFlags {
     /// Stop after this many iterations in all.
     #[arg(long)]
     max_iterations: Option<usize>,
+    /// The length unit of the input's coordinates (m, mm, metres, ...), instead of the unit
+    /// its header states (PLY `comment units`, PCD `# units`, LAS CRS); it names the report's
+    /// lengths and is recorded in the model file.
+    #[arg(long, value_name = "NAME", value_parser = parse_units)]
+    pub(super) units: Option<String>,
 }
 
 /// The library's options for these flags (validated).

@@ -26,7 +26,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL).
+    /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL, LAS/LAZ; `-` for
+    /// standard input).
     Fit(fit::FitArgs),
     /// Fit many scans (files, folders, globs): a model file and mesh per scan, a summary
     /// (summary.jsonl, summary.csv), resume on a second run.

@@ -18,7 +18,8 @@ pub struct ParamReport {
     pub value: f64,
     /// Standard error from the normal matrix at convergence (user units); null if fixed.
     pub std_error: Option<f64>,
-    /// Unit: the input's length unit (`length`), `rad`, or `1` (dimensionless).
+    /// Unit: the input's length unit (its symbol, e.g. `m`, when the input states it, else
+    /// `length`), `rad`, or `1` (dimensionless).
     pub unit: String,
 }
 
@@ -177,6 +178,26 @@ pub struct FitReport {
     /// outliers above 3 noise floors.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The length unit of the input's coordinates, and so of every length here (`m`, `mm`,
+    /// … as `blendfit::io::normalise_units` spells it), from the input's header or
+    /// `--units`; null when unknown (lengths are then in the input's own, unnamed unit).
+    #[serde(default)]
+    pub units: Option<String>,
+}
+
+impl FitReport {
+    /// Records the input's length unit: `units`, and each length parameter's `unit` (`length`
+    /// becomes the unit's symbol; with `None`, it stays `length`).
+    pub fn set_units(&mut self, units: Option<String>) {
+        if let Some(u) = &units {
+            for p in &mut self.parameters {
+                if p.unit == "length" {
+                    p.unit.clone_from(u);
+                }
+            }
+        }
+        self.units = units;
+    }
 }
 
 /// One line of `--trace`: the state after one iteration.

@@ -186,6 +186,7 @@ pub(crate) fn build(
         noise_floor: f.noise_floor,
         stopped_in,
         warnings,
+        units: None,
     };
     if let Some(step) = set_aside.cut {
         report.stop_reason = StopReason::TimeLimit;

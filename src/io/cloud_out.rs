@@ -16,7 +16,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::IoError;
-use super::mesh_out::write_cloud_ply;
+use super::mesh_out::cloud_ply_body;
 use super::write::atomic_write;
 use super::CloudFormat;
 use crate::cloud::PointCloud;
@@ -30,7 +30,7 @@ impl CloudFormat {
     /// listing [`CLOUD_OUT_EXTENSIONS`].
     pub fn for_writing(path: &Path) -> Result<Self, IoError> {
         match Self::from_path(path) {
-            Ok(CloudFormat::Stl) | Err(_) => Err(IoError::UnknownFormat {
+            Ok(CloudFormat::Stl | CloudFormat::Las) | Err(_) => Err(IoError::UnknownFormat {
                 name: path.display().to_string(),
                 ext: extension(path),
                 known: CLOUD_OUT_EXTENSIONS,
@@ -54,15 +54,29 @@ fn extension(path: &Path) -> String {
 /// writes atomically (see [`crate::io`]). An empty cloud written as text is an empty file,
 /// which the readers refuse ([`IoError::Empty`]).
 pub fn write_cloud(path: &Path, cloud: &PointCloud, overwrite: bool) -> Result<(), IoError> {
-    match CloudFormat::for_writing(path)? {
-        CloudFormat::Ply => write_cloud_ply(path, cloud, overwrite),
-        CloudFormat::Pcd => atomic_write(path, overwrite, |w| pcd_body(w, cloud)),
-        CloudFormat::Obj => atomic_write(path, overwrite, |w| text_body(w, cloud, "v ", " ")),
-        _ if extension(path) == "csv" => {
-            atomic_write(path, overwrite, |w| text_body(w, cloud, "", ","))
-        }
-        _ => atomic_write(path, overwrite, |w| text_body(w, cloud, "", " ")),
-    }
+    let format = CloudFormat::for_writing(path)?;
+    let csv = extension(path) == "csv";
+    atomic_write(path, overwrite, |w| {
+        cloud_body(w, cloud, format, csv).unwrap_or(Ok(()))
+    })
+}
+
+/// The bytes of `cloud` as `format` (`csv`: commas between an [`CloudFormat::Xyz`] line's
+/// numbers), or `None` for a format that is not written (STL, LAS).
+pub(crate) fn cloud_body(
+    w: &mut dyn Write,
+    cloud: &PointCloud,
+    format: CloudFormat,
+    csv: bool,
+) -> Option<std::io::Result<()>> {
+    Some(match format {
+        CloudFormat::Ply => cloud_ply_body(w, cloud),
+        CloudFormat::Pcd => pcd_body(w, cloud),
+        CloudFormat::Obj => text_body(w, cloud, "v ", " "),
+        CloudFormat::Xyz if csv => text_body(w, cloud, "", ","),
+        CloudFormat::Xyz => text_body(w, cloud, "", " "),
+        CloudFormat::Stl | CloudFormat::Las => return None,
+    })
 }
 
 /// One `{prefix}x{sep}y{sep}z` line per point, shortest round-trip decimals.

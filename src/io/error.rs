@@ -100,6 +100,19 @@ pub enum IoError {
         /// The extensions that are understood, comma separated.
         known: &'static str,
     },
+    /// A stream's format was not named and cannot be told from its first bytes
+    /// ([`crate::io::CloudFormat::sniff`]).
+    #[error(
+        "{name}: cannot tell the point-cloud format from the first bytes (PLY starts with \
+         'ply', PCD with '# .PCD' or 'VERSION', LAS/LAZ with 'LASF'); name it with --format \
+         (known: {known})"
+    )]
+    FormatNotShown {
+        /// The stream (`<stdin>`).
+        name: String,
+        /// The formats that can be named.
+        known: &'static str,
+    },
     /// The file has no bytes at all.
     #[error("{name}: the file is empty")]
     Empty {

@@ -67,21 +67,45 @@ impl MeshFormat {
 /// also needs at least one triangle.
 pub fn write_mesh(path: &Path, mesh: &TriMesh, overwrite: bool) -> Result<(), IoError> {
     let format = MeshFormat::from_path(path)?;
+    match check_mesh(path, mesh, format)? {
+        Some(bytes) => atomic_write(path, overwrite, |w| w.write_all(&bytes)),
+        None => atomic_write(path, overwrite, |w| mesh_body(w, mesh, format)),
+    }
+}
+
+/// Checks `mesh` for `format` (errors name `path`); for `.glb`, returns the whole file.
+pub(crate) fn check_mesh(
+    path: &Path,
+    mesh: &TriMesh,
+    format: MeshFormat,
+) -> Result<Option<Vec<u8>>, IoError> {
     validate(path, mesh)?;
     if matches!(format, MeshFormat::Stl | MeshFormat::Glb) {
         fits_f32(path, mesh)?;
     }
+    if format != MeshFormat::Glb {
+        return Ok(None);
+    }
+    gltf::glb(mesh)
+        .map(Some)
+        .map_err(|why| IoError::InvalidMesh {
+            path: path.to_path_buf(),
+            why,
+        })
+}
+
+/// The bytes of a checked mesh ([`check_mesh`]) as OBJ, PLY or STL; `.glb` is built whole by
+/// [`check_mesh`] and writes nothing here.
+pub(crate) fn mesh_body(
+    w: &mut dyn Write,
+    mesh: &TriMesh,
+    format: MeshFormat,
+) -> std::io::Result<()> {
     match format {
-        MeshFormat::Obj => atomic_write(path, overwrite, |w| obj_body(w, mesh)),
-        MeshFormat::Ply => atomic_write(path, overwrite, |w| ply_body(w, mesh)),
-        MeshFormat::Stl => atomic_write(path, overwrite, |w| stl_body(w, mesh)),
-        MeshFormat::Glb => {
-            let bytes = gltf::glb(mesh).map_err(|why| IoError::InvalidMesh {
-                path: path.to_path_buf(),
-                why,
-            })?;
-            atomic_write(path, overwrite, |w| w.write_all(&bytes))
-        }
+        MeshFormat::Obj => obj_body(w, mesh),
+        MeshFormat::Ply => ply_body(w, mesh),
+        MeshFormat::Stl => stl_body(w, mesh),
+        MeshFormat::Glb => Ok(()),
     }
 }
 
@@ -89,19 +113,22 @@ pub fn write_mesh(path: &Path, mesh: &TriMesh, overwrite: bool) -> Result<(), Io
 ///
 /// Refuses to replace an existing file unless `overwrite`; writes atomically.
 pub fn write_cloud_ply(path: &Path, cloud: &PointCloud, overwrite: bool) -> Result<(), IoError> {
-    atomic_write(path, overwrite, |w| {
-        write!(
-            w,
-            "ply\nformat binary_little_endian 1.0\ncomment written by blendfit\n\
-             element vertex {}\nproperty double x\nproperty double y\nproperty double z\n\
-             end_header\n",
-            cloud.len()
-        )?;
-        for p in cloud.points() {
-            write_f64s(w, p)?;
-        }
-        Ok(())
-    })
+    atomic_write(path, overwrite, |w| cloud_ply_body(w, cloud))
+}
+
+/// The bytes [`write_cloud_ply`] writes.
+pub(crate) fn cloud_ply_body(w: &mut dyn Write, cloud: &PointCloud) -> std::io::Result<()> {
+    write!(
+        w,
+        "ply\nformat binary_little_endian 1.0\ncomment written by blendfit\n\
+         element vertex {}\nproperty double x\nproperty double y\nproperty double z\n\
+         end_header\n",
+        cloud.len()
+    )?;
+    for p in cloud.points() {
+        write_f64s(w, p)?;
+    }
+    Ok(())
 }
 
 fn validate(path: &Path, mesh: &TriMesh) -> Result<(), IoError> {

@@ -10,6 +10,11 @@
 //! | `.xyz` `.csv` `.txt` | delimited text | first three numeric columns |
 //! | `.obj` | Wavefront OBJ | `v` lines only |
 //! | `.stl` | STL ascii / binary | distinct triangle vertices |
+//! | `.las` `.laz` | ASPRS LAS 1.0–1.4, LAZ | x y z (scaled), other fields skipped (`las` crate) |
+//!
+//! A cloud from a stream (`fit -`) is read with [`read_cloud_stdin`]: its format is named, or
+//! sniffed from its first bytes ([`CloudFormat::sniff`]). [`LoadedCloud::units`] holds the
+//! length unit the input states ([`normalise_units`]).
 //!
 //! Every reader follows one contract: on any malformed input it returns a typed [`IoError`]
 //! naming the file and the line (text) or byte offset (binary) — it never panics, never
@@ -37,6 +42,7 @@
 mod cloud_out;
 mod error;
 mod gltf;
+mod las;
 pub mod limits;
 mod lzf;
 mod mesh_out;
@@ -46,9 +52,11 @@ mod paths;
 mod pcd;
 mod ply;
 mod scalar;
+mod stdio;
 mod stl;
 mod text;
 mod trace;
+mod units;
 mod write;
 mod xyz;
 
@@ -59,6 +67,11 @@ use crate::cloud::PointCloud;
 pub use cloud_out::{write_cloud, CLOUD_OUT_EXTENSIONS};
 pub use error::{IoError, Location};
 pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat, MESH_EXTENSIONS};
+pub use stdio::{
+    is_stdio, read_cloud_stdin, read_stdin, write_cloud_stdout, write_mesh_stdout, STDIN_NAME,
+    STDOUT_NAME,
+};
+pub use units::{normalise_units, MAX_UNIT_CHARS};
 pub use paths::{check_distinct, check_output, check_output_folder, same_file};
 pub use trace::{parse_trace, read_trace};
 pub use write::{write_bytes, write_text};
@@ -77,10 +90,12 @@ pub enum CloudFormat {
     Obj,
     /// STL (`.stl`), ASCII or binary.
     Stl,
+    /// ASPRS LAS (`.las`) or its compressed form LAZ (`.laz`).
+    Las,
 }
 
 /// The extensions [`CloudFormat::from_path`] understands, for messages.
-pub const CLOUD_EXTENSIONS: &str = "ply, pcd, xyz, csv, txt, obj, stl";
+pub const CLOUD_EXTENSIONS: &str = "ply, pcd, xyz, csv, txt, obj, stl, las, laz";
 
 impl CloudFormat {
     /// The format for an extension (without the dot, any case), if known.
@@ -91,8 +106,30 @@ impl CloudFormat {
             "xyz" | "csv" | "txt" => CloudFormat::Xyz,
             "obj" => CloudFormat::Obj,
             "stl" => CloudFormat::Stl,
+            "las" | "laz" => CloudFormat::Las,
             _ => return None,
         })
+    }
+
+    /// The format a stream's first bytes show, if they show one: PLY starts with the line
+    /// `ply`, PCD with `# .PCD` or `VERSION` (after any comment lines), LAS/LAZ with `LASF`.
+    /// Text formats (XYZ, OBJ, ASCII STL) and binary STL have no such mark: `None`.
+    pub fn sniff(bytes: &[u8]) -> Option<Self> {
+        let b = text::strip_bom(bytes);
+        if las::is_las(b) {
+            return Some(CloudFormat::Las);
+        }
+        let first = b.split(|&c| c == b'\n').next().unwrap_or(b);
+        let first = first.strip_suffix(b"\r").unwrap_or(first);
+        if first == b"ply" {
+            return Some(CloudFormat::Ply);
+        }
+        let mut lines = b
+            .split(|&c| c == b'\n')
+            .map(|l| l.trim_ascii_start())
+            .filter(|l| !l.is_empty());
+        let pcd = lines.find(|l| !l.starts_with(b"#") || l.starts_with(b"# .PCD"))?;
+        (pcd.starts_with(b"# .PCD") || pcd.starts_with(b"VERSION")).then_some(CloudFormat::Pcd)
     }
 
     /// The format named by a path's extension, or [`IoError::UnknownFormat`].
@@ -116,6 +153,10 @@ pub struct LoadedCloud {
     pub dropped_nonfinite: usize,
     /// The format the file was read as.
     pub format: CloudFormat,
+    /// The length unit the file states for its coordinates, normalised
+    /// ([`normalise_units`]): a PLY `comment units NAME` or PCD `# units NAME` header line,
+    /// a LAS projected CRS in metres. `None` when the file states none.
+    pub units: Option<String>,
 }
 
 /// Reads a point cloud, choosing the format by the file's extension.
@@ -129,6 +170,16 @@ pub fn read_cloud(path: &Path) -> Result<LoadedCloud, IoError> {
     parse_cloud(&bytes, format, &path.display().to_string())
 }
 
+/// Reads a point cloud as `format` when given, else as its extension names
+/// ([`read_cloud`]).
+pub fn read_cloud_as(path: &Path, format: Option<CloudFormat>) -> Result<LoadedCloud, IoError> {
+    let Some(format) = format else {
+        return read_cloud(path);
+    };
+    let bytes = read_regular_file(path, limits::MAX_CLOUD_BYTES, "point cloud")?;
+    parse_cloud(&bytes, format, &path.display().to_string())
+}
+
 /// Parses a point cloud held in memory (used by [`read_cloud`], the fuzzers and tests).
 ///
 /// `name` is only used in error messages. An input of zero bytes is [`IoError::Empty`].
@@ -138,18 +189,26 @@ pub fn parse_cloud(bytes: &[u8], format: CloudFormat, name: &str) -> Result<Load
             name: name.to_string(),
         });
     }
-    let points = match format {
-        CloudFormat::Ply => ply::parse(bytes, name)?,
-        CloudFormat::Pcd => pcd::parse(bytes, name)?,
-        CloudFormat::Xyz => xyz::parse(bytes, name)?,
-        CloudFormat::Obj => obj::parse(bytes, name)?,
-        CloudFormat::Stl => stl::parse(bytes, name)?,
+    let (points, units) = match format {
+        CloudFormat::Ply => (
+            ply::parse(bytes, name)?,
+            units::header_units(bytes, b"comment", b"end_header"),
+        ),
+        CloudFormat::Pcd => (
+            pcd::parse(bytes, name)?,
+            units::header_units(bytes, b"#", b"DATA"),
+        ),
+        CloudFormat::Xyz => (xyz::parse(bytes, name)?, None),
+        CloudFormat::Obj => (obj::parse(bytes, name)?, None),
+        CloudFormat::Stl => (stl::parse(bytes, name)?, None),
+        CloudFormat::Las => las::parse(bytes, name)?,
     };
     let (cloud, dropped_nonfinite) = PointCloud::from_points_dropping_nonfinite(points);
     Ok(LoadedCloud {
         cloud,
         dropped_nonfinite,
         format,
+        units,
     })
 }
 

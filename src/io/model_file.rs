@@ -83,6 +83,11 @@ pub struct FitRecord {
     pub model: String,
     /// The blendfit version that fitted it.
     pub blendfit: String,
+    /// The length unit of the scan's coordinates and so of the model's lengths (`m`, `mm`, …,
+    /// [`crate::io::normalise_units`]); absent when unknown, and in files written before it
+    /// was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
 }
 
 /// SHA-256 of a file's bytes as 64 lower-case hex digits, read in blocks (any size).
@@ -104,6 +109,16 @@ pub fn file_sha256(path: &std::path::Path) -> Result<String, crate::io::IoError>
         hash.update(&block[..n]);
     }
     Ok(hash.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// SHA-256 of bytes held in memory (a scan read from standard input), as [`file_sha256`]
+/// prints a file's.
+pub fn bytes_sha256(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// Why a model file could not be read.
