@@ -10,6 +10,7 @@ mod shapes;
 
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
+use blendfit::io::model_file::ModelFile;
 use blendfit::model::Model;
 use blendfit::render::{MAX_SIDE_PX, MIN_SIDE_PX};
 use clap::{CommandFactory, Parser, Subcommand};
@@ -133,6 +134,33 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3]> {
         bail!("'{s}': expected three finite numbers X,Y,Z");
     }
     Ok([v[0], v[1], v[2]])
+}
+
+/// Reads a model file, or with `-` standard input (at most
+/// [`MAX_MODEL_FILE_BYTES`](blendfit::io::limits::MAX_MODEL_FILE_BYTES), refused when it is a
+/// terminal).
+pub fn read_model(path: &Path) -> Result<ModelFile> {
+    use std::io::IsTerminal;
+    if !blendfit::io::is_stdio(path) {
+        return Ok(ModelFile::read(path)?);
+    }
+    let name = blendfit::io::STDIN_NAME;
+    let stdin = std::io::stdin();
+    if stdin.is_terminal() {
+        bail!("{name}: is a terminal; pipe a model file in (e.g. `blendfit fit scan.ply --save - | blendfit mesh - -o fit.obj`)");
+    }
+    let limit = blendfit::io::limits::MAX_MODEL_FILE_BYTES;
+    let bytes = blendfit::io::read_stdin(stdin.lock(), limit, name, "model file")?;
+    Ok(ModelFile::parse(&String::from_utf8_lossy(&bytes), name)?)
+}
+
+/// The name an input path goes by in messages: `<stdin>` for `-`.
+pub fn input_name(path: &Path) -> String {
+    if blendfit::io::is_stdio(path) {
+        blendfit::io::STDIN_NAME.to_string()
+    } else {
+        path.display().to_string()
+    }
 }
 
 /// Creates a directory (and parents); fine if it exists.

@@ -4,8 +4,8 @@ use super::{check_paths, parse_size, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
-use blendfit::io::model_file::ModelFile;
-use blendfit::io::{read_cloud, read_trace, write_bytes, write_text};
+use blendfit::io::{is_stdio, read_cloud, read_trace, write_bytes, write_text, STDOUT_NAME};
+use std::io::Write;
 use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::model::Model;
 use blendfit::render::plot::PlotOptions;
@@ -26,7 +26,7 @@ pub struct RenderArgs {
     /// Data points to draw, coloured by their distance to the surface.
     #[arg(long)]
     points: Option<PathBuf>,
-    /// Output PNG.
+    /// Output PNG; `-` writes it to standard output.
     #[arg(short, long)]
     output: PathBuf,
     /// Direction the camera looks from.
@@ -103,9 +103,12 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     let mut inputs = vec![("model", a.model.as_path())];
     inputs.extend(a.points.as_deref().map(|p| ("--points", p)));
     inputs.extend(a.trace.as_deref().map(|p| ("--trace", p)));
-    check_paths(&inputs, &[("-o", &a.output)], a.force)?;
-    let f = ModelFile::read(&a.model)?;
-    f.checked_mesh(&f.grid()?, &a.model.display().to_string())?;
+    let to_stdout = is_stdio(&a.output);
+    if !to_stdout {
+        check_paths(&inputs, &[("-o", &a.output)], a.force)?;
+    }
+    let f = super::read_model(&a.model)?;
+    f.checked_mesh(&f.grid()?, &super::input_name(&a.model))?;
     let (w, h) = parse_size(&a.size)?;
     let mut opts = RenderOptions::DEFAULT.with_size(w, h)?;
     let points = match &a.points {
@@ -134,7 +137,7 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
                     t.display(),
                     r.iteration,
                     r.params.len(),
-                    a.model.display(),
+                    super::input_name(&a.model),
                     n
                 );
             }
@@ -142,10 +145,21 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
         }
         None => scene_images(&f.model, &points, &opts, views),
     };
-    write_bytes(&a.output, &img.to_png(), a.force)?;
+    let shown = if to_stdout {
+        let mut out = std::io::stdout().lock();
+        out.write_all(&img.to_png())
+            .and_then(|()| out.flush())
+            .map_err(|source| blendfit::io::IoError::Unwritable {
+                path: STDOUT_NAME.into(),
+                source,
+            })?;
+        STDOUT_NAME.to_string()
+    } else {
+        write_bytes(&a.output, &img.to_png(), a.force)?;
+        a.output.display().to_string()
+    };
     eprintln!(
-        "wrote {} ({}x{})",
-        a.output.display(),
+        "wrote {shown} ({}x{})",
         img.width(),
         img.height()
     );
@@ -154,11 +168,11 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
 
 pub fn plot_cmd(a: PlotArgs) -> Result<()> {
     check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
-    let f = ModelFile::read(&a.model)?;
+    let f = super::read_model(&a.model)?;
     let Some(plot) = alpha_plot_of(&f.model, &PlotOptions::DEFAULT) else {
         bail!(
             "{}: the model has a single primitive, so there is no blending function to plot",
-            a.model.display()
+            super::input_name(&a.model)
         );
     };
     let ext = a

@@ -4,20 +4,27 @@ use super::{check_folder_files, check_paths, ensure_dir, parse_res, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
-use blendfit::io::{write_cloud, write_mesh, write_text, CloudFormat};
+use super::flags::MeshFormatArg;
+use blendfit::io::{
+    is_stdio, write_cloud, write_cloud_stdout, write_mesh, write_mesh_stdout, write_text,
+    CloudFormat, STDOUT_NAME,
+};
 use blendfit::mesh::{NodeGrid, GALLERY_RESOLUTION};
 use blendfit::synth;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// `blendfit mesh MODEL.json -o OUT.{obj,ply,stl,glb}`
 #[derive(Args)]
 pub struct MeshArgs {
     /// Model file (JSON).
     model: PathBuf,
-    /// Output mesh (.obj, .ply, .stl or .glb).
+    /// Output mesh (.obj, .ply, .stl or .glb); `-` writes it to standard output as --format.
     #[arg(short, long)]
     output: PathBuf,
+    /// The format of `-o -` (a file's format is its extension's).
+    #[arg(long, value_enum, default_value_t = MeshFormatArg::Ply)]
+    format: MeshFormatArg,
     /// Node mesh NUxNV (default: the model file's).
     #[arg(long)]
     resolution: Option<String>,
@@ -32,9 +39,13 @@ pub struct SampleArgs {
     /// Model file (JSON).
     model: PathBuf,
     /// Output point cloud: .ply (binary, f64), .pcd (binary, f64), .xyz or .txt (x y z lines),
-    /// .csv (x,y,z lines) or .obj (v lines).
+    /// .csv (x,y,z lines) or .obj (v lines); `-` writes it to standard output as --format.
     #[arg(short, long)]
     output: PathBuf,
+    /// The format of `-o -` (a file's format is its extension's). PLY, the default, is what
+    /// `blendfit fit -` tells by its first bytes.
+    #[arg(long, value_enum, default_value_t = CloudOutArg::Ply)]
+    format: CloudOutArg,
     /// Number of points, 1 to 100 million.
     #[arg(long, default_value_t = 2000,
           value_parser = clap::value_parser!(u64).range(1..=synth::MAX_SAMPLES as u64))]
@@ -54,6 +65,21 @@ pub struct SampleArgs {
     force: bool,
 }
 
+/// `sample --format`: the point-cloud formats written to standard output.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CloudOutArg {
+    /// PLY, binary little endian, f64.
+    Ply,
+    /// PCD, binary, f64.
+    Pcd,
+    /// `x y z` lines.
+    Xyz,
+    /// `x,y,z` lines.
+    Csv,
+    /// `v x y z` lines.
+    Obj,
+}
+
 /// `blendfit gallery -o DIR`
 #[derive(Args)]
 pub struct GalleryArgs {
@@ -65,9 +91,26 @@ pub struct GalleryArgs {
     force: bool,
 }
 
+/// Checks `-o` as [`check_paths`] does, unless it is `-` (standard output).
+fn check_output_arg(model: &Path, output: &Path, force: bool) -> Result<()> {
+    if is_stdio(output) {
+        return Ok(());
+    }
+    check_paths(&[("model", model)], &[("-o", output)], force)
+}
+
+/// The name `-o` goes by in messages.
+fn shown(output: &Path) -> String {
+    if is_stdio(output) {
+        STDOUT_NAME.to_string()
+    } else {
+        output.display().to_string()
+    }
+}
+
 pub fn mesh(a: MeshArgs) -> Result<()> {
-    check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
-    let mut f = ModelFile::read(&a.model)?;
+    check_output_arg(&a.model, &a.output, a.force)?;
+    let mut f = super::read_model(&a.model)?;
     if let Some(r) = &a.resolution {
         let (nu, nv) = parse_res(r)?;
         f.mesh = MeshResolution { nu, nv };
@@ -75,11 +118,15 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
     let grid = f
         .grid()
         .with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
-    let mesh = f.checked_mesh(&grid, &a.model.display().to_string())?;
-    write_mesh(&a.output, &mesh, a.force)?;
+    let mesh = f.checked_mesh(&grid, &super::input_name(&a.model))?;
+    if is_stdio(&a.output) {
+        write_mesh_stdout(&mut std::io::stdout().lock(), &mesh, a.format.format())?;
+    } else {
+        write_mesh(&a.output, &mesh, a.force)?;
+    }
     eprintln!(
         "wrote {} ({} vertices, {} triangles, genus {})",
-        a.output.display(),
+        shown(&a.output),
         mesh.vertices.len(),
         mesh.faces.len(),
         u8::from(f.model.genus)
@@ -88,10 +135,12 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 }
 
 pub fn sample(a: SampleArgs) -> Result<()> {
-    check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
-    CloudFormat::for_writing(&a.output)?;
-    let f = ModelFile::read(&a.model)?;
-    f.checked_mesh(&f.grid()?, &a.model.display().to_string())?;
+    check_output_arg(&a.model, &a.output, a.force)?;
+    if !is_stdio(&a.output) {
+        CloudFormat::for_writing(&a.output)?;
+    }
+    let f = super::read_model(&a.model)?;
+    f.checked_mesh(&f.grid()?, &super::input_name(&a.model))?;
     let n = a.points as usize; // 1 ..= MAX_SAMPLES (clap's range)
     let samples = match &a.view {
         Some(v) => {
@@ -100,7 +149,7 @@ pub fn sample(a: SampleArgs) -> Result<()> {
         }
         None => synth::sample_surface(&f.model, n, a.noise, a.seed),
     }
-    .with_context(|| format!("sampling {}", a.model.display()))?;
+    .with_context(|| format!("sampling {}", super::input_name(&a.model)))?;
     // Never fewer points than asked without a word: an error, so that a script that checks
     // only the exit status cannot go on with a smaller scan (the samplers' points are finite).
     let (cloud, dropped) =
@@ -109,12 +158,23 @@ pub fn sample(a: SampleArgs) -> Result<()> {
         bail!(
             "sampling {}: only {} of the {n} points asked for ({dropped} not finite; a view's \
              rays are given up after 200 per point asked for); nothing written",
-            a.model.display(),
+            super::input_name(&a.model),
             cloud.len()
         );
     }
-    write_cloud(&a.output, &cloud, a.force)?;
-    eprintln!("wrote {} ({} points)", a.output.display(), cloud.len());
+    if is_stdio(&a.output) {
+        let (format, csv) = match a.format {
+            CloudOutArg::Ply => (CloudFormat::Ply, false),
+            CloudOutArg::Pcd => (CloudFormat::Pcd, false),
+            CloudOutArg::Xyz => (CloudFormat::Xyz, false),
+            CloudOutArg::Csv => (CloudFormat::Xyz, true),
+            CloudOutArg::Obj => (CloudFormat::Obj, false),
+        };
+        write_cloud_stdout(&mut std::io::stdout().lock(), &cloud, format, csv)?;
+    } else {
+        write_cloud(&a.output, &cloud, a.force)?;
+    }
+    eprintln!("wrote {} ({} points)", shown(&a.output), cloud.len());
     Ok(())
 }
 

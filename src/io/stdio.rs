@@ -24,8 +24,14 @@ pub fn is_stdio(path: &Path) -> bool {
     path.as_os_str() == "-"
 }
 
-/// All of `r`, at most `limit` bytes; more is [`IoError::TooLarge`] (named `name`).
-pub fn read_stdin(mut r: impl Read, limit: u64, name: &str) -> Result<Vec<u8>, IoError> {
+/// All of `r`, at most `limit` bytes; more is [`IoError::TooLarge`] (named `name`, read as a
+/// `what`: "point cloud", "model file").
+pub fn read_stdin(
+    mut r: impl Read,
+    limit: u64,
+    name: &str,
+    what: &'static str,
+) -> Result<Vec<u8>, IoError> {
     let mut bytes = Vec::new();
     (&mut r)
         .take(limit + 1)
@@ -39,7 +45,7 @@ pub fn read_stdin(mut r: impl Read, limit: u64, name: &str) -> Result<Vec<u8>, I
             path: name.into(),
             size: bytes.len() as u64,
             limit,
-            what: "point cloud",
+            what,
         });
     }
     Ok(bytes)
@@ -52,7 +58,7 @@ pub fn read_cloud_stdin(
     r: impl Read,
     format: Option<CloudFormat>,
 ) -> Result<(LoadedCloud, Vec<u8>), IoError> {
-    let bytes = read_stdin(r, limits::MAX_CLOUD_BYTES, STDIN_NAME)?;
+    let bytes = read_stdin(r, limits::MAX_CLOUD_BYTES, STDIN_NAME, "point cloud")?;
     if bytes.is_empty() {
         return Err(IoError::Empty {
             name: STDIN_NAME.to_string(),
