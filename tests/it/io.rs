@@ -3,10 +3,12 @@
 
 mod formats;
 mod garbage;
+mod las;
 mod model_file;
 mod ply;
 mod props;
 mod real;
+mod stdio;
 mod write;
 
 use blendfit::io::{parse_cloud, CloudFormat, IoError, LoadedCloud};
@@ -50,6 +52,7 @@ fn empty_input_is_empty_error_for_every_format() {
         CloudFormat::Xyz,
         CloudFormat::Obj,
         CloudFormat::Stl,
+        CloudFormat::Las,
     ] {
         assert!(matches!(err(b"", f), IoError::Empty { .. }), "{f:?}");
     }

@@ -410,11 +410,11 @@ fn read_cloud_path_errors_and_extension_choice() {
         Err(IoError::NotFound { .. })
     ));
     assert!(matches!(read_cloud(&dir), Err(IoError::IsDirectory { .. })));
-    let odd = dir.join("points.las");
+    let odd = dir.join("points.e57");
     std::fs::write(&odd, b"1 2 3\n").unwrap();
     let e = read_cloud(&odd).unwrap_err();
     assert!(
-        matches!(e, IoError::UnknownFormat { ref ext, .. } if ext == "las"),
+        matches!(e, IoError::UnknownFormat { ref ext, .. } if ext == "e57"),
         "{e:?}"
     );
     let upper = dir.join("POINTS.XYZ");
