@@ -142,7 +142,9 @@ fn read_input(a: &FitArgs) -> Result<(LoadedCloud, Option<Vec<u8>>)> {
     }
     let stdin = std::io::stdin();
     if stdin.is_terminal() {
-        bail!("{STDIN_NAME}: is a terminal; pipe a point cloud in (e.g. `blendfit fit - < scan.ply`)");
+        bail!(
+            "{STDIN_NAME}: is a terminal; pipe a point cloud in (e.g. `blendfit fit - < scan.ply`)"
+        );
     }
     let (loaded, bytes) = read_cloud_stdin(stdin.lock(), format)?;
     Ok((loaded, Some(bytes)))
@@ -394,7 +396,11 @@ pub fn summary(r: &FitReport, name: &str) -> String {
         let se = p
             .std_error
             .map_or("fixed".to_string(), |s| format!("{s:.3e}"));
-        let _ = writeln!(out, "  {:<18} {:>14.6} {:>12}  {}", p.name, p.value, se, p.unit);
+        let _ = writeln!(
+            out,
+            "  {:<18} {:>14.6} {:>12}  {}",
+            p.name, p.value, se, p.unit
+        );
     }
     out
 }

@@ -5,7 +5,6 @@ use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
 use blendfit::io::{is_stdio, read_cloud, read_trace, write_bytes, write_text, STDOUT_NAME};
-use std::io::Write;
 use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::model::Model;
 use blendfit::render::plot::PlotOptions;
@@ -15,6 +14,7 @@ use blendfit::report::{
 };
 use clap::Args;
 use nalgebra::Vector3;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// `blendfit render MODEL.json [--points CLOUD] -o OUT.png [--view X,Y,Z | --views N | --trace T]
@@ -158,11 +158,7 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
         write_bytes(&a.output, &img.to_png(), a.force)?;
         a.output.display().to_string()
     };
-    eprintln!(
-        "wrote {shown} ({}x{})",
-        img.width(),
-        img.height()
-    );
+    eprintln!("wrote {shown} ({}x{})", img.width(), img.height());
     Ok(())
 }
 

@@ -1,10 +1,10 @@
 //! `mesh`, `sample`, `gallery`.
 
+use super::flags::MeshFormatArg;
 use super::{check_folder_files, check_paths, ensure_dir, parse_res, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
-use super::flags::MeshFormatArg;
 use blendfit::io::{
     is_stdio, write_cloud, write_cloud_stdout, write_mesh, write_mesh_stdout, write_text,
     CloudFormat, STDOUT_NAME,

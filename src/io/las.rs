@@ -35,13 +35,12 @@ pub(crate) fn parse(
             why: "not a LAS/LAZ file (it must start with 'LASF')".to_string(),
         });
     }
-    let mut reader = las::Reader::new(Cursor::new(bytes.to_vec())).map_err(|e| {
-        IoError::BadHeader {
+    let mut reader =
+        las::Reader::new(Cursor::new(bytes.to_vec())).map_err(|e| IoError::BadHeader {
             name: name.to_string(),
             at: Location::Byte(0),
             why: format!("not a readable LAS/LAZ header: {e}"),
-        }
-    })?;
+        })?;
     let header = reader.header();
     let claimed = header.number_of_points();
     let units = las_units(header);
@@ -116,7 +115,8 @@ mod tests {
         assert_eq!(wkt_units(utm).as_deref(), Some("m"));
         let wkt2 = r#"PROJCRS["x",BASEGEOGCRS["y",ANGLEUNIT["degree",0.01]],CS[Cartesian,2],LENGTHUNIT["meter",1]]"#;
         assert_eq!(wkt_units(wkt2).as_deref(), Some("m"));
-        let feet = r#"PROJCS["NAD83 / Oregon",GEOGCS["NAD83",UNIT["degree",0.01]],UNIT["foot",0.3048]]"#;
+        let feet =
+            r#"PROJCS["NAD83 / Oregon",GEOGCS["NAD83",UNIT["degree",0.01]],UNIT["foot",0.3048]]"#;
         assert_eq!(wkt_units(feet), None);
         let geographic = r#"GEOGCS["WGS 84",UNIT["degree",0.0174532925199433]]"#;
         assert_eq!(wkt_units(geographic), None);

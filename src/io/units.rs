@@ -135,7 +135,11 @@ mod tests {
         assert_eq!(header_units(late, b"#", b"DATA"), None);
         // `unitsfoo` is another word.
         assert_eq!(
-            header_units(b"comment unitsfoo m\nend_header\n", b"comment", b"end_header"),
+            header_units(
+                b"comment unitsfoo m\nend_header\n",
+                b"comment",
+                b"end_header"
+            ),
             None
         );
         assert_eq!(

@@ -1,6 +1,8 @@
 //! The command line as a user runs it: subcommands, the `--json` contract, errors and safety.
 
 mod garbage;
+mod stdio;
+mod units;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -3,8 +3,8 @@
 
 use super::{ok, xyz};
 use blendfit::io::{
-    parse_cloud, read_cloud_stdin, read_stdin, write_cloud_stdout, write_mesh_stdout,
-    CloudFormat, IoError, MeshFormat,
+    parse_cloud, read_cloud_stdin, read_stdin, write_cloud_stdout, write_mesh_stdout, CloudFormat,
+    IoError, MeshFormat,
 };
 use std::io::Cursor;
 
@@ -27,8 +27,19 @@ fn sniffing_tells_ply_pcd_and_las_and_nothing_else() {
         Some(CloudFormat::Pcd)
     );
     assert_eq!(CloudFormat::sniff(b"LASF\x00\x00"), Some(CloudFormat::Las));
-    for other in [&b"0 0 0\n1 2 3\n"[..], b"v 0 0 0\n", b"solid x\n", b"plyx\n", b""] {
-        assert_eq!(CloudFormat::sniff(other), None, "{:?}", String::from_utf8_lossy(other));
+    for other in [
+        &b"0 0 0\n1 2 3\n"[..],
+        b"v 0 0 0\n",
+        b"solid x\n",
+        b"plyx\n",
+        b"",
+    ] {
+        assert_eq!(
+            CloudFormat::sniff(other),
+            None,
+            "{:?}",
+            String::from_utf8_lossy(other)
+        );
     }
 }
 
@@ -86,7 +97,10 @@ fn the_real_scans_state_metres() {
         eprintln!("skipped: {} not here", p.display());
         return;
     }
-    assert_eq!(blendfit::io::read_cloud(p).unwrap().units.as_deref(), Some("m"));
+    assert_eq!(
+        blendfit::io::read_cloud(p).unwrap().units.as_deref(),
+        Some("m")
+    );
 }
 
 #[test]
