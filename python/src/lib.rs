@@ -514,7 +514,7 @@ fn fit(
     Ok(wrap(run_fit(py, &cloud, dropped, &opts)?, None))
 }
 
-/// Reads a scan (.ply, .pcd, .xyz, .csv, .txt, .obj, .stl) and fits it as `blendfit fit FILE`
+/// Reads a scan (.ply, .pcd, .xyz, .csv, .txt, .obj, .stl, .las, .laz) and fits it as `blendfit fit FILE`
 /// with the same options does; the model's file records the fit (input, SHA-256, quality) as
 /// `blendfit fit --save` does.
 #[pyfunction]
@@ -534,6 +534,8 @@ fn fit_file(
         .detach(|| lib_fit::fit(&loaded.cloud, &opts))
         .map_err(|e| value_error(format!("{}: {}", path.display(), message(&e))))?;
     r.report.dropped = loaded.dropped_nonfinite;
+    // As `blendfit fit`: the unit the file's header states names the report's lengths.
+    r.report.set_units(loaded.units.clone());
     let sha = blendfit::io::model_file::file_sha256(&path).map_err(|e| io_error(&e))?;
     let record = FitRecord {
         input: path.display().to_string(),
@@ -543,6 +545,7 @@ fn fit_file(
         rms_pct: r.report.rms_pct,
         model: r.report.model.clone(),
         blendfit: blendfit_version(),
+        units: r.report.units.clone(),
     };
     Ok(wrap(r, Some(record)))
 }

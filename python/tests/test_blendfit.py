@@ -280,5 +280,8 @@ def test_real_scan_equals_cli(cli):
     assert without_seconds(got.report) == without_seconds(want)
     # The default is auto: the candidates and the choice are in the report, as in the CLI's.
     assert got.report["candidates"] and got.report["selected_by"] == want["selected_by"]
+    # The PLY says `comment units metres`: the unit names the lengths, as in the CLI's.
+    assert got.report["units"] == want["units"] == "m"
+    assert got.model.fit["units"] == "m"
     v, f = got.mesh()
     assert len(v) > 0 and np.isfinite(v).all()
