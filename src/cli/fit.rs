@@ -3,7 +3,7 @@
 use super::flags::{options, output_mesh, CloudFormatArg, FitFlags, MeshFormatArg};
 use anyhow::{bail, Context, Result};
 use blendfit::fit::{self, FitOptions, FitReport, FitResult};
-use blendfit::io::model_file::{bytes_sha256, file_sha256, FitRecord, MeshResolution, ModelFile};
+use blendfit::io::model_file::{file_sha256, FitRecord, MeshResolution, ModelFile};
 use blendfit::io::{
     is_stdio, read_cloud_as, read_cloud_stdin, write_mesh, write_mesh_stdout, write_text,
     LoadedCloud, MeshFormat, STDIN_NAME, STDOUT_NAME,
@@ -107,12 +107,12 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
     Ok(())
 }
 
-/// Where a scan came from: a file, or standard input (its bytes, for their SHA-256).
+/// Where a scan came from: a file, or standard input (with the SHA-256 of its bytes).
 pub(super) enum Source<'a> {
     /// A file, by the path given.
     File(&'a Path),
-    /// Standard input, with all its bytes.
-    Stdin(&'a [u8]),
+    /// Standard input, with the SHA-256 of all its bytes.
+    Stdin(String),
 }
 
 impl Source<'_> {
@@ -128,14 +128,15 @@ impl Source<'_> {
     fn sha256(&self) -> Result<String> {
         Ok(match self {
             Source::File(p) => file_sha256(p)?,
-            Source::Stdin(bytes) => bytes_sha256(bytes),
+            Source::Stdin(sha) => sha.clone(),
         })
     }
 }
 
 /// Reads the scan `fit` was given: a file, or with `-` standard input (refused when it is a
-/// terminal, which would wait for typing). Returns the cloud and, for standard input, its bytes.
-fn read_input(a: &FitArgs) -> Result<(LoadedCloud, Option<Vec<u8>>)> {
+/// terminal, which would wait for typing). Returns the cloud and, for standard input, the
+/// SHA-256 of its bytes.
+fn read_input(a: &FitArgs) -> Result<(LoadedCloud, Option<String>)> {
     let format = a.format.map(CloudFormatArg::format);
     if !is_stdio(&a.input) {
         return Ok((read_cloud_as(&a.input, format)?, None));
@@ -146,17 +147,17 @@ fn read_input(a: &FitArgs) -> Result<(LoadedCloud, Option<Vec<u8>>)> {
             "{STDIN_NAME}: is a terminal; pipe a point cloud in (e.g. `blendfit fit - < scan.ply`)"
         );
     }
-    let (loaded, bytes) = read_cloud_stdin(stdin.lock(), format)?;
-    Ok((loaded, Some(bytes)))
+    let (loaded, sha256) = read_cloud_stdin(stdin.lock(), format)?;
+    Ok((loaded, Some(sha256)))
 }
 
 pub fn fit(a: FitArgs) -> Result<()> {
     let opts = options(&a.flags)?;
     let mesh_res = output_mesh(&a.flags.mesh_resolution)?;
     check_outputs(&a)?;
-    let (loaded, stdin_bytes) = read_input(&a)?;
-    let source = match &stdin_bytes {
-        Some(b) => Source::Stdin(b),
+    let (loaded, stdin_sha256) = read_input(&a)?;
+    let source = match stdin_sha256 {
+        Some(sha) => Source::Stdin(sha),
         None => Source::File(&a.input),
     };
     let name = source.name();

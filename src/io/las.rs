@@ -5,8 +5,8 @@
 //!
 //! Only x, y, z are kept, with the header's scale and offset applied. The points are read in
 //! blocks of [`BLOCK`], so memory grows with the points the file really holds, never with
-//! the count its header claims. The crate reads from an owned stream, so the file's bytes are
-//! copied once.
+//! the count its header claims. The crate reads from an owned stream: a file's bytes are
+//! handed to it (bytes only borrowed, as by [`super::parse_cloud`], are copied once).
 
 use std::io::Cursor;
 
@@ -25,22 +25,21 @@ pub(crate) fn is_las(bytes: &[u8]) -> bool {
 /// The points of a LAS/LAZ file held in memory (finite or not) and the unit its coordinate
 /// reference system states ([`las_units`]).
 pub(crate) fn parse(
-    bytes: &[u8],
+    bytes: Vec<u8>,
     name: &str,
 ) -> Result<(Vec<Vector3<f64>>, Option<String>), IoError> {
-    if !is_las(bytes) {
+    if !is_las(&bytes) {
         return Err(IoError::BadHeader {
             name: name.to_string(),
             at: Location::Byte(0),
             why: "not a LAS/LAZ file (it must start with 'LASF')".to_string(),
         });
     }
-    let mut reader =
-        las::Reader::new(Cursor::new(bytes.to_vec())).map_err(|e| IoError::BadHeader {
-            name: name.to_string(),
-            at: Location::Byte(0),
-            why: format!("not a readable LAS/LAZ header: {e}"),
-        })?;
+    let mut reader = las::Reader::new(Cursor::new(bytes)).map_err(|e| IoError::BadHeader {
+        name: name.to_string(),
+        at: Location::Byte(0),
+        why: format!("not a readable LAS/LAZ header: {e}"),
+    })?;
     let header = reader.header();
     let claimed = header.number_of_points();
     let units = las_units(header);

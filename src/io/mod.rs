@@ -60,6 +60,7 @@ mod units;
 mod write;
 mod xyz;
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use crate::cloud::PointCloud;
@@ -167,7 +168,7 @@ pub struct LoadedCloud {
 pub fn read_cloud(path: &Path) -> Result<LoadedCloud, IoError> {
     let bytes = read_regular_file(path, limits::MAX_CLOUD_BYTES, "point cloud")?;
     let format = CloudFormat::from_path(path)?;
-    parse_cloud(&bytes, format, &path.display().to_string())
+    parse_cloud_cow(Cow::Owned(bytes), format, &path.display().to_string())
 }
 
 /// Reads a point cloud as `format` when given, else as its extension names
@@ -177,13 +178,24 @@ pub fn read_cloud_as(path: &Path, format: Option<CloudFormat>) -> Result<LoadedC
         return read_cloud(path);
     };
     let bytes = read_regular_file(path, limits::MAX_CLOUD_BYTES, "point cloud")?;
-    parse_cloud(&bytes, format, &path.display().to_string())
+    parse_cloud_cow(Cow::Owned(bytes), format, &path.display().to_string())
 }
 
 /// Parses a point cloud held in memory (used by [`read_cloud`], the fuzzers and tests).
 ///
 /// `name` is only used in error messages. An input of zero bytes is [`IoError::Empty`].
 pub fn parse_cloud(bytes: &[u8], format: CloudFormat, name: &str) -> Result<LoadedCloud, IoError> {
+    parse_cloud_cow(Cow::Borrowed(bytes), format, name)
+}
+
+/// [`parse_cloud`] of bytes borrowed or owned: the LAS reader takes owned bytes, so a file's
+/// bytes read here are handed over, not copied.
+pub(crate) fn parse_cloud_cow(
+    data: Cow<'_, [u8]>,
+    format: CloudFormat,
+    name: &str,
+) -> Result<LoadedCloud, IoError> {
+    let bytes: &[u8] = &data;
     if bytes.is_empty() {
         return Err(IoError::Empty {
             name: name.to_string(),
@@ -201,7 +213,7 @@ pub fn parse_cloud(bytes: &[u8], format: CloudFormat, name: &str) -> Result<Load
         CloudFormat::Xyz => (xyz::parse(bytes, name)?, None),
         CloudFormat::Obj => (obj::parse(bytes, name)?, None),
         CloudFormat::Stl => (stl::parse(bytes, name)?, None),
-        CloudFormat::Las => las::parse(bytes, name)?,
+        CloudFormat::Las => las::parse(data.into_owned(), name)?,
     };
     let (cloud, dropped_nonfinite) = PointCloud::from_points_dropping_nonfinite(points);
     Ok(LoadedCloud {

@@ -5,12 +5,14 @@
 //! [`MAX_CLOUD_BYTES`](super::limits::MAX_CLOUD_BYTES) bytes, more is refused
 //! ([`IoError::TooLarge`]). Errors name the stream [`STDIN_NAME`] or [`STDOUT_NAME`].
 
+use std::borrow::Cow;
 use std::io::{Read, Write};
 use std::path::Path;
 
 use super::error::IoError;
 use super::mesh_out::{check_mesh, mesh_body, MeshFormat};
-use super::{cloud_out, limits, parse_cloud, CloudFormat, LoadedCloud, CLOUD_EXTENSIONS};
+use super::model_file::bytes_sha256;
+use super::{cloud_out, limits, parse_cloud_cow, CloudFormat, LoadedCloud, CLOUD_EXTENSIONS};
 use crate::cloud::PointCloud;
 use crate::mesh::TriMesh;
 
@@ -53,11 +55,11 @@ pub fn read_stdin(
 
 /// A cloud from the bytes of standard input ([`read_stdin`]), as `format` or, without it, as
 /// [`CloudFormat::sniff`] tells ([`IoError::FormatNotShown`] when it cannot). Returns the
-/// cloud and the bytes (for their SHA-256).
+/// cloud and the SHA-256 of the bytes read ([`bytes_sha256`]).
 pub fn read_cloud_stdin(
     r: impl Read,
     format: Option<CloudFormat>,
-) -> Result<(LoadedCloud, Vec<u8>), IoError> {
+) -> Result<(LoadedCloud, String), IoError> {
     let bytes = read_stdin(r, limits::MAX_CLOUD_BYTES, STDIN_NAME, "point cloud")?;
     if bytes.is_empty() {
         return Err(IoError::Empty {
@@ -70,8 +72,9 @@ pub fn read_cloud_stdin(
             name: STDIN_NAME.to_string(),
             known: CLOUD_EXTENSIONS,
         })?;
-    let loaded = parse_cloud(&bytes, format, STDIN_NAME)?;
-    Ok((loaded, bytes))
+    let sha256 = bytes_sha256(&bytes);
+    let loaded = parse_cloud_cow(Cow::Owned(bytes), format, STDIN_NAME)?;
+    Ok((loaded, sha256))
 }
 
 fn unwritable(source: std::io::Error) -> IoError {

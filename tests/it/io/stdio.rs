@@ -45,9 +45,15 @@ fn sniffing_tells_ply_pcd_and_las_and_nothing_else() {
 
 #[test]
 fn stdin_is_read_as_sniffed_or_named_and_errors_name_it() {
-    let (l, bytes) = read_cloud_stdin(Cursor::new(PLY), None).unwrap();
+    let (l, sha) = read_cloud_stdin(Cursor::new(PLY), None).unwrap();
     assert_eq!(xyz(&l), vec![[0.0; 3], [1.0, 2.0, 3.0]]);
-    assert_eq!(bytes, PLY, "the bytes come back for their SHA-256");
+    // The digest `sha256sum` prints for the bytes read.
+    let want: String = <sha2::Sha256 as sha2::Digest>::digest(PLY)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    assert_eq!(sha, want);
+    assert_eq!(sha, blendfit::io::model_file::bytes_sha256(PLY));
     let (l, _) = read_cloud_stdin(Cursor::new(&b"1 2 3\n"[..]), Some(CloudFormat::Xyz)).unwrap();
     assert_eq!(xyz(&l), vec![[1.0, 2.0, 3.0]]);
 
