@@ -11,7 +11,7 @@ SECS=${SECONDS_PER_TARGET:-600}
 BIN=${FUZZ_TARGET_DIR:-target}/x86_64-unknown-linux-gnu/release
 LOG_DIR=${LOG_DIR:-logs}
 mkdir -p "$LOG_DIR"
-for t in ${TARGETS:-ply pcd xyz obj stl model_file trace}; do
+for t in ${TARGETS:-ply pcd xyz obj stl las model_file trace}; do
   mkdir -p "corpus/$t" "artifacts/$t"
   # libFuzzer adds and replaces files in the corpus dirs it is given, so the hand-made seeds
   # are copied in, never passed directly.

@@ -28,9 +28,9 @@ pub struct FitArgs {
     /// writes it to standard output as --mesh-format.
     #[arg(long)]
     mesh: Option<PathBuf>,
-    /// The format of `--mesh -` (a file's format is its extension's).
-    #[arg(long, value_enum, default_value_t = MeshFormatArg::Ply)]
-    mesh_format: MeshFormatArg,
+    /// The format of `--mesh -` [default: ply] (a file's format is its extension's).
+    #[arg(long, value_enum)]
+    mesh_format: Option<MeshFormatArg>,
     /// Write the model file that `blendfit mesh` reads; `-` writes it to standard output.
     #[arg(long)]
     save: Option<PathBuf>,
@@ -104,6 +104,12 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
     if let Some(m) = a.mesh.as_deref().filter(|m| !is_stdio(m)) {
         blendfit::io::MeshFormat::from_path(m).context("--mesh")?;
     }
+    super::format_only_for_stdout(
+        a.mesh_format.is_some(),
+        a.mesh.as_deref(),
+        "--mesh-format",
+        "--mesh",
+    )?;
     Ok(())
 }
 
@@ -185,7 +191,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     print_warnings(&result.report, &name, a.quiet);
     let outputs = Outputs {
         mesh: a.mesh.as_deref(),
-        mesh_format: a.mesh_format.format(),
+        mesh_format: a.mesh_format.unwrap_or(MeshFormatArg::Ply).format(),
         save: a.save.as_deref(),
         trace: a.trace.as_deref(),
         mesh_resolution: mesh_res,

@@ -154,6 +154,24 @@ pub fn read_model(path: &Path) -> Result<ModelFile> {
     Ok(ModelFile::parse(&String::from_utf8_lossy(&bytes), name)?)
 }
 
+/// Refuses a format flag (`flag`) given for an output (`output`) that is not `-`: a file's
+/// format is its extension's, and a flag that would be ignored is an error.
+pub fn format_only_for_stdout(
+    given: bool,
+    output: Option<&Path>,
+    flag: &str,
+    out: &str,
+) -> Result<()> {
+    match output {
+        Some(p) if given && !blendfit::io::is_stdio(p) => bail!(
+            "{flag} names the format of `{out} -` only; {} gets the format of its extension",
+            p.display()
+        ),
+        None if given => bail!("{flag} names the format of `{out} -`, but {out} is not given"),
+        _ => Ok(()),
+    }
+}
+
 /// The name an input path goes by in messages: `<stdin>` for `-`.
 pub fn input_name(path: &Path) -> String {
     if blendfit::io::is_stdio(path) {

@@ -22,9 +22,9 @@ pub struct MeshArgs {
     /// Output mesh (.obj, .ply, .stl or .glb); `-` writes it to standard output as --format.
     #[arg(short, long)]
     output: PathBuf,
-    /// The format of `-o -` (a file's format is its extension's).
-    #[arg(long, value_enum, default_value_t = MeshFormatArg::Ply)]
-    format: MeshFormatArg,
+    /// The format of `-o -` [default: ply] (a file's format is its extension's).
+    #[arg(long, value_enum)]
+    format: Option<MeshFormatArg>,
     /// Node mesh NUxNV (default: the model file's).
     #[arg(long)]
     resolution: Option<String>,
@@ -42,10 +42,10 @@ pub struct SampleArgs {
     /// .csv (x,y,z lines) or .obj (v lines); `-` writes it to standard output as --format.
     #[arg(short, long)]
     output: PathBuf,
-    /// The format of `-o -` (a file's format is its extension's). PLY, the default, is what
+    /// The format of `-o -` [default: ply] (a file's format is its extension's). PLY is what
     /// `blendfit fit -` tells by its first bytes.
-    #[arg(long, value_enum, default_value_t = CloudOutArg::Ply)]
-    format: CloudOutArg,
+    #[arg(long, value_enum)]
+    format: Option<CloudOutArg>,
     /// Number of points, 1 to 100 million.
     #[arg(long, default_value_t = 2000,
           value_parser = clap::value_parser!(u64).range(1..=synth::MAX_SAMPLES as u64))]
@@ -110,6 +110,7 @@ fn shown(output: &Path) -> String {
 
 pub fn mesh(a: MeshArgs) -> Result<()> {
     check_output_arg(&a.model, &a.output, a.force)?;
+    super::format_only_for_stdout(a.format.is_some(), Some(&a.output), "--format", "-o")?;
     let mut f = super::read_model(&a.model)?;
     if let Some(r) = &a.resolution {
         let (nu, nv) = parse_res(r)?;
@@ -120,7 +121,8 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
         .with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
     let mesh = f.checked_mesh(&grid, &super::input_name(&a.model))?;
     if is_stdio(&a.output) {
-        write_mesh_stdout(&mut std::io::stdout().lock(), &mesh, a.format.format())?;
+        let format = a.format.unwrap_or(MeshFormatArg::Ply).format();
+        write_mesh_stdout(&mut std::io::stdout().lock(), &mesh, format)?;
     } else {
         write_mesh(&a.output, &mesh, a.force)?;
     }
@@ -136,6 +138,7 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
 
 pub fn sample(a: SampleArgs) -> Result<()> {
     check_output_arg(&a.model, &a.output, a.force)?;
+    super::format_only_for_stdout(a.format.is_some(), Some(&a.output), "--format", "-o")?;
     if !is_stdio(&a.output) {
         CloudFormat::for_writing(&a.output)?;
     }
@@ -163,7 +166,7 @@ pub fn sample(a: SampleArgs) -> Result<()> {
         );
     }
     if is_stdio(&a.output) {
-        let (format, csv) = match a.format {
+        let (format, csv) = match a.format.unwrap_or(CloudOutArg::Ply) {
             CloudOutArg::Ply => (CloudFormat::Ply, false),
             CloudOutArg::Pcd => (CloudFormat::Pcd, false),
             CloudOutArg::Xyz => (CloudFormat::Xyz, false),

@@ -204,3 +204,22 @@ fn sample_and_render_write_to_stdout() {
     assert!(o.stdout.starts_with(b"\x89PNG\r\n\x1a\n"));
     assert!(!std::path::Path::new("-").exists(), "no file named '-'");
 }
+
+#[test]
+fn a_stream_format_flag_for_a_file_is_refused() {
+    let g = gallery_in("stream_format_flag");
+    let model = g.join("sphere.json");
+    let model = model.to_str().unwrap();
+    let out = g.join("m.obj");
+    let o = run(&["mesh", model, "-o", out.to_str().unwrap(), "--format", "ply"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--format names the format of `-o -` only"), "{}", stderr(&o));
+    assert!(!out.exists());
+    let o = run(&["sample", model, "-o", out.to_str().unwrap(), "--format", "xyz"]);
+    assert!(!o.status.success(), "{}", stderr(&o));
+    // Checked before the input is read: the missing scan is not the error.
+    let o = run(&["fit", "missing.ply", "--mesh-format", "obj"]);
+    assert!(stderr(&o).contains("--mesh is not given"), "{}", stderr(&o));
+    let o = run(&["fit", "missing.ply", "--mesh", out.to_str().unwrap(), "--mesh-format", "obj"]);
+    assert!(stderr(&o).contains("--mesh-format names the format"), "{}", stderr(&o));
+}
