@@ -14,6 +14,7 @@ use blendfit::io::model_file::ModelFile;
 use blendfit::model::Model;
 use blendfit::render::{MAX_SIDE_PX, MIN_SIDE_PX};
 use clap::{CommandFactory, Parser, Subcommand};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Blended deformable models (DeCarlo & Metaxas 1996): fit superellipsoid/supertoroid blends to
@@ -136,21 +137,33 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3]> {
     Ok([v[0], v[1], v[2]])
 }
 
+/// Standard input, refused when it is a terminal (reading would wait for typing); `what` and
+/// `example` go into that message.
+pub fn piped_stdin(what: &str, example: &str) -> Result<std::io::StdinLock<'static>> {
+    let stdin = std::io::stdin();
+    if stdin.is_terminal() {
+        bail!(
+            "{}: is a terminal; pipe {what} in (e.g. `{example}`)",
+            blendfit::io::STDIN_NAME
+        );
+    }
+    Ok(stdin.lock())
+}
+
 /// Reads a model file, or with `-` standard input (at most
 /// [`MAX_MODEL_FILE_BYTES`](blendfit::io::limits::MAX_MODEL_FILE_BYTES), refused when it is a
 /// terminal).
 pub fn read_model(path: &Path) -> Result<ModelFile> {
-    use std::io::IsTerminal;
     if !blendfit::io::is_stdio(path) {
         return Ok(ModelFile::read(path)?);
     }
     let name = blendfit::io::STDIN_NAME;
-    let stdin = std::io::stdin();
-    if stdin.is_terminal() {
-        bail!("{name}: is a terminal; pipe a model file in (e.g. `blendfit fit scan.ply --save - | blendfit mesh - -o fit.obj`)");
-    }
+    let stdin = piped_stdin(
+        "a model file",
+        "blendfit fit scan.ply --save - | blendfit mesh - -o fit.obj",
+    )?;
     let limit = blendfit::io::limits::MAX_MODEL_FILE_BYTES;
-    let bytes = blendfit::io::read_stdin(stdin.lock(), limit, name, "model file")?;
+    let bytes = blendfit::io::read_stdin(stdin, limit, name, "model file")?;
     Ok(ModelFile::parse(&String::from_utf8_lossy(&bytes), name)?)
 }
 

@@ -4,7 +4,9 @@ use super::{check_paths, parse_size, parse_vec3};
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitResult;
-use blendfit::io::{is_stdio, read_cloud, read_trace, write_bytes, write_text, STDOUT_NAME};
+use blendfit::io::{
+    is_stdio, read_cloud, read_cloud_stdin, read_trace, write_bytes, write_text, STDOUT_NAME,
+};
 use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
 use blendfit::model::Model;
 use blendfit::render::plot::PlotOptions;
@@ -23,7 +25,8 @@ use std::path::{Path, PathBuf};
 pub struct RenderArgs {
     /// Model file (JSON).
     model: PathBuf,
-    /// Data points to draw, coloured by their distance to the surface.
+    /// Data points to draw, coloured by their distance to the surface; `-` reads them from
+    /// standard input (PLY, PCD or LAS/LAZ, told by their first bytes).
     #[arg(long)]
     points: Option<PathBuf>,
     /// Output PNG; `-` writes it to standard output.
@@ -107,11 +110,23 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     if !to_stdout {
         check_paths(&inputs, &[("-o", &a.output)], a.force)?;
     }
+    let from_stdin = inputs.iter().filter(|(_, p)| is_stdio(p)).count();
+    if from_stdin > 1 || a.trace.as_deref().is_some_and(is_stdio) {
+        bail!("only the model or --points can be read from standard input (`-`), once");
+    }
     let f = super::read_model(&a.model)?;
     f.checked_mesh(&f.grid()?, &super::input_name(&a.model))?;
     let (w, h) = parse_size(&a.size)?;
     let mut opts = RenderOptions::DEFAULT.with_size(w, h)?;
     let points = match &a.points {
+        Some(p) if is_stdio(p) => {
+            let stdin = super::piped_stdin(
+                "a point cloud",
+                "blendfit render fit.json --points - -o fit.png < scan.ply",
+            )?;
+            let (loaded, _) = read_cloud_stdin(stdin, None)?;
+            loaded.cloud.points().to_vec()
+        }
         Some(p) => read_cloud(p)?.cloud.points().to_vec(),
         None => Vec::new(),
     };

@@ -14,8 +14,16 @@ use nalgebra::Vector3;
 
 use super::error::{IoError, Location};
 
-/// Points decoded per call to the `las` reader.
+/// Points decoded per call to the `las` reader, at most.
 const BLOCK: u64 = 1 << 16;
+
+/// Bytes of point records decoded per call, at most: a record may be up to 64 KiB long (extra
+/// bytes), and a block of [`BLOCK`] such records would be 4 GiB.
+const BLOCK_BYTES: u64 = 16 << 20;
+
+/// The fewest bytes a LAZ chunk takes in the file: its first point is stored whole, and the
+/// smallest point record (format 0) is 20 bytes.
+const MIN_CHUNK_BYTES: u64 = 20;
 
 /// Whether `bytes` open like a LAS or LAZ file (the file signature `LASF`).
 pub(crate) fn is_las(bytes: &[u8]) -> bool {
@@ -35,6 +43,12 @@ pub(crate) fn parse(
             why: "not a LAS/LAZ file (it must start with 'LASF')".to_string(),
         });
     }
+    check_chunk_table(&bytes, name)?;
+    let len = bytes.len() as u64;
+    // Offset to point data (bytes 96..100), as the file states it.
+    let data_start = bytes.get(96..100).map_or(0, |b| {
+        u64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    });
     let mut reader = las::Reader::new(Cursor::new(bytes)).map_err(|e| IoError::BadHeader {
         name: name.to_string(),
         at: Location::Byte(0),
@@ -45,8 +59,16 @@ pub(crate) fn parse(
     let units = las_units(header);
     let mut points = Vec::new();
     let mut block = las::PointDataBuilder::new().for_header(header).build();
+    let record = (block.record_len() as u64).max(1);
+    let compressed = header.point_format().is_compressed;
+    // Uncompressed records are fixed-size: a count the file cannot hold is refused at once.
+    if !compressed && claimed.saturating_mul(record) > len.saturating_sub(data_start) {
+        let holds = len.saturating_sub(data_start) / record;
+        return Err(truncated(name, claimed, holds as usize, "end of file"));
+    }
+    let per_call = (BLOCK_BYTES / record).clamp(1, BLOCK);
     while (points.len() as u64) < claimed {
-        let want = BLOCK.min(claimed - points.len() as u64);
+        let want = per_call.min(claimed - points.len() as u64);
         let got = reader
             .fill_points(want, &mut block)
             .map_err(|e| truncated(name, claimed, points.len(), &e.to_string()))?;
@@ -62,6 +84,57 @@ pub(crate) fn parse(
         );
     }
     Ok((points, units))
+}
+
+/// Refuses a LAZ chunk table that claims more chunks than the point data could hold
+/// ([`MIN_CHUNK_BYTES`] each), before the `laz` crate allocates a table entry for each. The
+/// table is found as `laz` finds it: its offset is the first 8 bytes of the point data, or, when
+/// that offset is not past the data's start, the file's last 8 bytes. Anything else that is
+/// wrong is left to the `las` and `laz` readers, which report it.
+fn check_chunk_table(bytes: &[u8], name: &str) -> Result<(), IoError> {
+    let at = |o: u64, n: usize| {
+        let o = usize::try_from(o).ok()?;
+        bytes.get(o..o.checked_add(n)?)
+    };
+    let u32_at = |o: u64| at(o, 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+    let i64_at = |o: u64| at(o, 8).map(|b| i64::from_le_bytes(b.try_into().unwrap_or([0; 8])));
+    // Point data format (byte 104): bit 7 or 6 marks LAZ.
+    if bytes.get(104).is_none_or(|f| f & 0xC0 == 0) {
+        return Ok(());
+    }
+    let Some(start) = u32_at(96).map(u64::from) else {
+        return Ok(());
+    };
+    let Some(mut table) = i64_at(start) else {
+        return Ok(());
+    };
+    if table <= start as i64 {
+        match i64_at((bytes.len() as u64).saturating_sub(8)) {
+            Some(t) if t > start as i64 => table = t,
+            _ => return Ok(()),
+        }
+    }
+    let table = table as u64;
+    let Some(chunks) = u32_at(table.saturating_add(4)) else {
+        return Err(IoError::Truncated {
+            name: name.to_string(),
+            at: Location::Byte(table),
+            expected: "the LAZ chunk table".to_string(),
+            found: format!("the end of the file at byte {}", bytes.len()),
+        });
+    };
+    let data = table.saturating_sub(start + 8);
+    if u64::from(chunks) > data / MIN_CHUNK_BYTES {
+        return Err(IoError::BadHeader {
+            name: name.to_string(),
+            at: Location::Byte(table + 4),
+            why: format!(
+                "the LAZ chunk table claims {chunks} chunks, more than the {data} bytes of \
+                 compressed points could hold"
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn truncated(name: &str, claimed: u64, read: usize, why: &str) -> IoError {

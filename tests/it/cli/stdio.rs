@@ -203,6 +203,21 @@ fn sample_and_render_write_to_stdout() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(o.stdout.starts_with(b"\x89PNG\r\n\x1a\n"));
     assert!(!std::path::Path::new("-").exists(), "no file named '-'");
+
+    // The points to draw from stdin, the picture to stdout.
+    let ply = run(&["sample", model, "-o", "-", "--points", "50"]).stdout;
+    let args = [
+        "render", model, "--points", "-", "-o", "-", "--size", "64x48",
+    ];
+    let o = run_with_stdin(&args, &ply);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.starts_with(b"\x89PNG\r\n\x1a\n"));
+    let o = run_with_stdin(&["render", "-", "--points", "-", "-o", "-"], &ply);
+    assert!(
+        stderr(&o).contains("standard input (`-`), once"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -211,15 +226,44 @@ fn a_stream_format_flag_for_a_file_is_refused() {
     let model = g.join("sphere.json");
     let model = model.to_str().unwrap();
     let out = g.join("m.obj");
-    let o = run(&["mesh", model, "-o", out.to_str().unwrap(), "--format", "ply"]);
+    let o = run(&[
+        "mesh",
+        model,
+        "-o",
+        out.to_str().unwrap(),
+        "--format",
+        "ply",
+    ]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("--format names the format of `-o -` only"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--format names the format of `-o -` only"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!out.exists());
-    let o = run(&["sample", model, "-o", out.to_str().unwrap(), "--format", "xyz"]);
+    let o = run(&[
+        "sample",
+        model,
+        "-o",
+        out.to_str().unwrap(),
+        "--format",
+        "xyz",
+    ]);
     assert!(!o.status.success(), "{}", stderr(&o));
     // Checked before the input is read: the missing scan is not the error.
     let o = run(&["fit", "missing.ply", "--mesh-format", "obj"]);
     assert!(stderr(&o).contains("--mesh is not given"), "{}", stderr(&o));
-    let o = run(&["fit", "missing.ply", "--mesh", out.to_str().unwrap(), "--mesh-format", "obj"]);
-    assert!(stderr(&o).contains("--mesh-format names the format"), "{}", stderr(&o));
+    let o = run(&[
+        "fit",
+        "missing.ply",
+        "--mesh",
+        out.to_str().unwrap(),
+        "--mesh-format",
+        "obj",
+    ]);
+    assert!(
+        stderr(&o).contains("--mesh-format names the format"),
+        "{}",
+        stderr(&o)
+    );
 }

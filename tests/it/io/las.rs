@@ -136,3 +136,28 @@ fn a_header_claiming_more_points_than_the_file_holds_is_truncated() {
         "{e:?}"
     );
 }
+
+#[test]
+fn fuzz_finds_end_in_errors_without_huge_allocations() {
+    // LAZ chunk tables claiming billions of chunks (the `laz` crate allocated 27–69 GB for
+    // them and aborted), and headers claiming more records of up to 30 kB than the file holds
+    // (decoded in 4 GB blocks, seconds each): each is now an error read from the header.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/it/io/fuzz_finds");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if !p.file_name().unwrap().to_string_lossy().starts_with("las-") {
+            continue;
+        }
+        n += 1;
+        let start = std::time::Instant::now();
+        let e = read_cloud(&p).unwrap_err();
+        assert!(
+            matches!(e, IoError::BadHeader { .. } | IoError::Truncated { .. }),
+            "{}: {e:?}",
+            p.display()
+        );
+        assert!(start.elapsed().as_secs_f64() < 0.5, "{}: {e}", p.display());
+    }
+    assert_eq!(n, 9, "the LAS fuzz finds are all here");
+}
