@@ -11,9 +11,11 @@ mod shapes;
 
 use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
+use blendfit::io::model_file::ModelFile;
 use blendfit::model::Model;
 use blendfit::render::{MAX_SIDE_PX, MIN_SIDE_PX};
 use clap::{CommandFactory, Parser, Subcommand};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Blended deformable models (DeCarlo & Metaxas 1996): fit superellipsoid/supertoroid blends to
@@ -27,7 +29,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL).
+    /// Fit a blended model to a point cloud (PLY, PCD, XYZ/CSV/TXT, OBJ, STL, LAS/LAZ; `-` for
+    /// standard input).
     Fit(fit::FitArgs),
     /// Fit many scans (files, folders, globs): a model file and mesh per scan, a summary
     /// (summary.jsonl, summary.csv), resume on a second run.
@@ -133,6 +136,63 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3]> {
         bail!("'{s}': expected three finite numbers X,Y,Z");
     }
     Ok([v[0], v[1], v[2]])
+}
+
+/// Standard input, refused when it is a terminal (reading would wait for typing); `what` and
+/// `example` go into that message.
+pub fn piped_stdin(what: &str, example: &str) -> Result<std::io::StdinLock<'static>> {
+    let stdin = std::io::stdin();
+    if stdin.is_terminal() {
+        bail!(
+            "{}: is a terminal; pipe {what} in (e.g. `{example}`)",
+            blendfit::io::STDIN_NAME
+        );
+    }
+    Ok(stdin.lock())
+}
+
+/// Reads a model file, or with `-` standard input (at most
+/// [`MAX_MODEL_FILE_BYTES`](blendfit::io::limits::MAX_MODEL_FILE_BYTES), refused when it is a
+/// terminal).
+pub fn read_model(path: &Path) -> Result<ModelFile> {
+    if !blendfit::io::is_stdio(path) {
+        return Ok(ModelFile::read(path)?);
+    }
+    let name = blendfit::io::STDIN_NAME;
+    let stdin = piped_stdin(
+        "a model file",
+        "blendfit fit scan.ply --save - | blendfit mesh - -o fit.obj",
+    )?;
+    let limit = blendfit::io::limits::MAX_MODEL_FILE_BYTES;
+    let bytes = blendfit::io::read_stdin(stdin, limit, name, "model file")?;
+    Ok(ModelFile::parse(&String::from_utf8_lossy(&bytes), name)?)
+}
+
+/// Refuses a format flag (`flag`) given for an output (`output`) that is not `-`: a file's
+/// format is its extension's, and a flag that would be ignored is an error.
+pub fn format_only_for_stdout(
+    given: bool,
+    output: Option<&Path>,
+    flag: &str,
+    out: &str,
+) -> Result<()> {
+    match output {
+        Some(p) if given && !blendfit::io::is_stdio(p) => bail!(
+            "{flag} names the format of `{out} -` only; {} gets the format of its extension",
+            p.display()
+        ),
+        None if given => bail!("{flag} names the format of `{out} -`, but {out} is not given"),
+        _ => Ok(()),
+    }
+}
+
+/// The name an input path goes by in messages: `<stdin>` for `-`.
+pub fn input_name(path: &Path) -> String {
+    if blendfit::io::is_stdio(path) {
+        blendfit::io::STDIN_NAME.to_string()
+    } else {
+        path.display().to_string()
+    }
 }
 
 /// Creates a directory (and parents); fine if it exists.

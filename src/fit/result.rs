@@ -206,6 +206,7 @@ pub(crate) fn build(
         unsupported_area_pct: f.support.unsupported_area_pct,
         folded_area_pct: f.support.folded_area_pct,
         max_excursion: f.support.max_excursion,
+        units: None,
     };
     if let Some(step) = set_aside.cut {
         report.stop_reason = StopReason::TimeLimit;

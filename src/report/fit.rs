@@ -24,6 +24,11 @@ const MESH: usize = crate::mesh::PICTURE_RESOLUTION;
 /// Quantile of the distances at which the colour scale saturates.
 const COLOR_QUANTILE: f64 = 0.95;
 
+/// The name of the report's length unit: the input's (`units`) when known, else "input units".
+fn length_unit(result: &FitResult) -> &str {
+    result.report.units.as_deref().unwrap_or("input units")
+}
+
 /// The unit text shown for a layout unit (`length` is the input's own length unit).
 fn unit_text(unit: &str) -> String {
     match unit {
@@ -391,10 +396,17 @@ pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> R
         tables: tables(result),
         figures,
         notes: vec![
-            "Lengths are in the input's own unit (the point cloud's coordinates); angles in \
-             radians; shape exponents, blend values and rotation quaternion components are \
-             dimensionless."
-                .into(),
+            match &result.report.units {
+                Some(u) => format!(
+                    "Lengths are in {u} (the unit the input's header or --units names), written \
+                     \"input units\" in the figures; angles in radians; shape exponents, blend \
+                     values and rotation quaternion components are dimensionless."
+                ),
+                None => "Lengths are in the input's own unit (the point cloud's coordinates); \
+                         angles in radians; shape exponents, blend values and rotation \
+                         quaternion components are dimensionless."
+                    .into(),
+            },
             "MSE is 100 · mean(r²) / S², S² the mean squared distance of the data from their \
              centroid."
                 .into(),
@@ -439,7 +451,7 @@ pub const STAGE_RMS_NOTE: &str = "A stage's RMS is over the data that stage used
 
 /// The summary's rows of the model in words ([`crate::fit::summary::describe`]).
 fn model_rows(result: &FitResult) -> Vec<(String, String)> {
-    let lines = crate::fit::summary::describe(&result.report.summary, "input units");
+    let lines = crate::fit::summary::describe(&result.report.summary, length_unit(result));
     let n = result.report.summary.parts.len();
     lines
         .into_iter()
@@ -481,8 +493,10 @@ fn summary(result: &FitResult) -> Vec<(String, String)> {
             (
                 "RMS".into(),
                 format!(
-                    "{:.6} input units ({:.3} % of the bounding-box diagonal)",
-                    rep.rms, rep.rms_pct
+                    "{:.6} {} ({:.3} % of the bounding-box diagonal)",
+                    rep.rms,
+                    length_unit(result),
+                    rep.rms_pct
                 ),
             ),
             ("MSE".into(), format!("{:.4} %", rep.mse_pct)),
@@ -490,8 +504,11 @@ fn summary(result: &FitResult) -> Vec<(String, String)> {
                 "surface".into(),
                 format!(
                     "{:.1} % unsupported (no datum near it), {:.1} % folded, largest excursion \
-                     {:.6} input units from the data",
-                    rep.unsupported_area_pct, rep.folded_area_pct, rep.max_excursion
+                     {:.6} {} from the data",
+                    rep.unsupported_area_pct,
+                    rep.folded_area_pct,
+                    rep.max_excursion,
+                    length_unit(result)
                 ),
             ),
             (
