@@ -4,6 +4,10 @@ use crate::blend::BlendKind;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+/// The report's model name of `se` fitted with bending alone (`--model se+bend`, `--model se
+/// --deform bend`, and `auto`'s bent candidate).
+pub const BENT_SE: &str = "se+bend";
+
 /// Which model family to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -330,8 +330,12 @@ impl Fitter<'_> {
             .enumerate()
             .map(|(i, t)| trace_record(&self.model, i, t, s, norm))
             .collect();
+        let name = match kind {
+            ModelKind::Se if self.opts.bend && !self.opts.taper => super::options::BENT_SE,
+            k => k.name(),
+        };
         let figures = Figures {
-            model: kind.name(),
+            model: name,
             genus: self.model.genus.into(),
             points: cloud.len(),
             outliers,
@@ -355,7 +359,7 @@ impl Fitter<'_> {
                     points: r.points,
                     rms: r.rms * s,
                     end: Some(r.end),
-                    candidate: kind.name().into(),
+                    candidate: name.into(),
                 })
                 .collect(),
             genus_events: self.events.clone(),

@@ -37,8 +37,7 @@ use super::{param, view};
 use crate::cloud::PointCloud;
 use std::time::Instant;
 
-/// The report's model name of `auto`'s bent candidate: `se` fitted with `--deform bend`.
-pub const BENT_SE: &str = "se+bend";
+pub use super::options::BENT_SE;
 
 /// How many deformation parameters `opts` switch on (taper 2, bend 3).
 fn deformation_parameters(opts: &FitOptions) -> usize {

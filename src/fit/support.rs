@@ -7,12 +7,12 @@
 //! * **unsupported area** ([`Support::unsupported_area_pct`]): the share of the *counted* area
 //!   whose nearest datum is farther than a reach ([`reach`]). On a scan seen all round all of
 //!   the surface counts; on a one-view scan only the faces the sensor would have seen: those that
-//!   face it ([`view::FRONT_COS`]) and that the model does not hide from it.
+//!   face it (`view::FRONT_COS`, 60°) and that the model does not hide from it.
 //! * **folded area** ([`Support::folded_area_pct`]): the share of all the area whose outer side
 //!   is not outside. A face is folded when a point just off it along its outward normal has a
 //!   winding number other than 0 with respect to the whole mesh: the surface there lies inside
 //!   the model's own solid or is inside out. The winding number is the signed count of the
-//!   crossings of a ray from that point ([`winding`]), exact for a closed mesh.
+//!   crossings of a ray from that point (`winding`), exact for a closed mesh.
 //! * **largest excursion** ([`Support::max_excursion`]): the largest distance from a counted
 //!   face's centroid or corner to its nearest datum, in the mesh's units.
 //!
@@ -32,14 +32,14 @@ use nalgebra::Point3;
 use rayon::prelude::*;
 
 /// How many noise floors a datum may lie off the model and still support it: noise alone puts a
-/// datum farther with odds below 1e-6 (as [`super::restart::UNEXPLAINED_AT`]).
+/// datum farther with odds below 1e-6 (as `restart::UNEXPLAINED_AT`).
 pub const FLOORS: f64 = super::restart::UNEXPLAINED_AT;
 
 /// How many data spacings (median nearest-neighbour distance) a point of a correct surface may
 /// lie from every datum. A random (Poisson) sampling leaves a point farther than k median
 /// spacings from every datum with probability `2^(−k²)` (`exp(−ρπr²)` with `ρπr_med² = ln 2`):
 /// 1/16 of the area at k = 2, 1/512 at 3; an even sampling (farthest-point, a sensor's grid)
-/// none beyond about one. The same as the free-space rule's [`view::SPACING_K`].
+/// none beyond about one. The same as the free-space rule's `view::SPACING_K`.
 pub const SPACINGS: f64 = view::SPACING_K;
 
 /// The three figures of the module doc. Percentages are of area; the excursion is a length.

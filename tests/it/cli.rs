@@ -599,7 +599,7 @@ fn completions_man_page_and_short_quiet() {
 }
 
 /// `--model` is a value enum: help lists the families, `se+bend` (the name `auto` reports for
-/// a bent superellipsoid) is accepted and fits exactly as `se --deform bend`.
+/// a bent superellipsoid) is accepted, fits exactly as `se --deform bend` and is reported so.
 #[test]
 fn model_values_are_listed_and_se_bend_is_se_with_bending() {
     let help = run(&["fit", "--help"]);
@@ -626,6 +626,9 @@ fn model_values_are_listed_and_se_bend_is_se_with_bending() {
     );
     assert_eq!(a, b);
     assert!(a.contains("bend"), "the saved model is bent");
+    // The report names the model as asked (before: `se`, while `auto` named it `se+bend`).
+    let saved: serde_json::Value = serde_json::from_str(&a).unwrap();
+    assert_eq!(saved["fit"]["model"], "se+bend");
 }
 
 /// `--save` records what the model was fitted to (the path as given and the SHA-256 that
