@@ -1,33 +1,29 @@
 //! The reduced blending function of the paper's conclusion: one smooth transition from 0 to 1
 //! with a location, a width and a "character" (issue 22).
 //!
-//! `α(u) = T(y)`, `y = c(ν) + k(ν) z`, `z = s (u − u0) / w`, `ν = e^ρ`, with the generalized
-//! logistic (Richards) step
+//! `α(u) = T(x)`, `x = clamp(s (u − u0)/w + ½, 0, 1)`, with the compactly supported step
 //!
-//! `T(y) = (1 + e^{−y})^{−ν} = exp(−ν · softplus(−y))`, `softplus(x) = ln(1 + e^x)`,
+//! `T(x) = x^p / (x^p + (1 − x)^p) = σ(p · r)`, `r = ln(x / (1 − x))`, `p = 1 + e^ρ`,
 //!
-//! its level `y_p(ν) = −ln(e^{a_p} − 1)`, `a_p = −ln p / ν` (T(y_p) = p), the centring
-//! `c = y_{1/2}` that puts the half-way point at the location (`α(u0) = 1/2` for every
-//! character), and the scale `k = (y_{0.9} − y_{0.1}) / (2 ln 9)` that makes the 10–90 % part of
-//! the transition `2 ln 9 · w ≈ 4.39 w` long in u for every character (k = 1 for the logistic):
-//! so w is the width and ρ only the asymmetry, which keeps the two apart in the fit (without k,
-//! a change of ρ also widened the transition, and fits crept along that valley to the
-//! iteration cap). `s = +1` rises from 0 (at u = −π/2) to 1 (at u = π/2), `s = −1` falls
-//! ([`Direction`]). The character ρ is the log of the Richards exponent: ρ = 0 is the symmetric
-//! logistic, ρ > 0 a transition that leaves 0 sharply (the tail below u0 decays like e^{νy}) and
-//! approaches 1 slowly (like 1 − ν e^{−y}), ρ < 0 the opposite. T maps ℝ onto (0, 1)
-//! monotonically, so α ∈ [0, 1] always; the limits are exact: w → 0 is the step at u0, w → ∞
-//! the constant 1/2.
+//! `σ(t) = 1/(1 + e^{−t})`. So α is exactly 0 on one side of the support `[u0 − w/2, u0 + w/2]`
+//! and exactly 1 on the other (`s = +1` rises from 0 at u = −π/2 to 1 at u = π/2, `s = −1` falls,
+//! [`Direction`]); a component of weight exactly 0 is skipped by the blend's evaluation. T is
+//! odd about x = ½ (`T(1 − x) = 1 − T(x)`, so α(u0) = ½ for every character), monotone, and C¹
+//! at the support's ends because p > 1 (`T ~ x^p` there). The character ρ is the log of p − 1:
+//! the slope at u0 is `p / w`, so ρ → −∞ is the linear ramp over the support (p → 1) and large ρ
+//! a step at u0 within it; the 10–90 % part is `w · tanh(ln 9 / (2p))` long. The limits are exact:
+//! w → 0 is the step at u0 (exactly, beyond w/2 from it), w → ∞ the constant ½.
 //!
 //! Fitted parameters `q_b = (u0, λ = ln w, ρ)` (3): ln w because the width's useful range spans
 //! decades (a crease at 0.01 rad to a ramp over π) and a step in λ is a relative change of w;
 //! [`Transition::project`] keeps `u0 ∈ [−π/2, π/2]`, `w ∈ [W_MIN, W_MAX]`, `ρ ∈ [−RHO_MAX,
-//! RHO_MAX]` (docs/decisions.md). Derivatives, with `T_y = ν T σ(−y)`, `σ(x) = 1/(1 + e^{−x})`
-//! and `dy_p/dρ = a_p / (1 − e^{−a_p})`:
+//! RHO_MAX]` (docs/decisions.md). Inside the support (0 < x < 1), with `T_x = p T (1 − T) /
+//! (x (1 − x))`:
 //!
-//! - `∂α/∂u = T_y k s / w`, `∂α/∂u0 = −T_y k s / w`, `∂α/∂λ = −T_y k z`,
-//! - `∂α/∂ρ = T_y (dc/dρ + z dk/dρ) − ν T softplus(−y)`.
+//! - `∂α/∂u = T_x s / w`, `∂α/∂u0 = −T_x s / w`, `∂α/∂λ = −T_x (x − ½)`,
+//! - `∂α/∂ρ = T (1 − T) r (p − 1)`;
 //!
+//! outside it (x ∈ {0, 1}) every derivative is exactly 0, and both sides agree at the ends.
 //! u is clamped to [−π/2, π/2] like the spline's.
 
 use serde::{Deserialize, Serialize};
@@ -35,9 +31,9 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Smallest width w (rad): a transition over 0.06° is a crease at any mesh resolution.
 pub const W_MIN: f64 = 1e-3;
-/// Largest width w (rad): over ±π/2, w = 100 makes α within 0.4 % of 1/2 (constant).
+/// Largest width w (rad): over ±π/2, w = 100 makes α within p·π/100 of ½ (near constant).
 pub const W_MAX: f64 = 100.0;
-/// Largest |ρ|: the Richards exponent ν = e^ρ in [0.22, 4.5] (3 let fits creep to the bound, docs/decisions.md).
+/// Largest |ρ|: p = 1 + e^ρ in [1.22, 5.48] (a C¹ ramp to a step over a third of w, docs/decisions.md).
 pub const RHO_MAX: f64 = 1.5;
 
 /// Which way the transition goes along u.
@@ -74,7 +70,7 @@ pub enum TransitionError {
     Character(f64),
 }
 
-/// The transition blending function α(u) = T(s (u − u0)/w + c(ν)) (module docs).
+/// The transition blending function α(u) = T(clamp(s (u − u0)/w + ½, 0, 1)) (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Transition {
@@ -82,9 +78,9 @@ pub struct Transition {
     pub direction: Direction,
     /// Location u0 (rad): α(u0) = 1/2.
     pub u0: f64,
-    /// Width w (rad).
+    /// Width w (rad) of the support, where 0 < α < 1.
     pub w: f64,
-    /// Character ρ = ln ν (0: the symmetric logistic).
+    /// Character ρ = ln(p − 1): the slope at u0 is p / w (0: p = 2).
     pub character: f64,
 }
 
@@ -97,11 +93,6 @@ pub struct TransitionEval {
     pub du: f64,
     /// ∂α/∂(u0, ln w, ρ).
     pub dparams: [f64; 3],
-}
-
-/// `ln(1 + e^x)` without overflow.
-fn softplus(x: f64) -> f64 {
-    x.max(0.0) + (-x.abs()).exp().ln_1p()
 }
 
 /// `1 / (1 + e^{−x})` without overflow.
@@ -119,23 +110,24 @@ impl Transition {
     pub const N_PARAMS: usize = 3;
 
     /// The fit's opening α for `--blend transition` (the spline's α ≡ 0 has no transition):
-    /// rising at u0 = 1.2, w = 0.15, symmetric, so α < 0.01 below u = 0.5 and s2 is the model
-    /// but for the top cap, where ∂α/∂(u0, ln w) let the blend stage move the transition down.
-    /// At u0 = π/2, w = 0.25 one full bullet scan of 4 kept u0 at the bound (docs/decisions.md).
+    /// rising at u0 = 1.2 over w = 1.4, symmetric, so α = 0 below u = 0.5 and s2 is the model
+    /// but for the top cap (α(π/2) ≈ 0.91), where ∂α/∂(u0, ln w) let the blend stage move the
+    /// transition down. The support reaches u = 0.5 where the logistic opening (u0 = 1.2, w = 0.15)
+    /// had α = 0.01, so the gradient sees the same data (docs/decisions.md).
     pub const OPENING: Self = Self {
         direction: Direction::Rising,
         u0: 1.2,
-        w: 0.15,
+        w: 1.4,
         character: 0.0,
     };
 
-    /// The nested start's α (s1 = s2, so α does not change the surface): rising at the
-    /// equator, w = 0.4, so α(±π/2) = σ(±3.9) ≈ 0.02 / 0.98, like the spline's linear ramp
-    /// giving the components different weights along u.
+    /// The nested start's α (s1 = s2, so α does not change the surface): rising over the whole
+    /// domain (u0 = 0, w = π, so α(±π/2) = 0 / 1), like the spline's linear ramp giving the
+    /// components different weights along u.
     pub const NESTED: Self = Self {
         direction: Direction::Rising,
         u0: 0.0,
-        w: 0.4,
+        w: std::f64::consts::PI,
         character: 0.0,
     };
 
@@ -196,65 +188,71 @@ impl Transition {
         self.character = fix(self.character, -RHO_MAX, RHO_MAX, 0.0);
     }
 
-    /// `(ν, c, k, dc/dρ, dk/dρ)` of the character (module docs).
-    fn shape(&self) -> (f64, f64, f64, f64, f64) {
-        let nu = self.character.exp();
-        // y_p and dy_p/dρ for the level p.
-        let level = |p: f64| {
-            let a = -p.ln() / nu;
-            (-a.exp_m1().ln(), a / -(-a).exp_m1())
-        };
-        let (c, dc) = level(0.5);
-        let ((y9, d9), (y1, d1)) = (level(0.9), level(0.1));
-        let span = 2.0 * 9f64.ln();
-        (nu, c, (y9 - y1) / span, dc, (d9 - d1) / span)
+    /// The exponent p = 1 + e^ρ.
+    fn p(&self) -> f64 {
+        1.0 + self.character.exp()
     }
 
-    /// `(z, y)` at u (clamped to [−π/2, π/2]) and the character's `(ν, c, k, dc/dρ, dk/dρ)`.
+    /// x = clamp(s (u − u0)/w + ½, 0, 1) at u (clamped to [−π/2, π/2]).
     #[inline]
-    fn y(&self, u: f64) -> (f64, f64, (f64, f64, f64, f64, f64)) {
+    fn x(&self, u: f64) -> f64 {
         let u = u.clamp(-FRAC_PI_2, FRAC_PI_2);
-        let sh = self.shape();
-        let z = self.direction.sign() * (u - self.u0) / self.w;
-        (z, sh.1 + sh.2 * z, sh)
+        (self.direction.sign() * (u - self.u0) / self.w + 0.5).clamp(0.0, 1.0)
+    }
+
+    /// `(T, T (1 − T), r)` at x ∈ (0, 1) for exponent p (module docs).
+    #[inline]
+    fn inner(x: f64, p: f64) -> (f64, f64, f64) {
+        let r = x.ln() - (-x).ln_1p();
+        let (t, t1) = (sigmoid(p * r), sigmoid(-p * r));
+        (t, t * t1, r)
     }
 
     /// α(u).
     pub fn value(&self, u: f64) -> f64 {
-        let (_, y, (nu, ..)) = self.y(u);
-        (-nu * softplus(-y)).exp()
+        let x = self.x(u);
+        if x <= 0.0 || x >= 1.0 {
+            return x;
+        }
+        Self::inner(x, self.p()).0
     }
 
     /// (α(u), ∂α/∂u).
     pub fn value_du(&self, u: f64) -> (f64, f64) {
-        let (_, y, (nu, _, k, ..)) = self.y(u);
-        let t = (-nu * softplus(-y)).exp();
-        (t, nu * t * sigmoid(-y) * k * self.direction.sign() / self.w)
+        let e = self.eval(u);
+        (e.value, e.du)
     }
 
     /// α(u) with all derivatives (module docs).
     pub fn eval(&self, u: f64) -> TransitionEval {
-        let (z, y, (nu, _, k, dc, dk)) = self.y(u);
-        let sp = softplus(-y);
-        let t = (-nu * sp).exp();
-        let ty = nu * t * sigmoid(-y);
+        let x = self.x(u);
+        if x <= 0.0 || x >= 1.0 {
+            return TransitionEval {
+                value: x,
+                du: 0.0,
+                dparams: [0.0; 3],
+            };
+        }
+        let p = self.p();
+        let (t, tt, r) = Self::inner(x, p);
+        let tx = p * tt / (x * (1.0 - x));
         let s = self.direction.sign();
         TransitionEval {
             value: t,
-            du: ty * k * s / self.w,
-            dparams: [
-                -ty * k * s / self.w,
-                -ty * k * z,
-                ty * (dc + z * dk) - nu * t * sp,
-            ],
+            du: tx * s / self.w,
+            dparams: [-tx * s / self.w, -tx * (x - 0.5), tt * r * (p - 1.0)],
         }
     }
 
-    /// The u where α = p (p ∈ (0, 1)), unclamped: `u = u0 + s w (y_p − c) / k`.
-    pub fn level(&self, p: f64) -> f64 {
-        let (nu, c, k, ..) = self.shape();
-        let y = -((-p.ln() / nu).exp_m1()).ln();
-        self.u0 + self.direction.sign() * self.w * (y - c) / k
+    /// The u where α = q (q ∈ (0, 1)), unclamped: `u = u0 + s w (x_q − ½)`, `x_q = σ(logit(q) / p)`.
+    pub fn level(&self, q: f64) -> f64 {
+        let xq = sigmoid((q.ln() - (-q).ln_1p()) / self.p());
+        self.u0 + self.direction.sign() * self.w * (xq - 0.5)
+    }
+
+    /// The support `[u0 − w/2, u0 + w/2]` where 0 < α < 1 (may reach beyond the ends).
+    pub fn support(&self) -> (f64, f64) {
+        (self.u0 - 0.5 * self.w, self.u0 + 0.5 * self.w)
     }
 
     /// The 10–90 % interval of u (ordered low, high; may reach beyond the ends).

@@ -24,7 +24,7 @@ pub struct TransitionReport {
     pub u0: f64,
     /// Width w on the parameter (rad).
     pub w: f64,
-    /// Character ρ (0: the symmetric logistic).
+    /// Character ρ = ln(p − 1), the slope p / w at u0 (0: p = 2).
     pub character: f64,
     /// `rising` (s1 towards u = π/2) or `falling`.
     pub direction: Direction,

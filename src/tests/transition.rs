@@ -1,7 +1,8 @@
 //! The transition blending function (issue 22): finite differences of every analytic
-//! derivative at random parameters, near the parameter limits and at the poles u = ±π/2;
-//! closed-form properties (α(u0) = 1/2, the exact limits, the mirror between the directions,
-//! the level inverse); the blend's Jacobian with a transition; the model file.
+//! derivative at random parameters, near the parameter limits, at the poles u = ±π/2 and on both
+//! sides of the support's ends (the clamp's kinks); closed-form properties (α(u0) = 1/2, exact
+//! 0 and 1 outside the support, the exact limits, the mirror between the directions, the level
+//! inverse); the blend's Jacobian with a transition; the model file.
 
 use super::fd::{check_model_at, random_se, rng};
 use crate::blend::transition::{RHO_MAX, W_MAX, W_MIN};
@@ -28,8 +29,9 @@ fn random_transition(r: &mut ChaCha8Rng) -> Transition {
 }
 
 /// Central differences (step h) of α in u and in each parameter (u0, ln w, ρ) at u, against
-/// the analytic values, tolerance `tol·(1 + |analytic|)`, scaled by the largest slope 1/w where
-/// the width is tiny (the FD error of a steep logistic grows like h²/w³).
+/// the analytic values, tolerance `tol·(1 + |analytic|)`. Callers keep u at least 1000 steps (in
+/// x = s(u − u0)/w + ½) from the support's ends, where T ~ x^p has unbounded higher derivatives
+/// for p < 3, so the central difference's error stays below 1e-6 relative.
 fn check_at(t: &Transition, u: f64, h: f64, tol: f64) {
     let e = t.eval(u);
     assert_eq!(e.value, t.value(u));
@@ -72,16 +74,24 @@ fn transition_derivatives_match_fd_at_random_parameters() {
     let mut r = rng(220);
     for _ in 0..300 {
         let t = random_transition(&mut r);
-        for _ in 0..10 {
+        let (lo, hi) = t.support();
+        let mut n = 0;
+        while n < 10 {
             let u = r.random_range(-FRAC_PI_2..FRAC_PI_2);
             let h = 1e-6 * t.w.min(1.0);
+            // The ends are the next test's.
+            if (u - lo).abs().min((u - hi).abs()) < 1e-3 * t.w {
+                continue;
+            }
             check_at(&t, u, h, 1e-5);
+            n += 1;
         }
     }
 }
 
 /// Near the limits: the smallest and largest width, the extreme characters, the location at an
-/// end, and u at the poles ±π/2 (and just inside them).
+/// end, u at the poles ±π/2 (and just inside them), and u just inside and just outside each end
+/// of the support (δ = 1e-3 w and 0.1 w from it; outside, every derivative is exactly 0).
 #[test]
 fn transition_derivatives_match_fd_near_the_limits_and_poles() {
     let poles = [-FRAC_PI_2, -FRAC_PI_2 + 1e-4, FRAC_PI_2 - 1e-4, FRAC_PI_2];
@@ -91,11 +101,80 @@ fn transition_derivatives_match_fd_near_the_limits_and_poles() {
                 for u0 in [-FRAC_PI_2, -0.3, FRAC_PI_2] {
                     let t = Transition::new(dir, u0, w, rho).unwrap();
                     let h = 1e-6 * w.min(1.0);
-                    for &u in poles.iter().chain(&[u0, u0 + 0.5 * w, u0 - 2.0 * w]) {
+                    let mut us = poles.to_vec();
+                    us.extend([u0, u0 + 0.25 * w, u0 - 2.0 * w]);
+                    for edge in [u0 - 0.5 * w, u0 + 0.5 * w] {
+                        for d in [1e-3 * w, 0.1 * w] {
+                            us.extend([edge - d, edge + d]);
+                        }
+                    }
+                    for u in us {
                         let u = u.clamp(-FRAC_PI_2, FRAC_PI_2);
                         check_at(&t, u, h, 1e-5);
                     }
                 }
+            }
+        }
+    }
+}
+
+/// At the support's ends (the clamp's kinks) α is C¹: the analytic derivatives are exactly 0
+/// just outside, and from inside, at distance y (in x = s(u − u0)/w + ½) from the end, the quotient
+/// `min(α, 1 − α) / y` is below the bound `y^{p−1} / (1 − y)^p` that `T(y) ≤ (y / (1 − y))^p`
+/// gives, so α's one-sided slope goes to 0 like y^{p−1}. y is recomputed from the rounded u.
+#[test]
+fn the_transition_is_c1_at_the_ends_of_its_support() {
+    let mut r = rng(227);
+    for _ in 0..200 {
+        let t = random_transition(&mut r);
+        let (lo, hi) = t.support();
+        let p = 1.0 + t.character.exp();
+        for (edge, inward) in [(lo, 1.0), (hi, -1.0)] {
+            if edge.abs() >= FRAC_PI_2 {
+                continue;
+            }
+            // Just outside (1e-9 w beyond the rounded edge) every derivative is exactly 0.
+            let e = t.eval(edge - inward * 1e-9 * t.w);
+            assert_eq!((e.du, e.dparams), (0.0, [0.0; 3]), "{t:?} at {edge}");
+            let mut prev = f64::INFINITY;
+            for h in [1e-3, 1e-5, 1e-7] {
+                let u = edge + inward * h * t.w;
+                let x = t.direction.sign() * (u - t.u0) / t.w + 0.5;
+                let y = x.min(1.0 - x);
+                let a = t.value(u);
+                let q = a.min(1.0 - a) / y;
+                let bound = y.powf(p - 1.0) / (1.0 - y).powf(p);
+                // + 2.3e-16 / y: the rounding of 1 − α (and of α near 1) near x = 1.
+                let slack = f64::EPSILON / y;
+                assert!(
+                    q <= bound * (1.0 + 1e-9) + slack,
+                    "{t:?} h={h}: {q} > {bound}"
+                );
+                assert!(q <= prev, "{t:?}: the quotient does not shrink with h");
+                prev = q;
+            }
+        }
+    }
+}
+
+/// α is exactly 0 on one side of the support `[u0 − w/2, u0 + w/2]` and exactly 1 on the other
+/// (so the blend skips a component there), strictly between inside it.
+#[test]
+fn the_transition_is_exactly_0_or_1_outside_its_support() {
+    let mut r = rng(228);
+    for _ in 0..200 {
+        let t = random_transition(&mut r);
+        let (lo, hi) = t.support();
+        let rising = t.direction == Direction::Rising;
+        for k in 0..=200 {
+            let u = -FRAC_PI_2 + PI * k as f64 / 200.0;
+            let a = t.value(u);
+            if u <= lo {
+                assert_eq!(a, if rising { 0.0 } else { 1.0 }, "{t:?} u={u}");
+            } else if u >= hi {
+                assert_eq!(a, if rising { 1.0 } else { 0.0 }, "{t:?} u={u}");
+            } else {
+                assert!(a > 0.0 && a < 1.0, "{t:?} u={u}: {a}");
             }
         }
     }
@@ -124,28 +203,24 @@ fn the_transition_is_centred_and_monotone() {
     }
 }
 
-/// The limits: w → 0 is the step at u0 (0 and 1 within 1e-4 at 200 widths from u0 for every
-/// character: the heavier tail, at ρ = −RHO_MAX, decays like e^{ν k z} with ν k z below −10), w → ∞ the
-/// constant 1/2 (within the slope π/(4w) of the logistic over ±π/2).
+/// The limits: w → 0 is the step at u0 (exactly 0 and 1 beyond w/2 from u0, for every
+/// character), w → ∞ the constant 1/2 (within p·|u − u0|/w: T's largest slope is p, at x = ½).
 #[test]
 fn the_transition_limits_are_a_step_and_a_constant() {
     for rho in [-RHO_MAX, 0.0, RHO_MAX] {
         let step = Transition::new(Direction::Rising, 0.2, W_MIN, rho).unwrap();
-        for (u, want) in [(0.0, 0.0), (0.4, 1.0), (-FRAC_PI_2, 0.0), (FRAC_PI_2, 1.0)] {
-            assert!(
-                (step.value(u) - want).abs() < 1e-4,
-                "ρ={rho} u={u}: {}",
-                step.value(u)
-            );
+        for (u, want) in [(0.19, 0.0), (0.21, 1.0), (-FRAC_PI_2, 0.0), (FRAC_PI_2, 1.0)] {
+            assert_eq!(step.value(u), want, "ρ={rho} u={u}");
         }
         let fall = Transition {
             direction: Direction::Falling,
             ..step
         };
-        assert!(fall.value(0.0) > 1.0 - 1e-4 && fall.value(0.4) < 1e-4);
-        let flat = Transition::new(Direction::Rising, 0.2, W_MAX, 0.0).unwrap();
+        assert!(fall.value(0.19) == 1.0 && fall.value(0.21) == 0.0);
+        let flat = Transition::new(Direction::Rising, 0.2, W_MAX, rho).unwrap();
+        let p = 1.0 + rho.exp();
         for u in [-FRAC_PI_2, 0.0, FRAC_PI_2] {
-            let bound = 0.25 * (u - 0.2_f64).abs() / W_MAX + 1e-12;
+            let bound = p * (u - 0.2_f64).abs() / W_MAX + 1e-12;
             assert!(
                 (flat.value(u) - 0.5).abs() <= bound,
                 "{u}: {}",
@@ -193,11 +268,13 @@ fn level_inverts_the_transition() {
             }
         }
         let (lo, hi) = t.span_10_90();
-        // The scale k makes w the width whatever the character: 2 ln 9 · w from 10 % to 90 %.
+        // x_90 − x_10 = σ(ln 9 / p) − σ(−ln 9 / p) = tanh(ln 9 / (2p)), inside the support.
+        let p = 1.0 + t.character.exp();
         assert!(
-            (hi - lo - 2.0 * 9f64.ln() * t.w).abs() < 1e-9 * (1.0 + t.w),
+            (hi - lo - t.w * (9f64.ln() / (2.0 * p)).tanh()).abs() < 1e-9 * (1.0 + t.w),
             "{t:?}"
         );
+        assert!(hi - lo < t.w);
         assert!((t.level(0.5) - t.u0).abs() < 1e-12);
     }
 }
