@@ -209,7 +209,12 @@ fn the_transition_is_centred_and_monotone() {
 fn the_transition_limits_are_a_step_and_a_constant() {
     for rho in [-RHO_MAX, 0.0, RHO_MAX] {
         let step = Transition::new(Direction::Rising, 0.2, W_MIN, rho).unwrap();
-        for (u, want) in [(0.19, 0.0), (0.21, 1.0), (-FRAC_PI_2, 0.0), (FRAC_PI_2, 1.0)] {
+        for (u, want) in [
+            (0.19, 0.0),
+            (0.21, 1.0),
+            (-FRAC_PI_2, 0.0),
+            (FRAC_PI_2, 1.0),
+        ] {
             assert_eq!(step.value(u), want, "ρ={rho} u={u}");
         }
         let fall = Transition {
@@ -395,9 +400,9 @@ fn blend_option_is_validated() {
 
 /// A `--blend transition` fit of a noisy full bullet scan: the model's α is a transition, the
 /// report charges 3 blending parameters (5 + 5 + 3) and reads the transition, and the fit is
-/// not a failed one (those end at 5 σ and more): within 3 noise σ. It is not at the noise
-/// floor: the logistic's tails cannot follow the bullet's compact spline step (this scan 2.4 σ,
-/// docs/decisions.md).
+/// not a failed one (those end at 5 σ and more): within 3 noise σ. It is not required to reach
+/// the noise floor: the transition fits the bullet less closely than the spline
+/// (docs/decisions.md).
 #[test]
 fn a_transition_fit_reports_its_transition() {
     use crate::blend::BlendKind;
