@@ -31,7 +31,7 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Smallest width w (rad): a transition over 0.06° is a crease at any mesh resolution.
 pub const W_MIN: f64 = 1e-3;
-/// Largest width w (rad): over ±π/2, w = 100 makes α within p·π/100 of ½ (near constant).
+/// Largest width w (rad): over ±π/2, w = 100 keeps α within p·π/100 ≤ 0.17 of ½ (T's slope ≤ p).
 pub const W_MAX: f64 = 100.0;
 /// Largest |ρ|: p = 1 + e^ρ in [1.22, 5.48] (a C¹ ramp to a step over a third of w, docs/decisions.md).
 pub const RHO_MAX: f64 = 1.5;
