@@ -11,8 +11,8 @@ needs fsspec and the protocol's package, e.g. s3fs). Each scan is one task that 
 - ``OUT/NAME.json``: the model file with its fit record (equal to `blendfit fit --save`'s);
 - ``OUT/summary.jsonl`` (a line per scan as it finishes, rewritten in scan order at the end)
   and ``OUT/summary.csv``: one row per scan with the columns file, name, model, genus, rms,
-  rms_pct, points, seconds, error (rms in the scan's units, rms_pct in % of its bounding-box
-  diagonal, seconds of wall time of the task).
+  rms_pct, points, units, seconds, error (rms in the scan's units, which `units` names when its
+  header does, rms_pct in % of its bounding-box diagonal, seconds of wall time of the task).
 
 A failed scan is its row's error and does not stop the others. A rerun skips the scans whose
 row says they were fitted and whose model file is there; ``--force`` fits them again. Meshes
@@ -33,7 +33,7 @@ import sys
 import tempfile
 import time
 
-FIELDS = ["file", "name", "model", "genus", "rms", "rms_pct", "points", "seconds", "error"]
+FIELDS = ["file", "name", "model", "genus", "rms", "rms_pct", "points", "units", "seconds", "error"]
 SUMMARY_JSONL = "summary.jsonl"
 SUMMARY_CSV = "summary.csv"
 
@@ -104,7 +104,7 @@ def fit_one(file, name, options):
 
     start = time.perf_counter()
     row = dict(file=file, name=name, model="", genus=None, rms=None, rms_pct=None, points=None,
-               seconds=0.0, error=None)
+               units=None, seconds=0.0, error=None)
     model_json = None
     try:
         if "://" in file:
@@ -119,7 +119,7 @@ def fit_one(file, name, options):
             r = blendfit.fit_file(file, **options)
         rep = r.report
         row.update(model=rep["model"], genus=rep["genus"], rms=rep["rms"], rms_pct=rep["rms_pct"],
-                   points=rep["points"])
+                   points=rep["points"], units=rep.get("units"))
         model_json = r.model.to_json()
     except Exception as e:  # a failed scan is its row's error, as in `blendfit batch`
         row["error"] = str(e) or type(e).__name__
