@@ -28,6 +28,10 @@ fn demo_fits_with_the_default_model_and_reports_it_in_words() {
     // The bullet is a blend (sphere over cylinder): no single part explains it, so the kept
     // model is a blend and the summary has two parts.
     assert_eq!(rep["summary"]["parts"].as_array().map(Vec::len), Some(2));
+    // The showcase fit is clean (issue 19): no folded surface (before, with `se+se`, a fold
+    // ring showed red at the top), and no warning.
+    assert_eq!(rep["folded_area_pct"], 0.0, "{rep}");
+    assert_eq!(rep["warnings"], serde_json::json!([]), "{rep}");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("s1: ") && stdout.contains("s2: "),
