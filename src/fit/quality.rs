@@ -37,13 +37,16 @@ pub fn support_warnings(s: &super::support::Support) -> Vec<String> {
     let mut out = Vec::new();
     if s.unsupported_area_pct > MAX_UNSUPPORTED_PCT {
         out.push(format!(
-            "{:.1} % of the model's surface has no datum near it (more than {MAX_UNSUPPORTED_PCT}              %), up to {:.4e} input units from the data: surface the scan does not show (a              bulge, a brim, a spike, or a side the sensor should have seen)",
+            "{:.1} % of the model's surface has no datum near it (more than \
+             {MAX_UNSUPPORTED_PCT} %), up to {:.4e} input units from the data: surface the scan \
+             does not show (a bulge, a brim, a spike, or a side the sensor should have seen)",
             s.unsupported_area_pct, s.max_excursion
         ));
     }
     if s.folded_area_pct > MAX_FOLDED_PCT {
         out.push(format!(
-            "{:.1} % of the model's surface is folded (turns inside out or cuts through itself;              more than {MAX_FOLDED_PCT} %): the mesh shows it as back faces",
+            "{:.1} % of the model's surface is folded (turns inside out or cuts through \
+             itself; more than {MAX_FOLDED_PCT} %): renders show it as back faces",
             s.folded_area_pct
         ));
     }
@@ -147,5 +150,25 @@ mod tests {
         assert_eq!(discarded(&d, Some(1.0)), 11);
         assert_eq!(discarded(&d, Some(0.4)), 100);
         assert_eq!(discarded(&d, None), 0);
+    }
+
+    /// The spurious-surface warnings fire past their thresholds only, each once, in single-spaced
+    /// sentences that name the figure (before, a line break in the source left runs of spaces).
+    #[test]
+    fn support_warnings_fire_past_their_thresholds() {
+        use crate::fit::support::Support;
+        let s = |u, f| Support {
+            unsupported_area_pct: u,
+            folded_area_pct: f,
+            max_excursion: 0.25,
+        };
+        assert!(support_warnings(&s(MAX_UNSUPPORTED_PCT, MAX_FOLDED_PCT)).is_empty());
+        let w = support_warnings(&s(42.0, 3.5));
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(w[0].starts_with("42.0 % of the model's surface has no datum near it"));
+        assert!(w[0].contains("2.5000e-1 input units"), "{}", w[0]);
+        assert!(w[1].starts_with("3.5 % of the model's surface is folded"));
+        assert!(w.iter().all(|w| !w.contains("  ")), "{w:?}");
+        assert_eq!(support_warnings(&s(0.0, 3.5)).len(), 1);
     }
 }

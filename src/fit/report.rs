@@ -240,14 +240,19 @@ pub struct FitReport {
 }
 
 impl FitReport {
-    /// Records the input's length unit: `units`, and each length parameter's `unit` (`length`
-    /// becomes the unit's symbol; with `None`, it stays `length`).
+    /// Records the input's length unit: `units`, each length parameter's `unit` (`length`
+    /// becomes the unit's symbol; with `None`, it stays `length`), and the warnings' lengths
+    /// ("input units" becomes the unit).
     pub fn set_units(&mut self, units: Option<String>) {
         if let Some(u) = &units {
             for p in &mut self.parameters {
                 if p.unit == "length" {
                     p.unit.clone_from(u);
                 }
+            }
+            // The warnings give lengths in "input units" (`fit::quality`): name the unit.
+            for w in &mut self.warnings {
+                *w = w.replace("input units", u);
             }
         }
         self.units = units;

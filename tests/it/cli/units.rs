@@ -179,3 +179,39 @@ fn batch_finds_las_scans_and_records_units() {
     assert!(csv.lines().next().unwrap().contains("units"), "{csv}");
     assert_eq!(csv.matches(",cm,").count(), 3, "{csv}");
 }
+
+/// The warnings name the input's unit where they give a length (before: "input units" in a
+/// report whose lengths say `m`): a sphere among as many uniform outliers warns by its noise
+/// floor, in metres.
+#[test]
+fn warnings_give_lengths_in_the_input_unit() {
+    use rand::{Rng, SeedableRng};
+    let mut xyz = sphere_xyz("units_warn", 400);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..400 {
+        let p: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.5..1.5));
+        xyz.extend(format!("{} {} {}\n", p[0], p[1], p[2]).bytes());
+    }
+    let d = scratch("units_warn_files");
+    let ply = d.join("noisy.ply");
+    std::fs::write(&ply, ply_of(&xyz, Some("metres"))).unwrap();
+    let o = run(&["fit", ply.to_str().unwrap(), "--model", "se", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let warnings: Vec<&str> = r["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("noise floors") && w.contains(" m)")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.iter().all(|w| !w.contains("input units")),
+        "{warnings:?}"
+    );
+}
