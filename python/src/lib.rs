@@ -497,35 +497,58 @@ fn wrap(result: lib_fit::FitResult, record: Option<FitRecord>) -> PyFitResult {
     }
 }
 
+/// The unit name `units` as `--units` takes it (`metres` → `m`), or a `ValueError`.
+fn units_arg(units: Option<&str>) -> PyResult<Option<String>> {
+    units
+        .map(|u| {
+            blendfit::io::normalise_units(u).ok_or_else(|| {
+                value_error(format!(
+                    "units: '{u}' is not a unit name: expected 1 to {} letters, digits, spaces \
+                     or -_.µ, e.g. m, mm, metres",
+                    blendfit::io::MAX_UNIT_CHARS
+                ))
+            })
+        })
+        .transpose()
+}
+
 /// Fits a model to `points` (an n×3 array; rows with a NaN or infinite coordinate are
 /// dropped and counted in the report's `dropped`, as `blendfit fit` does with a file).
+/// `units` names the points' length unit (as `--units`: the report's `units` and its lengths).
 #[pyfunction]
-#[pyo3(signature = (points, model = "auto", **options))]
+#[pyo3(signature = (points, model = "auto", units = None, **options))]
 fn fit(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
     model: &str,
+    units: Option<&str>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFitResult> {
     let opts = self::options(model, options)?;
+    let units = units_arg(units)?;
     let rows = points_of(py, points)?;
     let (cloud, dropped) =
         PointCloud::from_points_dropping_nonfinite(rows.into_iter().map(Into::into).collect());
-    Ok(wrap(run_fit(py, &cloud, dropped, &opts)?, None))
+    let mut r = run_fit(py, &cloud, dropped, &opts)?;
+    r.report.set_units(units);
+    Ok(wrap(r, None))
 }
 
 /// Reads a scan (.ply, .pcd, .xyz, .csv, .txt, .obj, .stl, .las, .laz) and fits it as `blendfit fit FILE`
 /// with the same options does; the model's file records the fit (input, SHA-256, quality) as
 /// `blendfit fit --save` does.
+/// `units` overrides the unit the header states, as `--units` does.
 #[pyfunction]
-#[pyo3(signature = (path, model = "auto", **options))]
+#[pyo3(signature = (path, model = "auto", units = None, **options))]
 fn fit_file(
     py: Python<'_>,
     path: PathBuf,
     model: &str,
+    units: Option<&str>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFitResult> {
     let opts = self::options(model, options)?;
+    let units = units_arg(units)?;
     let loaded = py
         .detach(|| blendfit::io::read_cloud(&path))
         .map_err(|e| io_error(&e))?;
@@ -535,7 +558,7 @@ fn fit_file(
         .map_err(|e| value_error(format!("{}: {}", path.display(), message(&e))))?;
     r.report.dropped = loaded.dropped_nonfinite;
     // As `blendfit fit`: the unit the file's header states names the report's lengths.
-    r.report.set_units(loaded.units.clone());
+    r.report.set_units(units.or_else(|| loaded.units.clone()));
     let sha = blendfit::io::model_file::file_sha256(&path).map_err(|e| io_error(&e))?;
     let record = FitRecord {
         input: path.display().to_string(),

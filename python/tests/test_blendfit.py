@@ -179,6 +179,22 @@ def test_bad_options(kwargs, error, text):
     assert text in str(e.value)
 
 
+def test_units_name_the_lengths(tmp_path):
+    """`units` is `--units`: normalised, in the report's `units` and the length parameters'
+    `unit`; `fit_file`'s overrides the header's; a non-name is a ValueError."""
+    p = blendfit.sample("sphere", 300, noise=0.005, seed=1)
+    r = blendfit.fit(p, model="se", units="Millimetres")
+    assert r.report["units"] == "mm"
+    assert {q["unit"] for q in r.report["parameters"] if q["name"] in ("s1.a1", "s1.a2", "s1.a3")} == {"mm"}
+    assert blendfit.fit(p, model="se").report["units"] is None
+    path = tmp_path / "s.xyz"
+    write_xyz(path, p)
+    assert blendfit.fit_file(path, model="se", units="m").report["units"] == "m"
+    with pytest.raises(ValueError) as e:
+        blendfit.fit(p, model="se", units="m; rm")
+    assert "not a unit name" in str(e.value)
+
+
 def test_file_errors_name_the_file(tmp_path):
     with pytest.raises(FileNotFoundError) as e:
         blendfit.fit_file(tmp_path / "none.ply")
