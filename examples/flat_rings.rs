@@ -16,8 +16,10 @@
 //! at most 0.1 % of the fitted mesh's area lies across the hole (inside the cylinder of 0.9 ×
 //! the hole radius, within the ring's height).
 
+mod common;
+
 use blendfit::cloud::PointCloud;
-use blendfit::fit::{fit, FitOptions, ModelKind};
+use blendfit::fit::fit;
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Model;
 use blendfit::pose::Pose;
@@ -43,18 +45,10 @@ fn ring(eps1: f64, width: f64, hole: f64) -> Supertoroid {
     }
 }
 
-fn arg(args: &[String], name: &str) -> Option<String> {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1).cloned())
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let model = arg(&args, "--model").unwrap_or_else(|| "auto".into());
-    let kind = ModelKind::parse(&model).unwrap_or_else(|| panic!("unknown model {model}"));
-    let opts = FitOptions::DEFAULT.with_model(kind);
-    let dump = arg(&args, "--dump").map(std::path::PathBuf::from);
+    let opts = common::options(&args);
+    let dump = common::arg(&args, "--dump").map(std::path::PathBuf::from);
     println!(
         "{:<7} {:>5} {:>5} {:<5} {:<6} {:<6} {:>5} {:>8} {:>7}",
         "section", "width", "hole", "scan", "plane", "model", "genus", "across%", "s"

@@ -13,8 +13,10 @@
 //! report's own `unsupported_area_pct` and `folded_area_pct`. Then the pass counts:
 //! full scans far ≤ 0.5 and max ≤ 1.5 in every case, one view far ≤ 5 and max ≤ 5 in 90 %.
 
+mod common;
+
 use blendfit::cloud::PointCloud;
-use blendfit::fit::{fit, FitOptions, ModelKind};
+use blendfit::fit::fit;
 use blendfit::gallery::by_name;
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Model;
@@ -25,7 +27,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 const SHAPES: [&str; 6] = ["bullet", "light_bulb", "tapered", "torus", "box", "sphere"];
 
-/// The gallery shape in a pose drawn from `seed` (a turn of 1.3 rad about a seed-made axis).
+/// The gallery shape in a pose drawn from `seed`: a turn of (0.4 + 0.9 s) mod 3 rad, s = seed + ½,
+/// about an axis made from s.
 fn posed(mut m: Model, seed: u64) -> Model {
     let s = seed as f64 + 0.5;
     let axis = Vector3::new((s * 1.7).sin(), (s * 2.3).cos(), (s * 0.9).sin()).normalize();
@@ -76,19 +79,11 @@ fn score(truth: &[Vector3<f64>], fitted: &[Vector3<f64>]) -> Score {
     }
 }
 
-fn arg(args: &[String], name: &str) -> Option<String> {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1).cloned())
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let model = arg(&args, "--model").unwrap_or_else(|| "auto".into());
-    let kind = ModelKind::parse(&model).unwrap_or_else(|| panic!("unknown model {model}"));
-    let poses: u64 = arg(&args, "--poses").map_or(3, |s| s.parse().expect("--poses N"));
-    let seeds: u64 = arg(&args, "--seeds").map_or(2, |s| s.parse().expect("--seeds N"));
-    let opts = FitOptions::DEFAULT.with_model(kind);
+    let poses: u64 = common::arg(&args, "--poses").map_or(3, |s| s.parse().expect("--poses N"));
+    let seeds: u64 = common::arg(&args, "--seeds").map_or(2, |s| s.parse().expect("--seeds N"));
+    let opts = common::options(&args);
     println!(
         "{:<11} {:>4} {:>4} {:>5} {:>9} {:>7} {:>7} {:>8} {:>8} {:>7}",
         "shape", "pose", "seed", "scan", "chamfer%", "far%", "max%", "unsup%", "folded%", "s"
