@@ -283,22 +283,26 @@ impl Fitter<'_> {
             .map(|m| m.map_or(0.0, |m| m.dist) * s)
             .collect();
         let n = d.len() as f64;
-        let support;
-        let coverage = {
-            let fine = NodeGrid::new(COVERAGE_MESH, COVERAGE_MESH, self.model.genus)
-                .expect("a valid resolution")
-                .to_trimesh(&self.model);
-            let index = data.index();
-            let reach = support::reach(floor, data.spacing());
-            let sight = view::estimate(self.grid, &normals, &self.matches);
-            let mut measured = support::measure(&fine, &index, sight.as_ref(), reach);
-            measured.max_excursion *= s;
-            support = measured;
-            Coverage {
-                data_to_surface: d.iter().sum::<f64>() / n.max(1.0),
-                surface_to_data: view::surface_to_data(&fine, &index) * s,
-                view_strength: view::view_strength(self.grid, &normals, &self.matches),
-            }
+        // The coverage and the spurious-surface figures, both on one mesh of the model.
+        let fine = NodeGrid::new(COVERAGE_MESH, COVERAGE_MESH, self.model.genus)
+            .expect("a valid resolution")
+            .to_trimesh(&self.model);
+        let index = data.index();
+        let coverage = Coverage {
+            data_to_surface: d.iter().sum::<f64>() / n.max(1.0),
+            surface_to_data: view::surface_to_data(&fine, &index) * s,
+            view_strength: view::view_strength(self.grid, &normals, &self.matches),
+        };
+        let sight = view::estimate(self.grid, &normals, &self.matches);
+        let measured = support::measure(
+            &fine,
+            &index,
+            sight.as_ref(),
+            support::reach(floor, data.spacing()),
+        );
+        let support = Support {
+            max_excursion: measured.max_excursion * s,
+            ..measured
         };
         let mse = d.iter().map(|x| x * x).sum::<f64>() / n;
         let rms = mse.sqrt();
