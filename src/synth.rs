@@ -171,7 +171,7 @@ fn fine_grid(model: &Model) -> Vec<Vec3> {
 }
 
 /// Standard normal deviate (Box–Muller).
-fn gauss(r: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn gauss(r: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = r.random_range(f64::MIN_POSITIVE..1.0);
     let u2: f64 = r.random();
     (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()

@@ -222,8 +222,9 @@ impl FitData {
             (DataSet::new(data), None)
         } else {
             let index = Arc::new(PointIndex::new(&data));
-            let floor = restart::noise_floor(&data, &index);
-            (DataSet::with_index(data, index), floor)
+            let data = DataSet::with_index(data, index);
+            let floor = noise_floor_of(&data, seed);
+            (data, floor)
         };
         Self {
             data,
@@ -253,6 +254,30 @@ impl FitData {
     }
 }
 
+/// Most data the noise floor is measured on ([`noise_floor_of`]).
+pub const FLOOR_SAMPLE: usize = 2000;
+
+/// The noise floor of `data` ([`restart::noise_floor`]) at a fixed density: on all the data up
+/// to [`FLOOR_SAMPLE`], otherwise on a seeded random FLOOR_SAMPLE of them.
+///
+/// Why: the floor fits a plane to a datum's [`restart::FLOOR_K`] nearest neighbours, and on a
+/// dense scan that neighbourhood spans less than the noise, so the floor reads low (measured
+/// floor / σ on the gallery's shapes at 2 000, 20 000 and 100 000 points: one-view box 0.83,
+/// 0.65, 0.42; full-surface sphere 1.10, 0.84, 0.78). A correct fit of a dense scan then read as
+/// poor and was fitted again in vain: the 100k bench bullet's `se+se` spent 27 of its 38 s in
+/// a plain-spring rerun that was not kept (docs/decisions.md, "The noise floor of dense scans").
+/// Scans of up to FLOOR_SAMPLE data are measured as before, bit for bit.
+pub(crate) fn noise_floor_of(data: &DataSet, seed: u64) -> Option<f64> {
+    if data.len() <= FLOOR_SAMPLE {
+        return restart::noise_floor(data, &data.index());
+    }
+    let sample: Vec<Vec3> = sample_indices(data.len(), FLOOR_SAMPLE, seed.wrapping_add(3))
+        .into_iter()
+        .map(|i| data[i])
+        .collect();
+    restart::noise_floor(&sample, &PointIndex::new(&sample))
+}
+
 /// Most points in the candidate subset (beyond the paper, which uses 1/10 of any cloud): the
 /// subset only picks the start and shapes the model roughly for `final`, and 2000 points pin a
 /// model of ≤ 31 parameters well; beyond 20 000 points the search then costs the same for any n
@@ -278,6 +303,38 @@ pub(crate) fn sample_indices(n: usize, k: usize, seed: u64) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A plane z = 0 over [−1, 1]² with Gaussian noise σ in z, n points.
+    fn noisy_plane(n: usize, sigma: f64, seed: u64) -> DataSet {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        DataSet::new(
+            (0..n)
+                .map(|_| {
+                    let (x, y) = (r.random_range(-1.0..1.0), r.random_range(-1.0..1.0));
+                    Vec3::new(x, y, sigma * crate::synth::gauss(&mut r))
+                })
+                .collect(),
+        )
+    }
+
+    /// The noise floor is measured at a fixed density: on 100 000 points of a noisy plane it
+    /// reads as on 2 000 points of it (within 15 %), while the floor of all 100 000 reads low
+    /// (below 0.7 of it: their neighbourhoods span about the noise); up to [`FLOOR_SAMPLE`]
+    /// points it is the floor of all of them, bit for bit.
+    #[test]
+    fn the_noise_floor_does_not_depend_on_the_density() {
+        let sigma = 0.01;
+        let sparse = noisy_plane(FLOOR_SAMPLE, sigma, 1);
+        let at_2k = noise_floor_of(&sparse, 0).unwrap();
+        let all_2k = restart::noise_floor(&sparse, &sparse.index()).unwrap();
+        assert_eq!(at_2k.to_bits(), all_2k.to_bits());
+        let dense = noisy_plane(100_000, sigma, 2);
+        let sampled = noise_floor_of(&dense, 0).unwrap();
+        let all = restart::noise_floor(&dense, &dense.index()).unwrap();
+        assert!((sampled / at_2k - 1.0).abs() < 0.15, "{sampled} vs {at_2k}");
+        assert!(all < 0.7 * at_2k, "{all} vs {at_2k}");
+    }
 
     /// A plane of 300 distinct points with three distinct points (40 copies each) above it: the
     /// support-plane rule marks exactly the plane, but what would remain (three distinct points)

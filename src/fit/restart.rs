@@ -112,13 +112,12 @@ pub fn is_poor(d: &[f64], floor: Option<f64>) -> bool {
 pub const RETRY_MAX_POINTS: usize = 2000;
 
 /// The floors above which a fit of `n` data is worth retrying: [`RETRY`] up to
-/// [`RETRY_MAX_POINTS`] data, [`POOR`] beyond. The floor reads low on dense scans: its
-/// neighbourhood of [`FLOOR_K`] neighbours shrinks with the density, and once it spans less than
-/// the noise the least-scatter direction of a blob of noisy points is taken for the normal
-/// (measured floor / σ on the gallery's shapes at 2 000, 20 000 and 100 000 points: one-view box
-/// 0.83, 0.65, 0.42; full-surface sphere 1.10, 0.84, 0.78), so a correct fit of a dense scan
-/// reads as 1.3–2.4 floors, and [`RETRY`] was measured on 2 000-point scans. Measured on the
-/// 100k bench with [`RETRY`] for every size: the same fit (1.0 σ), retried in vain, 8.8 → 14.5 s.
+/// [`RETRY_MAX_POINTS`] data, [`POOR`] beyond. Measured when the floor was taken on all the
+/// data, where it read low on dense scans (floor / σ on the gallery's shapes at 2 000, 20 000
+/// and 100 000 points: one-view box 0.83, 0.65, 0.42; full-surface sphere 1.10, 0.84, 0.78):
+/// with [`RETRY`] for every size the 100k bench's correct fit (1.0 σ) was retried in vain, 8.8
+/// → 14.5 s. The floor is now measured at 2000 points whatever the density
+/// (`prepare::noise_floor_of`); the rule is kept, not re-measured with it.
 pub fn retry_floors(n: usize) -> f64 {
     if n <= RETRY_MAX_POINTS {
         RETRY
