@@ -184,6 +184,9 @@ pub(crate) enum Stage {
     Refit,
     /// Everything on all the data, robust weights.
     Final,
+    /// `final`'s last [`POLISH_ITERATIONS`](crate::fit::POLISH_ITERATIONS) on all the data
+    /// of a dense scan, after `final` ran on its comparison set.
+    Polish,
 }
 
 impl Stage {
@@ -199,18 +202,20 @@ impl Stage {
             Stage::Hole => "hole",
             Stage::Refit => "refit",
             Stage::Final => "final",
+            Stage::Polish => "polish",
         }
     }
 
-    /// Whether the stage weighs the data robustly whatever the schedule: `final` and `refit`
-    /// (the others use plain springs under the dynamics or [`Coarse::Plain`](super::fitter::Coarse::Plain)).
+    /// Whether the stage weighs the data robustly whatever the schedule: `final`, `polish` and
+    /// `refit` (the others use plain springs under the dynamics or
+    /// [`Coarse::Plain`](super::fitter::Coarse::Plain)).
     pub(crate) fn always_robust(self) -> bool {
-        matches!(self, Stage::Final | Stage::Refit)
+        matches!(self, Stage::Final | Stage::Polish | Stage::Refit)
     }
 
     /// Whether a genus-0 model may try opening a hole in this stage (not on all the data).
     pub(crate) fn may_open_hole(self) -> bool {
-        !matches!(self, Stage::Final | Stage::Refit)
+        !matches!(self, Stage::Final | Stage::Polish | Stage::Refit)
     }
 }
 

@@ -6,10 +6,11 @@ use super::fitter::{Coarse, Fitter};
 use super::init::{self, Normalization};
 use super::options::{FitOptions, ModelKind};
 use super::param::{Stage, StageSet};
-use super::prepare::{DataSet, FitData, SetAside};
+use super::prepare::{CompareSet, DataSet, FitData, SetAside};
 use super::restart;
 use super::result::FitResult;
 use super::result::{self, Fitted};
+use super::solver::StepState;
 use super::stage;
 use crate::blend::Shape;
 use crate::cloud::PointCloud;
@@ -18,6 +19,16 @@ use crate::model::Model;
 use crate::primitive::Primitive;
 use rayon::prelude::*;
 use std::time::Instant;
+
+/// Iterations of `polish`: on a scan of more than [`COMPARE_MAX`](crate::fit::COMPARE_MAX) data, `final` runs on the
+/// comparison set (a seeded random COMPARE_MAX of them) to convergence, then this many
+/// iterations on all the data.
+///
+/// Why: `final` on all of a dense scan was its costliest stage (15–50 passes over every datum),
+/// while 20 000 data pin a model of ≤ 31 parameters to a small fraction of their standard
+/// errors; the passes on all the data move it the rest of the way (docs/decisions.md, "Dense
+/// scans").
+pub const POLISH_ITERATIONS: usize = 3;
 
 /// How many candidate starts of a blend continue from the blend stage into the shape stage.
 pub const SHAPE_STARTS: usize = 2;
@@ -55,7 +66,7 @@ pub fn refit(
     stage::run(&mut f, Stage::Refit, StageSet::All, &data);
     f.genus_state.node_pull = false;
     stage::run(&mut f, Stage::Final, StageSet::All, &data);
-    let floor = restart::noise_floor(&data, &data.index());
+    let floor = super::prepare::noise_floor_of(&data, opts.seed);
     let fitted = f.finish(&cloud, &data, norm, kind, floor);
     let mut r = result::build(fitted, SetAside::default(), None, opts, start);
     if let Some(t) = shift {
@@ -64,15 +75,55 @@ pub fn refit(
     Ok(r)
 }
 
-/// Fits one model family: [`fit_schedule`] with robust weights from the start, then `final` on
-/// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says). A fit
-/// that ends worth retrying ([`restart::worth_retrying`]) is fitted again with plain springs
-/// before `final` ([`Coarse::Plain`]), and that fit is kept when it is better on all the data
-/// by both measures: a lower [`Fitter::score`] and a lower RMS. For se+st only as a candidate of
-/// `auto`, whose comparison with se and se+se guards against a hole the data do not need
-/// (measured with `--model se+st` alone: a one-view box became a torus; in `auto` one-view scans
-/// of the gallery rings from 5 views × 3 scan seeds end genus 1 in 24 of 30, 20 before, and 20
-/// one-view scans of genus-0 gallery shapes all stay genus 0).
+/// Fits one model family: [`first_fit`], then, for a fit worth retrying ([`worth_rerun`]),
+/// [`with_rerun`].
+pub(crate) fn fit_kind(
+    cloud: &PointCloud,
+    prepared: &FitData,
+    opts: &FitOptions,
+    kind: ModelKind,
+    norm: Normalization,
+    start: Instant,
+) -> Fitted {
+    let mut f = first_fit(prepared, opts, kind, start);
+    if worth_rerun(&f, prepared, opts, kind) {
+        f = with_rerun(f, prepared, opts, kind, start);
+    }
+    f.finish(cloud, &prepared.data, norm, kind, prepared.floor)
+}
+
+/// One model family's fit with robust weights from the start: [`fit_schedule`], then `final` on
+/// all the data (for `se+se` the [`nested_start`] too, kept as [`nested_replaces`] says).
+fn first_fit<'o>(
+    prepared: &FitData,
+    opts: &'o FitOptions,
+    kind: ModelKind,
+    start: Instant,
+) -> Fitter<'o> {
+    schedule(prepared, opts, kind, Coarse::Robust, start)
+}
+
+/// Whether `f`, a [`first_fit`] of `kind`, is worth the rerun of [`with_rerun`]: restarts are on,
+/// no global limit stopped it, and its distances are worth retrying
+/// ([`restart::worth_retrying`]). For se+st only as a candidate of `auto`, whose comparison
+/// with se and se+se guards against a hole the data do not need (measured with `--model se+st`
+/// alone: a one-view box became a torus; in `auto` one-view scans of the gallery rings from 5
+/// views × 3 scan seeds end genus 1 in 24 of 30, 20 before, and 20 one-view scans of genus-0
+/// gallery shapes all stay genus 0).
+fn worth_rerun(f: &Fitter, prepared: &FitData, opts: &FitOptions, kind: ModelKind) -> bool {
+    opts.restarts
+        && (kind != ModelKind::SeSt || opts.model == ModelKind::Auto)
+        && f.stop.is_none()
+        && restart::worth_retrying(
+            &f.distances(),
+            prepared.floor,
+            restart::retry_floors(prepared.data.len()),
+        )
+}
+
+/// `f` fitted again from the start with plain springs before `final` ([`Coarse::Plain`]); the
+/// rerun is kept when it is better on all the data by both measures: a lower [`Fitter::score`]
+/// and a lower RMS.
 ///
 /// Why: Cauchy weights take their scale from the fit's own median residual, so a part of the
 /// object that a start misses is weighted as outliers and stays missed (measured: a one-view
@@ -81,14 +132,35 @@ pub fn refit(
 /// lose elsewhere (measured: 3 of 12 one-view blend and tapered fits that the robust schedule
 /// recovers ended at 3–20 σ), hence the choice. By the score alone the plain fit won on scans it
 /// fits worse (measured: the YCB banana's RMS 1.97 % → 2.86 % of the diagonal), hence both.
-pub(crate) fn fit_kind<'o>(
-    cloud: &PointCloud,
+fn with_rerun<'o>(
+    f: Fitter<'o>,
     prepared: &FitData,
     opts: &'o FitOptions,
     kind: ModelKind,
-    norm: Normalization,
     start: Instant,
-) -> Fitted {
+) -> Fitter<'o> {
+    let floor = prepared.floor;
+    let plain = schedule(prepared, opts, kind, Coarse::Plain, start);
+    // A schedule that a global limit stopped before `final` has no full-data fit to compare.
+    let complete = plain.stop.is_none();
+    if complete && plain.score(floor) < f.score(floor) && plain.last_rms < f.last_rms {
+        plain
+    } else {
+        f
+    }
+}
+
+/// The stages of one family with the `coarse` weighting, up to `final` on all the data:
+/// [`fit_schedule`] on the subset (with its restarts when `opts.restarts`), then `final`; for
+/// `se+se` also the [`nested_start`], compared on all the data (or on the comparison set of a
+/// large scan) and kept as [`nested_replaces`] says.
+fn schedule<'o>(
+    prepared: &FitData,
+    opts: &'o FitOptions,
+    kind: ModelKind,
+    coarse: Coarse,
+    start: Instant,
+) -> Fitter<'o> {
     let FitData {
         data, sub, floor, ..
     } = prepared;
@@ -102,55 +174,89 @@ pub(crate) fn fit_kind<'o>(
         stage::run(&mut f, Stage::Final, StageSet::All, points);
         f
     };
-    let on_all_data = |f: Fitter<'o>| final_on(f, data);
-    // How many noise floors make a fit worth retrying (`restart::retry_floors`).
-    let retry_at = restart::retry_floors(data.len());
-    let schedule = |coarse| {
-        let mut f = on_all_data(fit_schedule(
-            kind,
-            opts,
-            sub,
-            rank_floor,
-            coarse,
-            opts.restarts.then_some(retry_at),
-            start,
-        ));
-        if kind == ModelKind::SeSe && opts.nested_start && f.stop.is_none() {
-            if let Some(n) = nested_start(opts, sub, rank_floor, coarse, start) {
-                // Compared on all the data, or on the comparison set of a large scan.
-                let compare = prepared.compare();
-                let d = f.distances();
-                let (n, own) = match compare {
-                    None => (on_all_data(n), d),
-                    Some(c) => (
-                        final_on(n, &c.points),
-                        c.idx.iter().map(|&i| d[i]).collect(),
-                    ),
-                };
-                if n.stop.is_none() && nested_replaces(&n.distances(), &own, floor) {
-                    f = match compare {
-                        None => n,
-                        Some(_) => on_all_data(n),
-                    };
-                }
-            }
+    let compare = prepared.compare();
+    // A dense scan: `final` on its comparison set, then `polish` on all its data, with the step
+    // control `final` ended with.
+    let dense_final = |mut f: Fitter<'o>, points: &DataSet| {
+        f.matches.clear();
+        f.genus_state.node_pull = false;
+        let max_it = f.opts.max_stage_iterations;
+        let st = stage::run_from(
+            &mut f,
+            Stage::Final,
+            StageSet::All,
+            points,
+            max_it,
+            StepState::INITIAL,
+        );
+        (f, st)
+    };
+    let polish = |(mut f, st): (Fitter<'o>, StepState)| {
+        if let Some(c) = compare {
+            seed_from_compare(&mut f, data, c);
         }
+        stage::run_from(
+            &mut f,
+            Stage::Polish,
+            StageSet::All,
+            data,
+            POLISH_ITERATIONS,
+            st,
+        );
         f
     };
-    let mut f = schedule(Coarse::Robust);
-    if opts.restarts
-        && (kind != ModelKind::SeSt || opts.model == ModelKind::Auto)
-        && f.stop.is_none()
-        && restart::worth_retrying(&f.distances(), floor, retry_at)
-    {
-        let plain = schedule(Coarse::Plain);
-        // A schedule that a global limit stopped before `final` has no full-data fit to compare.
-        let complete = plain.stop.is_none();
-        if complete && plain.score(floor) < f.score(floor) && plain.last_rms < f.last_rms {
-            f = plain;
+    let on_all_data = |f: Fitter<'o>| match compare {
+        None => final_on(f, data),
+        Some(c) => polish(dense_final(f, &c.points)),
+    };
+    // How many noise floors make a fit worth retrying (`restart::retry_floors`).
+    let retry_at = restart::retry_floors(data.len());
+    let mut f = on_all_data(fit_schedule(
+        kind,
+        opts,
+        sub,
+        rank_floor,
+        coarse,
+        opts.restarts.then_some(retry_at),
+        start,
+    ));
+    if kind == ModelKind::SeSe && opts.nested_start && f.stop.is_none() {
+        if let Some(n) = nested_start(opts, sub, rank_floor, coarse, start) {
+            let d = f.distances();
+            let ((n, st), own) = match compare {
+                None => ((on_all_data(n), StepState::INITIAL), d),
+                Some(c) => (
+                    dense_final(n, &c.points),
+                    c.idx.iter().map(|&i| d[i]).collect(),
+                ),
+            };
+            if n.stop.is_none() && nested_replaces(&n.distances(), &own, floor) {
+                f = match compare {
+                    None => n,
+                    Some(_) => polish((n, st)),
+                };
+            }
         }
     }
-    f.finish(cloud, data, norm, kind, floor)
+    f
+}
+
+/// Seeds the matches of `f` on all of `data` from its matches on the comparison set `c` (as
+/// `final` on `c` left them): each datum starts from the match of its nearest datum in `c`, so
+/// that `polish` begins from converged correspondences. Without this, its first iterations
+/// matched from the node seeds, which miss the parts of a small exponent next to its singular
+/// lines, and 3 iterations on those matches left the 100k bench bullet at 3 times the RMS of
+/// `final` on all the data.
+fn seed_from_compare(f: &mut Fitter, data: &DataSet, c: &CompareSet) {
+    let index = c.points.index();
+    let own = std::mem::take(&mut f.matches);
+    f.matches = data
+        .par_iter()
+        .map(|z| {
+            let (j, _) = index.nearest(z)?;
+            own.get(j).copied().flatten()
+        })
+        .collect();
 }
 
 /// The nested start of `se+se` on the subset `sub`: the `se` schedule ([`fit_schedule`],

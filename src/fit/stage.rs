@@ -93,7 +93,11 @@ impl StageRun {
         if f.stop.is_some() {
             return None;
         }
-        f.matches.truncate(0);
+        // A stage starts from no matches (its data may be new), except `polish`, whose matches
+        // are seeded from `final`'s on the comparison set.
+        if stage != Stage::Polish {
+            f.matches.truncate(0);
+        }
         let kind = match f.opts.correspondence {
             Correspondence::Surface => Residual::Projected,
             Correspondence::Node => Residual::Full,
@@ -157,7 +161,12 @@ impl StageRun {
         // converged subset fit: after FINAL_REFRESH re-anchored iterations its data keep their
         // warm matches (the nearest node stays the fallback when it is closer); measured on
         // the suite and the real scans: same quality, 21 % fewer closest-point solves.
-        let refresh = self.stage != Stage::Final || self.it < FINAL_REFRESH;
+        // `polish` starts from matches seeded from `final`'s: warm from the first iteration.
+        let refresh = match self.stage {
+            Stage::Final => self.it < FINAL_REFRESH,
+            Stage::Polish => false,
+            _ => true,
+        };
         f.opts.progress.say(|| {
             let (name, n, it) = (self.stage.name(), data.len(), self.it + 1);
             format!("stage {name} ({n} points), iteration {it}")
@@ -256,16 +265,38 @@ impl StageRun {
 /// [`FitOptions::max_stage_iterations`](super::options::FitOptions::max_stage_iterations)
 /// iterations; nothing when a global limit has already stopped the fitter.
 pub(crate) fn run(f: &mut Fitter, stage: Stage, set: StageSet, data: &DataSet) {
-    let max_it = f.opts.max_stage_iterations;
+    run_from(
+        f,
+        stage,
+        set,
+        data,
+        f.opts.max_stage_iterations,
+        StepState::INITIAL,
+    );
+}
+
+/// [`run`] for at most `max_it` iterations, its step control starting from `st` (a stage that
+/// continues another on more data keeps its step size); returns the step control at its end.
+pub(crate) fn run_from(
+    f: &mut Fitter,
+    stage: Stage,
+    set: StageSet,
+    data: &DataSet,
+    max_it: usize,
+    st: StepState,
+) -> StepState {
     let Some(mut run) = StageRun::start(f, stage, set, max_it) else {
-        return;
+        return st;
     };
+    run.st = st;
     let end = loop {
         if let Some(end) = run.next_iter(f, data) {
             break end;
         }
     };
+    let st = run.st;
     run.finish(f, data, end);
+    st
 }
 
 #[cfg(test)]

@@ -356,33 +356,38 @@ fn single_view_blend_recovered_from_random_poses() {
     assert_one_view_recovered(&cases);
 }
 
-/// On a scan of more than `COMPARE_MAX` points the nested start is compared on a seeded
-/// `COMPARE_MAX` of them, but the kept fit, whichever it is, ends with `final` on all the data,
-/// and is as close to them as the noise allows. (Measured: on this light bulb the nested fit is
-/// kept: its stages are rough, shape, split, final on 20 000 points, final on all of them.)
+/// On a scan of more than `COMPARE_MAX` points `final` runs on a seeded `COMPARE_MAX` of them
+/// (where the nested start is compared too), and the kept fit, whichever it is, ends with
+/// `polish` on all the data, at most `POLISH_ITERATIONS` iterations, as close to them as the
+/// noise allows.
 #[test]
-fn a_large_scan_ends_with_final_on_all_its_points() {
+fn a_large_scan_ends_with_polish_on_all_its_points() {
+    use blendfit::fit::{COMPARE_MAX, POLISH_ITERATIONS};
     let truth = posed(by_name("light_bulb").unwrap(), 2);
-    let cloud = scan(&truth, blendfit::fit::COMPARE_MAX + 5000, None, 0.005, 2);
+    let cloud = scan(&truth, COMPARE_MAX + 5000, None, 0.005, 2);
     let r = fit(&cloud, &FitOptions::DEFAULT.with_model(ModelKind::SeSe)).unwrap();
     // The fitted data: the scan without what was set aside before fitting.
     let n = cloud.len() - r.report.support_plane - r.report.sparse;
-    assert!(n > blendfit::fit::COMPARE_MAX, "{n}");
-    let stages: Vec<(&str, usize)> = r
+    assert!(n > COMPARE_MAX, "{n}");
+    let stages: Vec<(&str, usize, usize)> = r
         .report
         .stages
         .iter()
-        .map(|s| (s.name.as_str(), s.points))
+        .map(|s| (s.name.as_str(), s.points, s.iterations))
         .collect();
-    assert_eq!(stages.last(), Some(&("final", n)), "{stages:?}");
-    if stages.iter().any(|s| s.0 == "split") {
-        let k = stages.len();
-        assert_eq!(
-            stages[k - 2],
-            ("final", blendfit::fit::COMPARE_MAX),
-            "{stages:?}"
-        );
-    }
+    let k = stages.len();
+    let (name, points, iterations) = stages[k - 1];
+    assert_eq!((name, points), ("polish", n), "{stages:?}");
+    assert!(iterations <= POLISH_ITERATIONS, "{stages:?}");
+    assert_eq!(
+        (stages[k - 2].0, stages[k - 2].1),
+        ("final", COMPARE_MAX),
+        "{stages:?}"
+    );
+    assert!(
+        stages.iter().all(|s| s.0 != "final" || s.1 == COMPARE_MAX),
+        "{stages:?}"
+    );
     assert_rms_near_noise(r.report.rms, 0.005 * truth.size(), "25k light bulb");
 }
 
