@@ -151,9 +151,11 @@ fn with_rerun<'o>(
 }
 
 /// The stages of one family with the `coarse` weighting, up to `final` on all the data:
-/// [`fit_schedule`] on the subset (with its restarts when `opts.restarts`), then `final`; for
-/// `se+se` also the [`nested_start`], compared on all the data (or on the comparison set of a
-/// large scan) and kept as [`nested_replaces`] says.
+/// [`fit_schedule`] on the subset (with its restarts when `opts.restarts`), then `final` (on a
+/// scan of more than [`COMPARE_MAX`](crate::fit::COMPARE_MAX) points: `final` on its comparison
+/// set, then `polish` on all of it, [`POLISH_ITERATIONS`]); for `se+se` also the
+/// [`nested_start`], compared on all the data (or on the comparison set of a large scan) and kept
+/// as [`nested_replaces`] says.
 fn schedule<'o>(
     prepared: &FitData,
     opts: &'o FitOptions,
@@ -168,46 +170,36 @@ fn schedule<'o>(
     // Starts are compared on the data's own noise scale (`restart::score`); se+st's keep the
     // robust RMS, which its genus rules were measured with.
     let rank_floor = if kind == ModelKind::SeSt { None } else { floor };
+    // `final` on `points`; returns the fitter and the step control `final` ended with.
     let final_on = |mut f: Fitter<'o>, points: &DataSet| {
         f.matches.clear();
         f.genus_state.node_pull = false;
-        stage::run(&mut f, Stage::Final, StageSet::All, points);
-        f
-    };
-    let compare = prepared.compare();
-    // A dense scan: `final` on its comparison set, then `polish` on all its data, with the step
-    // control `final` ended with.
-    let dense_final = |mut f: Fitter<'o>, points: &DataSet| {
-        f.matches.clear();
-        f.genus_state.node_pull = false;
         let max_it = f.opts.max_stage_iterations;
+        let all = StageSet::All;
         let st = stage::run_from(
             &mut f,
             Stage::Final,
-            StageSet::All,
+            all,
             points,
             max_it,
             StepState::INITIAL,
         );
         (f, st)
     };
+    let compare = prepared.compare();
+    // After `final` on a dense scan's comparison set: `polish` on all its data, with the step
+    // control `final` ended with.
     let polish = |(mut f, st): (Fitter<'o>, StepState)| {
         if let Some(c) = compare {
             seed_from_compare(&mut f, data, c);
         }
-        stage::run_from(
-            &mut f,
-            Stage::Polish,
-            StageSet::All,
-            data,
-            POLISH_ITERATIONS,
-            st,
-        );
+        let all = StageSet::All;
+        stage::run_from(&mut f, Stage::Polish, all, data, POLISH_ITERATIONS, st);
         f
     };
     let on_all_data = |f: Fitter<'o>| match compare {
-        None => final_on(f, data),
-        Some(c) => polish(dense_final(f, &c.points)),
+        None => final_on(f, data).0,
+        Some(c) => polish(final_on(f, &c.points)),
     };
     // How many noise floors make a fit worth retrying (`restart::retry_floors`).
     let retry_at = restart::retry_floors(data.len());
@@ -224,9 +216,9 @@ fn schedule<'o>(
         if let Some(n) = nested_start(opts, sub, rank_floor, coarse, start) {
             let d = f.distances();
             let ((n, st), own) = match compare {
-                None => ((on_all_data(n), StepState::INITIAL), d),
+                None => (final_on(n, data), d),
                 Some(c) => (
-                    dense_final(n, &c.points),
+                    final_on(n, &c.points),
                     c.idx.iter().map(|&i| d[i]).collect(),
                 ),
             };
