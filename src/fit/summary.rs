@@ -145,6 +145,11 @@ pub struct Transition {
     pub above: String,
     /// The part that holds below.
     pub below: String,
+    /// Axial length over which α goes from 10 % to 90 % around this crossing (input units):
+    /// `|z(u_90) − z(u_10)|`, with `u_10` and `u_90` the nearest u on either side where α
+    /// reaches those levels ([`level_span`]; an end of the axis where it never does).
+    #[serde(default)]
+    pub width: f64,
 }
 
 /// The report's summary of a model.
@@ -325,12 +330,60 @@ fn transition(model: &Model, alpha: &dyn Fn(f64) -> f64, u: f64) -> Transition {
     let (u0, u1) = ((u - h).max(-FRAC_PI_2), (u + h).min(FRAC_PI_2));
     let s1_up = (alpha(u1) > alpha(u0)) == (z(u1) > z(u0));
     let (above, below) = if s1_up { ("s1", "s2") } else { ("s2", "s1") };
+    let (lo, hi) = level_span(alpha, u);
     Transition {
         u,
         at: z(u),
         above: above.into(),
         below: below.into(),
+        width: (z(hi) - z(lo)).abs(),
     }
+}
+
+/// The 10–90 % span `(u_lo, u_hi)` of `alpha` around its ½ crossing `u`: on each side, the
+/// nearest u where α reaches the level of that side (0.1 where α is below ½, 0.9 where above),
+/// found as [`half_crossings`] finds ½ (samples π/[`ALPHA_SCAN`] apart, then bisection), or the
+/// end of [−π/2, π/2] where it never does. For a transition this is its `span_10_90` clamped
+/// to the axis, so the summary's width is the report's `transition.width`.
+pub fn level_span(alpha: &dyn Fn(f64) -> f64, u: f64) -> (f64, f64) {
+    let step = PI / ALPHA_SCAN as f64;
+    // From u towards `dir` (±1): the first u where α is on the far side of `level`.
+    let reach = |dir: f64| {
+        let low_side = alpha((u + dir * 1e-9).clamp(-FRAC_PI_2, FRAC_PI_2)) < 0.5;
+        let level = if low_side { 0.1 } else { 0.9 };
+        let past = |x: f64| {
+            if low_side {
+                alpha(x) <= level
+            } else {
+                alpha(x) >= level
+            }
+        };
+        let mut near = u;
+        loop {
+            let far = (near + dir * step).clamp(-FRAC_PI_2, FRAC_PI_2);
+            if past(far) {
+                let (mut a, mut b) = (near, far);
+                for _ in 0..100 {
+                    let mid = 0.5 * (a + b);
+                    if mid == a || mid == b {
+                        break;
+                    }
+                    if past(mid) {
+                        b = mid;
+                    } else {
+                        a = mid;
+                    }
+                }
+                return 0.5 * (a + b);
+            }
+            if far == near {
+                return far;
+            }
+            near = far;
+        }
+    };
+    let (a, b) = (reach(-1.0), reach(1.0));
+    (a.min(b), a.max(b))
 }
 
 /// Intrinsic Z-Y′-X″ angles `[z, y, x]` (rad) of a rotation matrix, `R = Rz Ry Rx`; at the
@@ -356,12 +409,14 @@ pub fn describe(s: &Summary, unit: &str) -> Vec<String> {
     };
     for t in &s.transitions {
         out.push(format!(
-            "{} ({}) above {}, {} ({}) below (along the axis from the centre, {unit})",
+            "{} ({}) above {}, {} ({}) below, transition {} wide (along the axis from the \
+             centre, {unit})",
             kind(&t.above),
             t.above,
             num(t.at),
             kind(&t.below),
-            t.below
+            t.below,
+            num(t.width)
         ));
     }
     let [x, y, z] = s.axis;

@@ -6,8 +6,9 @@
 use blendfit::cloud::PointCloud;
 use blendfit::fit::determined::{determination, range};
 use blendfit::fit::summary::{
-    curve, describe, half_crossings, se_kind, summarize, Curve, PartKind, KIND_TOL,
+    curve, describe, half_crossings, level_span, se_kind, summarize, Curve, PartKind, KIND_TOL,
 };
+use blendfit::fit::transition::transition_report;
 use blendfit::fit::{Determination, FitOptions, ModelKind};
 use blendfit::gallery::by_name;
 use blendfit::model::Model;
@@ -168,10 +169,71 @@ fn a_blend_turns_from_one_part_into_the_other_where_alpha_crosses_one_half() {
         assert_eq!(s.parts[1].kind, PartKind::CylinderLike);
         let text = describe(&s, "m").join("\n");
         assert!(
-            text.contains("sphere-like (s1) above -0.9468, cylinder-like (s2) below"),
+            text.contains("sphere-like (s1) above -0.9468, cylinder-like (s2) below, transition"),
             "{text}"
         );
     }
+}
+
+/// The bullet's α (as above) reaches 0.1 on the span [−π/4, −π/8], where it is s²/4 (controls
+/// 0, 0, ½), at s = √0.4, and 0.9 on [0, π/8], where it is (3 + 2s − s²)/4 (controls ½, 1, 1),
+/// at s = 1 − √0.4. The width is the distance along the axis between the blend's surface at
+/// those two u: z(u) = α sin u + (1 − α) · 2 sgn(sin u) |sin u|^0.1.
+#[test]
+fn a_blends_transition_width_is_the_axial_length_of_its_10_to_90_percent_span() {
+    let m = by_name("bullet").unwrap();
+    let span = PI / 8.0;
+    let (u10, u90) = (
+        -PI / 4.0 + 0.4f64.sqrt() * span,
+        (1.0 - 0.4f64.sqrt()) * span,
+    );
+    let z =
+        |u: f64, a: f64| a * u.sin() + (1.0 - a) * 2.0 * u.sin().signum() * u.sin().abs().powf(0.1);
+    let width = z(u90, 0.9) - z(u10, 0.1);
+    let s = summarize(&m);
+    let t = &s.transitions[0];
+    assert!(close(t.width, width, 1e-9), "{} vs {width}", t.width);
+    let text = describe(&s, "m").join("\n");
+    // 4 significant digits: the width is between 1 and 10 (the sphere's radius is 1).
+    assert!((1.0..10.0).contains(&width), "{width}");
+    assert!(
+        text.contains(&format!("transition {width:.3} wide")),
+        "{text}"
+    );
+}
+
+#[test]
+fn the_10_to_90_percent_span_is_found_for_any_alpha_and_stops_at_the_ends() {
+    // A ramp of slope 1 crossing ½ at 0.3: levels 0.1 and 0.9 at 0.3 ∓ 0.4.
+    let line = |u: f64| (0.5 + (u - 0.3)).clamp(0.0, 1.0);
+    let (lo, hi) = level_span(&line, 0.3);
+    assert!(close(lo, -0.1, 1e-12) && close(hi, 0.7, 1e-12), "{lo} {hi}");
+    // Falling, and so shallow that neither level is reached: the span is the whole axis.
+    let shallow = |u: f64| 0.5 - 0.1 * u;
+    assert_eq!(level_span(&shallow, 0.0), (-FRAC_PI_2, FRAC_PI_2));
+    // The bump's second crossing: its span stops at the step, not at the first crossing.
+    let bump = |u: f64| if (-0.5..0.7).contains(&u) { 0.9 } else { 0.1 };
+    let (lo, hi) = level_span(&bump, 0.7);
+    assert!(close(lo, 0.7, 1e-12) && close(hi, 0.7, 1e-12), "{lo} {hi}");
+}
+
+/// A `--blend transition` model: the summary's width is the report's `transition.width`
+/// (both the axial length of the same 10–90 % span).
+#[test]
+fn a_transitions_summary_width_is_its_reports_width() {
+    use blendfit::blend::{BlendFunction, Direction, Shape, Transition};
+    let mut m = by_name("bullet").unwrap();
+    if let Shape::Blend { alpha, .. } = &mut m.shape {
+        *alpha =
+            BlendFunction::Transition(Transition::new(Direction::Rising, 0.2, 0.9, 0.4).unwrap());
+    }
+    let r = transition_report(&m).unwrap();
+    let s = summarize(&m);
+    assert_eq!(s.transitions.len(), 1);
+    let t = &s.transitions[0];
+    assert!(close(t.at, r.location, 1e-9), "{} vs {}", t.at, r.location);
+    assert!(close(t.width, r.width, 1e-9), "{} vs {}", t.width, r.width);
+    assert!(t.width > 0.0);
 }
 
 #[test]
