@@ -4,7 +4,10 @@
 poses, scored by /work/shared/tools/score_mesh.py against the true surface.
 
     cargo build --release
-    python3 examples/transition_vs_spline.py [POSES] > table.md
+    python3 examples/transition_vs_spline.py [POSES [SEED]] > table.md
+
+SEED (default 22) draws the poses; BLENDFIT_BIN names another binary than target/release's;
+BLENDS=transition (or spline) runs one blend only.
 
 For each shape, pose and view: `blendfit sample` (2000 points, noise 0.5 % of the size), then
 `blendfit fit --model se+se --blend spline|transition --mesh fit.obj --json`, then
@@ -14,9 +17,10 @@ Markdown row per fit and the means per blend.
 import json, math, os, random, subprocess, sys, tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "target/release/blendfit")
+BIN = os.environ.get("BLENDFIT_BIN", os.path.join(ROOT, "target/release/blendfit"))
 SCORE = "/work/shared/tools/score_mesh.py"
 POSES = int(sys.argv[1]) if len(sys.argv) > 1 else 2
+SEED = int(sys.argv[2]) if len(sys.argv) > 2 else 22
 
 
 def run(*args):
@@ -33,7 +37,7 @@ def random_quaternion(r):
 def main():
     tmp = tempfile.mkdtemp(prefix="tr22-")
     run(BIN, "gallery", "-o", os.path.join(tmp, "g"))
-    r = random.Random(22)
+    r = random.Random(SEED)
     rows, sums = [], {}
     print("| shape | pose | view | blend | Chamfer % | far_area % | max excursion % | params | s | u0 ± se | w ± se (rad) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -51,7 +55,7 @@ def main():
                 extra = [] if view == "full" else ["--view", "0.3,1,0.4"]
                 # noise: 0.5 % of the size (the diagonal of the bounding box, about 4.5 here)
                 run(BIN, "sample", mp, "-o", scan, "--noise", "0.02", "--seed", str(pose), "--force", *extra)
-                for blend in ["spline", "transition"]:
+                for blend in os.environ.get("BLENDS", "spline,transition").split(","):
                     mesh = os.path.join(tmp, f"{shape}{pose}{view}{blend}.obj")
                     rep = json.loads(run(BIN, "fit", scan, "--model", "se+se", "--blend", blend,
                                          "--mesh", mesh, "--force", "--json"))

@@ -6,6 +6,7 @@
 //! serde_json (the fields of `blendfit fit --json`), the model file is `ModelFile`'s JSON. The
 //! GIL is released while a fit runs.
 
+use blendfit::blend::BlendKind;
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{
     self as lib_fit, Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver,
@@ -32,6 +33,7 @@ const OPTION_NAMES: &[&str] = &[
     "correspondence",
     "deform",
     "knots",
+    "blend",
     "grid",
     "robust",
     "genus_change",
@@ -189,6 +191,17 @@ fn options(model: &str, kw: Option<&Bound<'_, PyDict>>) -> PyResult<FitOptions> 
             "knots" => o
                 .with_knots(count(v, name)? as usize)
                 .map_err(|e| option_error(name, e))?,
+            "blend" => {
+                let b = choice(v, name, &["spline", "transition", "both"])?;
+                let kind = if b == "transition" {
+                    BlendKind::Transition
+                } else {
+                    BlendKind::Spline
+                };
+                o.with_blend(kind)
+                    .and_then(|o| o.with_both_blends(b == "both"))
+                    .map_err(|e| option_error(name, e))?
+            }
             "grid" => {
                 let (nu, nv) = grid_option(v, name)?;
                 o.with_grid(nu, nv).map_err(|e| option_error(name, e))?

@@ -170,6 +170,9 @@ def test_bad_points_raise_value_error(points, text):
         (dict(visibility=1), TypeError, "visibility: expected a bool, got int"),
         (dict(max_seconds=0.0), ValueError, "max_seconds = 0: must be a positive number of seconds"),
         (dict(max_iterations=0), ValueError, "max_iterations = 0: must be >= 1"),
+        (dict(blend="bspline"), ValueError, "blend = \"bspline\": expected one of spline, transition, both"),
+        (dict(model="se+se", blend="both"), ValueError, "is for --model auto"),
+        (dict(model="se+st", blend="transition"), ValueError, "se+st needs the spline"),
     ],
 )
 def test_bad_options(kwargs, error, text):
@@ -177,6 +180,18 @@ def test_bad_options(kwargs, error, text):
     with pytest.raises(error) as e:
         blendfit.fit(p, **kwargs)
     assert text in str(e.value)
+
+
+def test_blend_transition_fits_three_blending_parameters():
+    """`blend="transition"` is `--blend transition`: se+se with 5 + 5 + 3 shape parameters and
+    the report's `transition`; the default spline has 5 + 5 + 17 and none."""
+    p = blendfit.sample("light_bulb", 400, noise=0.01, seed=2)
+    t = blendfit.fit(p, model="se+se", blend="transition", max_iterations=60)
+    assert t.report["shape_parameters"] == 13
+    assert t.report["transition"]["width"] > 0
+    s = blendfit.fit(p, model="se+se", max_iterations=60)
+    assert s.report["shape_parameters"] == 27
+    assert s.report.get("transition") is None
 
 
 def test_units_name_the_lengths(tmp_path):

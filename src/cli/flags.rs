@@ -68,6 +68,8 @@ pub enum BlendArg {
     Spline,
     /// One transition: location, width, character (3 parameters).
     Transition,
+    /// With --model auto: se+se fitted with each, the better kept by auto's criterion.
+    Both,
 }
 
 /// `--deform`.
@@ -165,8 +167,9 @@ pub struct FitFlags {
     /// Knot count L of the blending function.
     #[arg(long, default_value_t = FitOptions::DEFAULT_KNOTS)]
     knots: usize,
-    /// Blending function of se+se: the B-spline (with --knots knots) or one transition
-    /// (location, width, character; not for se+st).
+    /// Blending function of se+se: the B-spline (with --knots knots), one transition
+    /// (location, width, character; not for se+st), or both (with --model auto: its se+se
+    /// candidate fitted with each, named se+se/transition for the transition).
     #[arg(long, value_enum, default_value_t = BlendArg::Spline)]
     blend: BlendArg,
     /// Node mesh NUxNV.
@@ -256,9 +259,10 @@ pub fn options(a: &FitFlags) -> Result<FitOptions> {
         .with_nested_start(!a.no_nested_start)
         .with_knots(a.knots)?
         .with_blend(match a.blend {
-            BlendArg::Spline => BlendKind::Spline,
+            BlendArg::Spline | BlendArg::Both => BlendKind::Spline,
             BlendArg::Transition => BlendKind::Transition,
         })?
+        .with_both_blends(a.blend == BlendArg::Both)?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {
         o = o.with_max_seconds(s)?;

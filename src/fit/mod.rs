@@ -70,7 +70,7 @@ pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
 pub use report::{Determination, FitReport, StageEnd, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};
 pub use schedule::{refit, POLISH_ITERATIONS, SHAPE_STARTS};
-pub use select::BENT_SE;
+pub use select::{BENT_SE, SESE_TRANSITION};
 pub use stage::{FINAL_REFRESH, REST_MOVE, STALL_PATIENCE, STALL_TOL};
 pub use summary::{summarize, Summary};
 

@@ -116,6 +116,13 @@ pub struct FitOptions {
     /// `auto`. Default value: spline.
     #[serde(default)]
     pub blend: BlendKind,
+    /// With `auto`: fit its `se+se` candidate with each blending function, the spline and the
+    /// transition (`--blend both`; the transition's candidate is named
+    /// [`SESE_TRANSITION`](crate::fit::SESE_TRANSITION)), and keep the lowest criterion among
+    /// all. Not the default: it costs about a quarter more time for a small gain on scans
+    /// (docs/decisions.md, "Both blends in auto"). Default value: false.
+    #[serde(default)]
+    pub both_blends: bool,
     /// Node mesh N_u × N_v. Default value: 17 × 17 (the paper's).
     pub grid: (usize, usize),
     /// Enable tapering. Default value: false.
@@ -218,6 +225,7 @@ impl FitOptions {
         correspondence: Correspondence::Surface,
         knots: Self::DEFAULT_KNOTS,
         blend: BlendKind::Spline,
+        both_blends: false,
         grid: Self::DEFAULT_GRID,
         taper: false,
         bend: false,
@@ -275,6 +283,19 @@ impl FitOptions {
             });
         }
         self.blend = b;
+        Ok(self)
+    }
+    /// With `auto`, fits its `se+se` candidate with both blending functions
+    /// ([`FitOptions::both_blends`]); an error with any other model (set the model first).
+    pub fn with_both_blends(mut self, on: bool) -> Result<Self, OptionError> {
+        if on && self.model != ModelKind::Auto {
+            return Err(OptionError {
+                name: "--blend",
+                value: "both".to_string(),
+                why: "is for --model auto (which keeps the better se+se by its criterion)",
+            });
+        }
+        self.both_blends = on;
         Ok(self)
     }
     /// Sets the node mesh (each side in 4..=257).

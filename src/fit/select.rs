@@ -15,6 +15,10 @@
 //! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (docs/decisions.md,
 //! `selected_by`).
 //!
+//! With [`FitOptions::both_blends`] (`--blend both`), `se+se` is fitted with the transition
+//! blending function too, as the candidate [`SESE_TRANSITION`], charged for its own (fewer)
+//! parameters.
+//!
 //! When the options switch no deformation on, a fourth candidate is `se` with bending
 //! ([`BENT_SE`]): curved objects (a banana, a bent rod) are one bent superellipsoid, which no
 //! undeformed family is. Its p counts the bend's 3 parameters too (every candidate's p counts
@@ -38,6 +42,10 @@ use crate::cloud::PointCloud;
 use std::time::Instant;
 
 pub use super::options::BENT_SE;
+use crate::blend::BlendKind;
+
+/// `auto`'s name for its `se+se` candidate with the transition blending function.
+pub const SESE_TRANSITION: &str = "se+se/transition";
 
 /// How many deformation parameters `opts` switch on (taper 2, bend 3).
 fn deformation_parameters(opts: &FitOptions) -> usize {
@@ -62,17 +70,26 @@ pub(crate) fn auto(
     let mut left = opts.max_iterations;
     let mut stop = None;
     let mut kinds = vec![
-        (ModelKind::Se, false),
-        (ModelKind::SeSe, false),
-        (ModelKind::SeSt, false),
+        (ModelKind::Se, false, opts.blend),
+        (ModelKind::SeSe, false, opts.blend),
+        (ModelKind::SeSt, false, BlendKind::Spline),
     ];
+    if opts.both_blends && opts.blend != BlendKind::Transition {
+        kinds.insert(2, (ModelKind::SeSe, false, BlendKind::Transition));
+    }
     if !opts.taper && !opts.bend {
-        kinds.push((ModelKind::Se, true));
+        kinds.push((ModelKind::Se, true, opts.blend));
     }
     let mut stopped_in = None;
     let count = kinds.len();
-    for (i, (k, bent)) in kinds.into_iter().enumerate() {
-        let name = if bent { BENT_SE } else { k.name() };
+    for (i, (k, bent, blend)) in kinds.into_iter().enumerate() {
+        let name = if bent {
+            BENT_SE
+        } else if k == ModelKind::SeSe && blend == BlendKind::Transition {
+            SESE_TRANSITION
+        } else {
+            k.name()
+        };
         // No candidate starts after the time limit (the first always runs).
         if !results.is_empty() && opts.time_up(start) {
             stop = Some(StopReason::TimeLimit);
@@ -83,6 +100,7 @@ pub(crate) fn auto(
             .say(|| format!("auto: candidate {name} ({} of {count})", i + 1));
         let o = FitOptions {
             max_iterations: left,
+            blend,
             ..opts.clone()
         }
         .with_deform(opts.taper, opts.bend || bent);

@@ -741,4 +741,11 @@ fn blend_transition_is_fitted_reported_saved_and_refused_for_se_st() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--blend") && err.contains("se+se"), "{err}");
+    // `both` is auto's: with one model family it is refused, naming the flag and auto.
+    for model in ["se", "se+se", "se+st"] {
+        let out = run(&["fit", &pts, "--model", model, "--blend", "both"]);
+        assert!(!out.status.success(), "{model}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--blend") && err.contains("auto"), "{err}");
+    }
 }

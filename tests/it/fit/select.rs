@@ -11,11 +11,17 @@ use blendfit::primitive::{Primitive, Superellipsoid};
 /// least of the criterion the report names (`selected_by`): `two_sided_bic` for a scan seen all
 /// round, `bic` for one view; `all_round` says which the scan is, when the test knows.
 fn assert_lowest_criterion_kept(r: &FitResult, all_round_expected: Option<bool>) {
+    assert_lowest_of(r, &["se", "se+se", "se+st", "se+bend"], all_round_expected);
+}
+
+/// [`assert_lowest_criterion_kept`] with the candidates `names`, in order.
+fn assert_lowest_of(r: &FitResult, names: &[&str], all_round_expected: Option<bool>) {
     let c = &r.report.candidates;
-    let names: Vec<&str> = c.iter().map(|c| c.model.as_str()).collect();
-    assert_eq!(names, ["se", "se+se", "se+st", "se+bend"], "{c:?}");
+    let got: Vec<&str> = c.iter().map(|c| c.model.as_str()).collect();
+    assert_eq!(got, names, "{c:?}");
     // The bent `se` is charged for the bend's 3 parameters (b1, b2, b3) on top of `se`'s.
-    assert_eq!(c[3].parameters, c[0].parameters + 3, "{c:?}");
+    let bent = names.iter().position(|&n| n == "se+bend").unwrap();
+    assert_eq!(c[bent].parameters, c[0].parameters + 3, "{c:?}");
     assert!(c.iter().all(|c| {
         [
             c.bic,
@@ -46,6 +52,35 @@ fn assert_lowest_criterion_kept(r: &FitResult, all_round_expected: Option<bool>)
         .unwrap();
     assert_eq!(best.model, r.report.model, "{c:?}");
     assert_eq!(best.genus, r.report.genus, "{c:?}");
+}
+
+/// `--blend both`: `auto` fits `se+se` with the transition too, as the candidate
+/// `se+se/transition` after the spline's, charged for its 3 blending parameters instead of the
+/// spline's 2L − 1 = 17, and the lowest criterion is kept among all five; a kept transition
+/// fit reports its transition, a kept spline fit none.
+#[test]
+fn auto_with_both_blends_tries_the_transition_as_a_fifth_candidate() {
+    use blendfit::fit::SESE_TRANSITION;
+    let opts = FitOptions::DEFAULT.with_both_blends(true).unwrap();
+    let r = fit(
+        &scan(&by_name("bullet").unwrap(), 2000, None, 0.005, 1),
+        &opts,
+    )
+    .unwrap();
+    let names = ["se", "se+se", SESE_TRANSITION, "se+st", "se+bend"];
+    assert_lowest_of(&r, &names, Some(true));
+    let c = &r.report.candidates;
+    assert_eq!(c[2].parameters + 14, c[1].parameters, "{c:?}");
+    assert_eq!(
+        r.report.transition.is_some(),
+        r.report.model == SESE_TRANSITION,
+        "{}",
+        r.report.model
+    );
+    assert!(FitOptions::DEFAULT
+        .with_model(blendfit::fit::ModelKind::SeSe)
+        .with_both_blends(true)
+        .is_err());
 }
 
 /// A scan of one superellipsoid: the blends fit it no better than itself, so the criterion's
