@@ -11,7 +11,9 @@ BLENDS=transition (or spline) runs one blend only.
 
 For each shape, pose and view: `blendfit sample` (2000 points, noise 0.5 % of the size), then
 `blendfit fit --model se+se --blend spline|transition --mesh fit.obj --json`, then
-score_mesh.py fit.obj --truth (20000 noiseless points of the whole posed truth). Prints one
+score_mesh.py fit.obj --truth (20000 area-uniform points of the whole posed truth: its
+257 × 257 mesh from `blendfit mesh`, sampled by triangle area, since `sample` leaves the
+middle of a small exponent's flat faces nearly empty, docs/decisions.md). Prints one
 Markdown row per fit and the means per blend.
 """
 import json, math, os, random, subprocess, sys, tempfile
@@ -25,6 +27,25 @@ SEED = int(sys.argv[2]) if len(sys.argv) > 2 else 22
 
 def run(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
+
+
+def area_uniform(obj, n, out, seed):
+    """n points drawn uniformly by area from the triangles of the OBJ mesh `obj`, saved as .npy."""
+    import numpy as np
+    v, f = [], []
+    for line in open(obj):
+        if line.startswith("v "):
+            v.append([float(x) for x in line.split()[1:4]])
+        elif line.startswith("f "):
+            f.append([int(x.split("/")[0]) - 1 for x in line.split()[1:4]])
+    v, f = np.array(v), np.array(f)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    g = np.random.default_rng(seed)
+    k = g.choice(len(f), n, p=area / area.sum())
+    r1, r2 = np.sqrt(g.random(n)), g.random(n)
+    pts = (1 - r1)[:, None] * a[k] + (r1 * (1 - r2))[:, None] * b[k] + (r1 * r2)[:, None] * c[k]
+    np.save(out, pts)
 
 
 def random_quaternion(r):
@@ -48,8 +69,10 @@ def main():
             m["model"]["pose"]["center"] = [r.uniform(-1, 1) for _ in range(3)]
             mp = os.path.join(tmp, f"{shape}{pose}.json")
             json.dump(m, open(mp, "w"))
-            truth = os.path.join(tmp, f"{shape}{pose}_truth.ply")
-            run(BIN, "sample", mp, "-o", truth, "--points", "20000", "--force")
+            truth_mesh = os.path.join(tmp, f"{shape}{pose}_truth.obj")
+            run(BIN, "mesh", mp, "-o", truth_mesh, "--resolution", "257x257", "--force")
+            truth = os.path.join(tmp, f"{shape}{pose}_truth.npy")
+            area_uniform(truth_mesh, 20000, truth, pose)
             for view in ["full", "one"]:
                 scan = os.path.join(tmp, f"{shape}{pose}{view}.ply")
                 extra = [] if view == "full" else ["--view", "0.3,1,0.4"]
