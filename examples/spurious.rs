@@ -3,7 +3,7 @@
 //! (2 000 points, noise 0.5 % of the size) in random poses and scan seeds.
 //!
 //! ```text
-//! cargo run --release --example spurious [-- --model se+se] [--poses 3] [--seeds 2]
+//! cargo run --release --example spurious [-- --model se+se] [--blend both] [--poses 3] [--seeds 2]
 //! ```
 //!
 //! Per fit: the Chamfer distance, the share of the fitted mesh's area farther than 2 % of the

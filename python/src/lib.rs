@@ -10,6 +10,7 @@ use blendfit::blend::BlendKind;
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{
     self as lib_fit, Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver,
+    TransitionTrial,
 };
 use blendfit::io::model_file::{FitRecord, MeshResolution, ModelFile};
 use blendfit::mesh::NodeGrid;
@@ -192,14 +193,19 @@ fn options(model: &str, kw: Option<&Bound<'_, PyDict>>) -> PyResult<FitOptions> 
                 .with_knots(count(v, name)? as usize)
                 .map_err(|e| option_error(name, e))?,
             "blend" => {
-                let b = choice(v, name, &["spline", "transition", "both"])?;
+                let b = choice(v, name, &["auto", "spline", "transition", "both"])?;
                 let kind = if b == "transition" {
                     BlendKind::Transition
                 } else {
                     BlendKind::Spline
                 };
+                let trial = match b {
+                    "auto" => TransitionTrial::AllRound,
+                    "both" => TransitionTrial::Always,
+                    _ => TransitionTrial::Never,
+                };
                 o.with_blend(kind)
-                    .and_then(|o| o.with_both_blends(b == "both"))
+                    .and_then(|o| o.with_transition_trial(trial))
                     .map_err(|e| option_error(name, e))?
             }
             "grid" => {

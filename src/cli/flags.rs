@@ -4,7 +4,7 @@
 use super::parse_res;
 use anyhow::{Context, Result};
 use blendfit::blend::BlendKind;
-use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver};
+use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver, TransitionTrial};
 use blendfit::io::{normalise_units, CloudFormat, MeshFormat, MAX_UNIT_CHARS};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Genus;
@@ -70,6 +70,8 @@ pub enum BlendArg {
     Transition,
     /// With --model auto: se+se fitted with each, the better kept by auto's criterion.
     Both,
+    /// The spline; with --model auto, se+se also with the transition on a scan seen all round.
+    Auto,
 }
 
 /// `--deform`.
@@ -168,8 +170,10 @@ pub struct FitFlags {
     #[arg(long, default_value_t = FitOptions::DEFAULT_KNOTS)]
     knots: usize,
     /// Blending function of se+se: the B-spline (with --knots knots), one transition
-    /// (location, width, character; not for se+st), or both (with --model auto: its se+se
-    /// candidate fitted with each, named se+se/transition for the transition).
+    /// (location, width, character; not for se+st), both (with --model auto: its se+se
+    /// candidate fitted with each, named se+se/transition for the transition), or auto (the
+    /// spline, and with --model auto both on a scan seen all round: cleaner surfaces on full
+    /// scans of blends for about a third more time).
     #[arg(long, value_enum, default_value_t = BlendArg::Spline)]
     blend: BlendArg,
     /// Node mesh NUxNV.
@@ -259,10 +263,14 @@ pub fn options(a: &FitFlags) -> Result<FitOptions> {
         .with_nested_start(!a.no_nested_start)
         .with_knots(a.knots)?
         .with_blend(match a.blend {
-            BlendArg::Spline | BlendArg::Both => BlendKind::Spline,
+            BlendArg::Spline | BlendArg::Both | BlendArg::Auto => BlendKind::Spline,
             BlendArg::Transition => BlendKind::Transition,
         })?
-        .with_both_blends(a.blend == BlendArg::Both)?
+        .with_transition_trial(match a.blend {
+            BlendArg::Auto => TransitionTrial::AllRound,
+            BlendArg::Both => TransitionTrial::Always,
+            BlendArg::Spline | BlendArg::Transition => TransitionTrial::Never,
+        })?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {
         o = o.with_max_seconds(s)?;

@@ -65,7 +65,9 @@ pub use crate::query::surface::{surface_distances, surface_rms};
 pub use error::FitError;
 pub use fitter::MATCH_BLOCK;
 pub use limits::{A_MAX, A_MIN, MIN_POINTS};
-pub use options::{Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver};
+pub use options::{
+    Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver, TransitionTrial,
+};
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
 pub use report::{Determination, FitReport, StageEnd, StopReason, TraceRecord};
 pub use result::{param_unit, Coverage, FitResult};

@@ -8,6 +8,29 @@ use std::sync::Arc;
 /// --deform bend`, and `auto`'s bent candidate).
 pub const BENT_SE: &str = "se+bend";
 
+/// When `auto` also fits `se+se` with the transition blending function
+/// ([`FitOptions::transition_trial`]).
+///
+/// On scans seen all round the transition's fits have no spikes or brims where the spline's
+/// do (the spurious-surface sweep with `Always`: full scans passing 26 → 34 of 36), while on
+/// one view its fits go either way and `auto`'s data-only criterion cannot see a bad hidden
+/// side (a one-view box 0.76 → 3.7 % Chamfer); hence `AllRound`. Why `Never` by default: on
+/// the 23 real scans neither changes a kept fit but one, and both cost a third more time
+/// (docs/decisions.md, "Both blends in auto").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransitionTrial {
+    /// Only the spline (or only the transition, with `--blend transition`).
+    #[default]
+    Never,
+    /// When the `se` and `se+se` candidates both see the scan all round
+    /// (`view_strength` ≤ `view::VIEW_MIN`, the test that picks `two_sided_bic`): `--blend
+    /// auto`.
+    AllRound,
+    /// On every scan (`--blend both`).
+    Always,
+}
+
 /// Which model family to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -116,13 +139,12 @@ pub struct FitOptions {
     /// `auto`. Default value: spline.
     #[serde(default)]
     pub blend: BlendKind,
-    /// With `auto`: fit its `se+se` candidate with each blending function, the spline and the
-    /// transition (`--blend both`; the transition's candidate is named
-    /// [`SESE_TRANSITION`](crate::fit::SESE_TRANSITION)), and keep the lowest criterion among
-    /// all. Not the default: it costs about a quarter more time for a small gain on scans
-    /// (docs/decisions.md, "Both blends in auto"). Default value: false.
+    /// When `auto` also fits `se+se` with the transition, as the candidate
+    /// [`SESE_TRANSITION`](crate::fit::SESE_TRANSITION) (`--blend`: `auto` is
+    /// [`TransitionTrial::AllRound`], `both` [`TransitionTrial::Always`], `spline` and
+    /// `transition` [`TransitionTrial::Never`]). Default value: `Never`.
     #[serde(default)]
-    pub both_blends: bool,
+    pub transition_trial: TransitionTrial,
     /// Node mesh N_u × N_v. Default value: 17 × 17 (the paper's).
     pub grid: (usize, usize),
     /// Enable tapering. Default value: false.
@@ -225,7 +247,7 @@ impl FitOptions {
         correspondence: Correspondence::Surface,
         knots: Self::DEFAULT_KNOTS,
         blend: BlendKind::Spline,
-        both_blends: false,
+        transition_trial: TransitionTrial::Never,
         grid: Self::DEFAULT_GRID,
         taper: false,
         bend: false,
@@ -285,17 +307,17 @@ impl FitOptions {
         self.blend = b;
         Ok(self)
     }
-    /// With `auto`, fits its `se+se` candidate with both blending functions
-    /// ([`FitOptions::both_blends`]); an error with any other model (set the model first).
-    pub fn with_both_blends(mut self, on: bool) -> Result<Self, OptionError> {
-        if on && self.model != ModelKind::Auto {
+    /// Sets when `auto` also fits `se+se` with the transition ([`FitOptions::transition_trial`]);
+    /// `Always` with any other model is an error (set the model first).
+    pub fn with_transition_trial(mut self, t: TransitionTrial) -> Result<Self, OptionError> {
+        if t == TransitionTrial::Always && self.model != ModelKind::Auto {
             return Err(OptionError {
                 name: "--blend",
                 value: "both".to_string(),
                 why: "is for --model auto (which keeps the better se+se by its criterion)",
             });
         }
-        self.both_blends = on;
+        self.transition_trial = t;
         Ok(self)
     }
     /// Sets the node mesh (each side in 4..=257).

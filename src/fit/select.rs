@@ -15,8 +15,9 @@
 //! `--mesh` output to the full truth): mean 1.55 → 1.03 % of the diagonal (docs/decisions.md,
 //! `selected_by`).
 //!
-//! With [`FitOptions::both_blends`] (`--blend both`), `se+se` is fitted with the transition
-//! blending function too, as the candidate [`SESE_TRANSITION`], charged for its own (fewer)
+//! With `--blend auto` on a scan seen all round, or `--blend both` on every scan
+//! ([`FitOptions::transition_trial`]), `se+se` is fitted with the transition blending function
+//! too, as the candidate [`SESE_TRANSITION`] after the spline's, charged for its own (fewer)
 //! parameters.
 //!
 //! When the options switch no deformation on, a fourth candidate is `se` with bending
@@ -31,7 +32,7 @@
 //! candidate's fit (bend 0, both x axes) 1 of 6.
 
 use super::init::Normalization;
-use super::options::{FitOptions, ModelKind};
+use super::options::{FitOptions, ModelKind, TransitionTrial};
 use super::prepare::FitData;
 use super::report::CandidateReport;
 use super::report::StopReason;
@@ -74,15 +75,23 @@ pub(crate) fn auto(
         (ModelKind::SeSe, false, opts.blend),
         (ModelKind::SeSt, false, BlendKind::Spline),
     ];
-    if opts.both_blends && opts.blend != BlendKind::Transition {
-        kinds.insert(2, (ModelKind::SeSe, false, BlendKind::Transition));
+    let transition = BlendKind::Transition;
+    let trial = if opts.blend == transition {
+        TransitionTrial::Never
+    } else {
+        opts.transition_trial
+    };
+    if trial == TransitionTrial::Always {
+        kinds.insert(2, (ModelKind::SeSe, false, transition));
     }
     if !opts.taper && !opts.bend {
         kinds.push((ModelKind::Se, true, opts.blend));
     }
     let mut stopped_in = None;
-    let count = kinds.len();
-    for (i, (k, bent, blend)) in kinds.into_iter().enumerate() {
+    let mut count = kinds.len();
+    let mut i = 0;
+    while i < kinds.len() {
+        let (k, bent, blend) = kinds[i];
         let name = if bent {
             BENT_SE
         } else if k == ModelKind::SeSe && blend == BlendKind::Transition {
@@ -121,6 +130,18 @@ pub(crate) fn auto(
         if limited || left == 0 {
             break;
         }
+        // After the spline's se+se: the transition's, where every fit so far sees all round.
+        if trial == TransitionTrial::AllRound
+            && k == ModelKind::SeSe
+            && blend == BlendKind::Spline
+            && results
+                .iter()
+                .all(|r| r.coverage.view_strength <= view::VIEW_MIN)
+        {
+            kinds.insert(i + 1, (ModelKind::SeSe, false, transition));
+            count += 1;
+        }
+        i += 1;
     }
     let m = cloud.len() as f64;
     // The BIC of an error figure e (input units) for a candidate charged for p parameters.

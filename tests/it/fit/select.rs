@@ -2,7 +2,7 @@
 //! two-sided distance on a scan seen all round, of the RMS on one view).
 
 use super::scan;
-use blendfit::fit::{fit, FitOptions, FitResult};
+use blendfit::fit::{fit, FitOptions, FitResult, TransitionTrial, SESE_TRANSITION};
 use blendfit::gallery::by_name;
 use blendfit::model::Model;
 use blendfit::primitive::{Primitive, Superellipsoid};
@@ -60,8 +60,9 @@ fn assert_lowest_of(r: &FitResult, names: &[&str], all_round_expected: Option<bo
 /// fit reports its transition, a kept spline fit none.
 #[test]
 fn auto_with_both_blends_tries_the_transition_as_a_fifth_candidate() {
-    use blendfit::fit::SESE_TRANSITION;
-    let opts = FitOptions::DEFAULT.with_both_blends(true).unwrap();
+    let opts = FitOptions::DEFAULT
+        .with_transition_trial(TransitionTrial::Always)
+        .unwrap();
     let r = fit(
         &scan(&by_name("bullet").unwrap(), 2000, None, 0.005, 1),
         &opts,
@@ -79,8 +80,23 @@ fn auto_with_both_blends_tries_the_transition_as_a_fifth_candidate() {
     );
     assert!(FitOptions::DEFAULT
         .with_model(blendfit::fit::ModelKind::SeSe)
-        .with_both_blends(true)
+        .with_transition_trial(TransitionTrial::Always)
         .is_err());
+}
+
+/// `--blend auto` ([`TransitionTrial::AllRound`]): the transition candidate follows the
+/// spline's on a scan seen all round, and is not fitted on one view.
+#[test]
+fn auto_blend_tries_the_transition_on_full_scans_only() {
+    let opts = FitOptions::DEFAULT
+        .with_transition_trial(TransitionTrial::AllRound)
+        .unwrap();
+    let bulb = by_name("light_bulb").unwrap();
+    let full = fit(&scan(&bulb, 2000, None, 0.005, 2), &opts).unwrap();
+    let names = ["se", "se+se", SESE_TRANSITION, "se+st", "se+bend"];
+    assert_lowest_of(&full, &names, Some(true));
+    let one = fit(&scan(&bulb, 2000, Some([0.3, 1.0, 0.4]), 0.005, 2), &opts).unwrap();
+    assert_lowest_of(&one, &["se", "se+se", "se+st", "se+bend"], Some(false));
 }
 
 /// A scan of one superellipsoid: the blends fit it no better than itself, so the criterion's
