@@ -304,22 +304,27 @@ pub fn half_crossings(alpha: &dyn Fn(f64) -> f64) -> Vec<f64> {
     (0..ALPHA_SCAN)
         .filter(|&k| above(at(k)) != above(at(k + 1)))
         .map(|k| {
-            let (mut lo, mut hi) = (at(k), at(k + 1));
-            let side = above(lo);
-            for _ in 0..100 {
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                if above(mid) == side {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            0.5 * (lo + hi)
+            let side = above(at(k));
+            bisect(at(k), at(k + 1), |x| above(x) != side)
         })
         .collect()
+}
+
+/// The point between `near` (where `past` is false) and `far` (where it is true) at which
+/// `past` turns true, by bisection to the last bit (the two in either order).
+fn bisect(mut near: f64, mut far: f64, past: impl Fn(f64) -> bool) -> f64 {
+    for _ in 0..100 {
+        let mid = 0.5 * (near + far);
+        if mid == near || mid == far {
+            break;
+        }
+        if past(mid) {
+            far = mid;
+        } else {
+            near = mid;
+        }
+    }
+    0.5 * (near + far)
 }
 
 /// The transition at the crossing `u` of `alpha`: the body z of the surface there and which
@@ -362,19 +367,7 @@ pub fn level_span(alpha: &dyn Fn(f64) -> f64, u: f64) -> (f64, f64) {
         loop {
             let far = (near + dir * step).clamp(-FRAC_PI_2, FRAC_PI_2);
             if past(far) {
-                let (mut a, mut b) = (near, far);
-                for _ in 0..100 {
-                    let mid = 0.5 * (a + b);
-                    if mid == a || mid == b {
-                        break;
-                    }
-                    if past(mid) {
-                        b = mid;
-                    } else {
-                        a = mid;
-                    }
-                }
-                return 0.5 * (a + b);
+                return bisect(near, far, past);
             }
             if far == near {
                 return far;
