@@ -1,7 +1,6 @@
 //! What the sweeps under `examples/` share: their few command-line arguments.
 
-use blendfit::blend::BlendKind;
-use blendfit::fit::{FitOptions, ModelKind, TransitionTrial};
+use blendfit::fit::{FitOptions, ModelKind};
 
 /// The value after `name` on the command line, if given.
 pub fn arg(args: &[String], name: &str) -> Option<String> {
@@ -15,19 +14,9 @@ pub fn arg(args: &[String], name: &str) -> Option<String> {
 pub fn options(args: &[String]) -> FitOptions {
     let model = arg(args, "--model").unwrap_or_else(|| "auto".into());
     let kind = ModelKind::parse(&model).unwrap_or_else(|| panic!("unknown model {model}"));
-    let o = FitOptions::DEFAULT.with_model(kind);
-    match arg(args, "--blend").as_deref() {
-        None | Some("spline") => o,
-        Some("auto") => o
-            .with_transition_trial(TransitionTrial::AllRound)
-            .expect("all round"),
-        Some("transition") => o
-            .with_blend(BlendKind::Transition)
-            .and_then(|o| o.with_transition_trial(TransitionTrial::Never))
-            .expect("--blend transition"),
-        Some("both") => o
-            .with_transition_trial(TransitionTrial::Always)
-            .expect("--blend both needs --model auto"),
-        Some(b) => panic!("unknown blend {b}"),
-    }
+    let blend = arg(args, "--blend").unwrap_or_else(|| "spline".into());
+    FitOptions::DEFAULT
+        .with_model(kind)
+        .with_blend_name(&blend)
+        .unwrap_or_else(|e| panic!("{e}"))
 }

@@ -6,11 +6,10 @@
 //! serde_json (the fields of `blendfit fit --json`), the model file is `ModelFile`'s JSON. The
 //! GIL is released while a fit runs.
 
-use blendfit::blend::BlendKind;
 use blendfit::cloud::PointCloud;
 use blendfit::fit::{
     self as lib_fit, Correspondence, FitOptions, ModelKind, OptionError, Robust, Solver,
-    TransitionTrial,
+    BLEND_NAMES,
 };
 use blendfit::io::model_file::{FitRecord, MeshResolution, ModelFile};
 use blendfit::mesh::NodeGrid;
@@ -192,22 +191,9 @@ fn options(model: &str, kw: Option<&Bound<'_, PyDict>>) -> PyResult<FitOptions> 
             "knots" => o
                 .with_knots(count(v, name)? as usize)
                 .map_err(|e| option_error(name, e))?,
-            "blend" => {
-                let b = choice(v, name, &["auto", "spline", "transition", "both"])?;
-                let kind = if b == "transition" {
-                    BlendKind::Transition
-                } else {
-                    BlendKind::Spline
-                };
-                let trial = match b {
-                    "auto" => TransitionTrial::AllRound,
-                    "both" => TransitionTrial::Always,
-                    _ => TransitionTrial::Never,
-                };
-                o.with_blend(kind)
-                    .and_then(|o| o.with_transition_trial(trial))
-                    .map_err(|e| option_error(name, e))?
-            }
+            "blend" => o
+                .with_blend_name(choice(v, name, &BLEND_NAMES)?)
+                .map_err(|e| option_error(name, e))?,
             "grid" => {
                 let (nu, nv) = grid_option(v, name)?;
                 o.with_grid(nu, nv).map_err(|e| option_error(name, e))?

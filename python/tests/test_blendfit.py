@@ -170,7 +170,7 @@ def test_bad_points_raise_value_error(points, text):
         (dict(visibility=1), TypeError, "visibility: expected a bool, got int"),
         (dict(max_seconds=0.0), ValueError, "max_seconds = 0: must be a positive number of seconds"),
         (dict(max_iterations=0), ValueError, "max_iterations = 0: must be >= 1"),
-        (dict(blend="bspline"), ValueError, "blend = \"bspline\": expected one of auto, spline, transition, both"),
+        (dict(blend="bspline"), ValueError, "blend = \"bspline\": expected one of spline, transition, both, auto"),
         (dict(model="se+se", blend="both"), ValueError, "is for --model auto"),
         (dict(model="se+st", blend="transition"), ValueError, "se+st needs the spline"),
     ],

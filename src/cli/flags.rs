@@ -3,8 +3,7 @@
 
 use super::parse_res;
 use anyhow::{Context, Result};
-use blendfit::blend::BlendKind;
-use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver, TransitionTrial};
+use blendfit::fit::{Correspondence, FitOptions, ModelKind, Robust, Solver};
 use blendfit::io::{normalise_units, CloudFormat, MeshFormat, MAX_UNIT_CHARS};
 use blendfit::mesh::NodeGrid;
 use blendfit::model::Genus;
@@ -262,14 +261,11 @@ pub fn options(a: &FitFlags) -> Result<FitOptions> {
         .with_restarts(!a.no_restarts)
         .with_nested_start(!a.no_nested_start)
         .with_knots(a.knots)?
-        .with_blend(match a.blend {
-            BlendArg::Spline | BlendArg::Both | BlendArg::Auto => BlendKind::Spline,
-            BlendArg::Transition => BlendKind::Transition,
-        })?
-        .with_transition_trial(match a.blend {
-            BlendArg::Auto => TransitionTrial::AllRound,
-            BlendArg::Both => TransitionTrial::Always,
-            BlendArg::Spline | BlendArg::Transition => TransitionTrial::Never,
+        .with_blend_name(match a.blend {
+            BlendArg::Spline => "spline",
+            BlendArg::Transition => "transition",
+            BlendArg::Both => "both",
+            BlendArg::Auto => "auto",
         })?
         .with_grid(nu, nv)?;
     if let Some(s) = a.max_seconds {

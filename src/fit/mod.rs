@@ -67,6 +67,7 @@ pub use fitter::MATCH_BLOCK;
 pub use limits::{A_MAX, A_MIN, MIN_POINTS};
 pub use options::{
     Correspondence, FitOptions, ModelKind, OptionError, Progress, Robust, Solver, TransitionTrial,
+    BLEND_NAMES,
 };
 pub use prepare::{COMPARE_MAX, REPORT_SAMPLE, SUBSET_MAX};
 pub use report::{Determination, FitReport, StageEnd, StopReason, TraceRecord};

@@ -31,6 +31,9 @@ pub enum TransitionTrial {
     Always,
 }
 
+/// The values of `--blend` ([`FitOptions::with_blend_name`]).
+pub const BLEND_NAMES: [&str; 4] = ["spline", "transition", "both", "auto"];
+
 /// Which model family to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -307,6 +310,26 @@ impl FitOptions {
         self.blend = b;
         Ok(self)
     }
+    /// Sets the blending function and the transition trial from one `--blend` value
+    /// ([`BLEND_NAMES`]): `spline` and `transition` are that blend alone, `both` the spline
+    /// with [`TransitionTrial::Always`], `auto` the spline with [`TransitionTrial::AllRound`].
+    /// The CLI, the Python package and the sweeps read `--blend` through this.
+    pub fn with_blend_name(self, name: &str) -> Result<Self, OptionError> {
+        let (kind, trial) = match name {
+            "spline" => (BlendKind::Spline, TransitionTrial::Never),
+            "transition" => (BlendKind::Transition, TransitionTrial::Never),
+            "both" => (BlendKind::Spline, TransitionTrial::Always),
+            "auto" => (BlendKind::Spline, TransitionTrial::AllRound),
+            _ => {
+                return Err(OptionError {
+                    name: "--blend",
+                    value: name.to_string(),
+                    why: "must be spline, transition, both or auto",
+                })
+            }
+        };
+        self.with_blend(kind)?.with_transition_trial(trial)
+    }
     /// Sets when `auto` also fits `se+se` with the transition ([`FitOptions::transition_trial`]);
     /// `Always` with any other model is an error (set the model first).
     pub fn with_transition_trial(mut self, t: TransitionTrial) -> Result<Self, OptionError> {
@@ -423,5 +446,46 @@ impl FitOptions {
 impl Default for FitOptions {
     fn default() -> Self {
         Self::DEFAULT
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each `--blend` value sets the blend and the trial it names; `both` needs `auto`; an
+    /// unknown name is an error naming the flag and the value.
+    #[test]
+    fn every_blend_name_sets_its_blend_and_trial() {
+        let d = FitOptions::DEFAULT;
+        let set = |n: &str| {
+            d.clone()
+                .with_blend_name(n)
+                .map(|o| (o.blend, o.transition_trial))
+        };
+        assert_eq!(
+            set("spline"),
+            Ok((BlendKind::Spline, TransitionTrial::Never))
+        );
+        assert_eq!(
+            set("transition"),
+            Ok((BlendKind::Transition, TransitionTrial::Never))
+        );
+        assert_eq!(
+            set("both"),
+            Ok((BlendKind::Spline, TransitionTrial::Always))
+        );
+        assert_eq!(
+            set("auto"),
+            Ok((BlendKind::Spline, TransitionTrial::AllRound))
+        );
+        for n in BLEND_NAMES {
+            assert!(set(n).is_ok(), "{n}");
+        }
+        let e = set("bspline").unwrap_err();
+        assert_eq!((e.name, e.value.as_str()), ("--blend", "bspline"));
+        let se_se = d.with_model(ModelKind::SeSe);
+        assert!(se_se.clone().with_blend_name("both").is_err());
+        assert!(se_se.with_blend_name("auto").is_ok());
     }
 }
