@@ -63,6 +63,7 @@ pub mod io;
 pub mod math;
 pub mod mesh;
 pub mod model;
+pub mod object;
 pub mod pose;
 pub mod primitive;
 pub mod query;

@@ -8,6 +8,7 @@ mod it {
     pub mod genus;
     pub mod io;
     pub mod layering;
+    pub mod object;
     pub mod render;
     pub mod report;
     pub mod safety;

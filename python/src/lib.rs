@@ -295,6 +295,7 @@ impl PyModel {
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
         let file = ModelFile::parse(text, "<json>").map_err(|e| value_error(message(&e)))?;
+        one_part(&file, "<json>")?;
         Ok(Self { file })
     }
 
@@ -599,7 +600,20 @@ fn load_model(path: PathBuf) -> PyResult<PyModel> {
         blendfit::io::model_file::ModelFileError::Read(io) => io_error(io),
         _ => value_error(message(&e)),
     })?;
+    one_part(&file, &path.display().to_string())?;
     Ok(PyModel { file })
+}
+
+/// Refuses a model file of several parts (`fit --parts`), which `Model` does not hold yet.
+fn one_part(file: &ModelFile, name: &str) -> PyResult<()> {
+    if file.other_parts.is_empty() {
+        return Ok(());
+    }
+    Err(value_error(format!(
+        "{name}: an object of {} parts; blendfit.Model holds one model and does not read \
+         objects of several parts yet",
+        file.other_parts.len() + 1
+    )))
 }
 
 /// `n` points sampled from `model` (a Model or a gallery name such as "sphere"): the whole

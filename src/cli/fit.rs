@@ -5,9 +5,10 @@ use anyhow::{bail, Context, Result};
 use blendfit::fit::{self, FitOptions, FitReport, FitResult};
 use blendfit::io::model_file::{file_sha256, FitRecord, MeshResolution, ModelFile};
 use blendfit::io::{
-    is_stdio, read_cloud_as, read_cloud_stdin, write_mesh, write_mesh_stdout, write_text,
-    LoadedCloud, MeshFormat, STDIN_NAME, STDOUT_NAME,
+    is_stdio, read_cloud_as, read_cloud_stdin, write_mesh, write_mesh_stdout, write_object_mesh,
+    write_object_mesh_stdout, write_text, LoadedCloud, MeshFormat, STDIN_NAME, STDOUT_NAME,
 };
+use blendfit::object::fit::{fit_object, ObjectFit, PartCount};
 use clap::Args;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -24,6 +25,13 @@ pub struct FitArgs {
     format: Option<CloudFormatArg>,
     #[command(flatten)]
     flags: FitFlags,
+    /// Fit the object as several parts, each a blended model of its own (a mug's body and
+    /// handle): `auto` adds parts while the criterion `auto` chooses models by falls (at most
+    /// 4), a count 1–4 fits that many unless the data show no piece to split off; 1 is the
+    /// one-model fit. The report then has `object` and `parts`; --mesh writes one closed mesh
+    /// per part with a part id per face.
+    #[arg(long, default_value = "1", value_name = "auto|N")]
+    parts: PartCount,
     /// Write the fitted closed mesh (.obj, .ply, .stl, .glb), input units and frame; `-`
     /// writes it to standard output as --mesh-format.
     #[arg(long)]
@@ -76,6 +84,9 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
              before fitting)",
             on_stdout.join(" and ")
         );
+    }
+    if a.parts != PartCount::Exactly(1) && a.report.is_some() {
+        bail!("--report draws one model; with --parts other than 1 it is not written yet (checked before fitting)");
     }
     if a.report.as_deref().is_some_and(is_stdio) {
         bail!("--report -: the report is a folder of files, not one stream; name a folder");
@@ -183,6 +194,13 @@ pub fn fit(a: FitArgs) -> Result<()> {
         }
         _ => opts,
     };
+    if a.parts != PartCount::Exactly(1) {
+        let result = fit_object(&loaded.cloud, &opts, a.parts).with_context(|| name.clone());
+        if let Some(pb) = spinner {
+            pb.finish_and_clear();
+        }
+        return object_outputs(&a, result?, &loaded, &source);
+    }
     let result = fit_loaded(&loaded, &opts, &name, a.flags.units.as_deref());
     if let Some(pb) = spinner {
         pb.finish_and_clear();
@@ -216,6 +234,136 @@ pub fn fit(a: FitArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// What `fit --parts` writes and prints for an object.
+fn object_outputs(
+    a: &FitArgs,
+    mut r: ObjectFit,
+    loaded: &LoadedCloud,
+    source: &Source,
+) -> Result<()> {
+    let name = source.name();
+    let units = a.flags.units.clone().or_else(|| loaded.units.clone());
+    for p in &mut r.parts {
+        p.report.dropped = loaded.dropped_nonfinite;
+        p.report.set_units(units.clone());
+        print_warnings(&p.report, &name, a.quiet);
+    }
+    let (nu, nv) = output_mesh(&a.flags.mesh_resolution)?;
+    if let Some(p) = a.mesh.as_deref() {
+        let (mesh, ids) = r.object().to_trimesh(nu, nv).context("--mesh-resolution")?;
+        if is_stdio(p) {
+            let format = a.mesh_format.unwrap_or(MeshFormatArg::Ply).format();
+            write_object_mesh_stdout(&mut std::io::stdout().lock(), &mesh, Some(&ids), format)?;
+        } else {
+            write_object_mesh(p, &mesh, &ids, a.force)?;
+        }
+    }
+    if let Some(p) = a.save.as_deref() {
+        let mut f = ModelFile::of_parts(r.object().parts, MeshResolution { nu, nv });
+        let kinds: Vec<&str> = r.parts.iter().map(|p| p.report.model.as_str()).collect();
+        f.fit = Some(FitRecord {
+            input: name.clone(),
+            input_sha256: source.sha256()?,
+            points: r.report.points,
+            rms: r.report.rms,
+            rms_pct: r.report.rms_pct,
+            model: kinds.join(","),
+            blendfit: env!("CARGO_PKG_VERSION").to_string(),
+            units: units.clone(),
+        });
+        write_text_to(p, &f.to_json(), a.force)?;
+    }
+    if let Some(p) = a.trace.as_deref() {
+        let mut s = String::new();
+        for (k, part) in r.parts.iter().enumerate() {
+            for t in &part.trace {
+                let mut v = serde_json::to_value(t)?;
+                v["part"] = k.into();
+                s += &serde_json::to_string(&v)?;
+                s.push('\n');
+            }
+        }
+        write_text_to(p, &s, a.force)?;
+    }
+    let data_on_stdout = [&a.mesh, &a.save, &a.trace]
+        .iter()
+        .any(|p| p.as_deref().is_some_and(is_stdio));
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string(&object_json(&r, units.as_deref())?)?
+        );
+    } else if !a.quiet {
+        let text = object_summary(&r, &name, units.as_deref());
+        if data_on_stdout {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
+    }
+    Ok(())
+}
+
+/// The `--json` report of an object: the first part's report (the part that claims the most
+/// data), with `object` (the object's figures, [`blendfit::object::fit::ObjectReport`]) and
+/// `parts` (every part's report, the first included) added.
+fn object_json(r: &ObjectFit, units: Option<&str>) -> Result<serde_json::Value> {
+    let mut v = serde_json::to_value(&r.parts[0].report)?;
+    let mut object = serde_json::to_value(&r.report)?;
+    object["units"] = units.into();
+    v["object"] = object;
+    v["parts"] = serde_json::to_value(r.parts.iter().map(|p| &p.report).collect::<Vec<_>>())?;
+    Ok(v)
+}
+
+/// The human-readable summary of an object: its figures, the criterion per part count tried,
+/// then each part's [`summary`].
+fn object_summary(r: &ObjectFit, name: &str, units: Option<&str>) -> String {
+    use std::fmt::Write;
+    let o = &r.report;
+    let length = units.unwrap_or("(input units)");
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{name}: object of {} part{} (genus {} of the union), {} points; {:.3} s",
+        o.parts,
+        if o.parts == 1 { "" } else { "s" },
+        o.genus,
+        o.points,
+        o.seconds
+    );
+    let _ = writeln!(
+        out,
+        "  rms {:.6} {length} = {:.3} % of bbox diagonal; two-sided {:.6} {length}",
+        o.rms, o.rms_pct, o.two_sided
+    );
+    for t in &o.tried {
+        let _ = writeln!(
+            out,
+            "  {} part{}: params {:>3}  rms {:.6}  two-sided {:.6}  bic {:.1}  two_sided_bic {:.1}",
+            t.parts,
+            if t.parts == 1 { " " } else { "s" },
+            t.parameters,
+            t.rms,
+            t.two_sided,
+            t.bic,
+            t.two_sided_bic
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  kept the lowest {} (README: `--parts`)",
+        o.selected_by
+    );
+    for (k, p) in r.parts.iter().enumerate() {
+        out += &summary(
+            &p.report,
+            &format!("part {k} ({} points)", o.part_points[k]),
+        );
+    }
+    out
 }
 
 /// Inputs of more than this many points show the fit's steps and the time so far beside the

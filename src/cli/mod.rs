@@ -154,6 +154,21 @@ pub fn piped_stdin(what: &str, example: &str) -> Result<std::io::StdinLock<'stat
 /// Reads a model file, or with `-` standard input (at most
 /// [`MAX_MODEL_FILE_BYTES`](blendfit::io::limits::MAX_MODEL_FILE_BYTES), refused when it is a
 /// terminal).
+/// [`read_model`] for a command that draws one model (`render`, `plot`): a file of several parts
+/// is refused, naming the file and the part count.
+pub fn read_one_model(path: &Path, command: &str) -> Result<ModelFile> {
+    let f = read_model(path)?;
+    if !f.other_parts.is_empty() {
+        anyhow::bail!(
+            "{}: an object of {} parts; `{command}` draws one model and does not draw objects \
+             of several parts yet (`blendfit mesh` writes their meshes)",
+            input_name(path),
+            f.other_parts.len() + 1
+        );
+    }
+    Ok(f)
+}
+
 pub fn read_model(path: &Path) -> Result<ModelFile> {
     if !blendfit::io::is_stdio(path) {
         return Ok(ModelFile::read(path)?);

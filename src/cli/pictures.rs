@@ -114,7 +114,7 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     if from_stdin > 1 || a.trace.as_deref().is_some_and(is_stdio) {
         bail!("only the model or --points can be read from standard input (`-`), once");
     }
-    let f = super::read_model(&a.model)?;
+    let f = super::read_one_model(&a.model, "render")?;
     f.checked_mesh(&f.grid()?, &super::input_name(&a.model))?;
     let (w, h) = parse_size(&a.size)?;
     let mut opts = RenderOptions::DEFAULT.with_size(w, h)?;
@@ -179,7 +179,7 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
 
 pub fn plot_cmd(a: PlotArgs) -> Result<()> {
     check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
-    let f = super::read_model(&a.model)?;
+    let f = super::read_one_model(&a.model, "plot")?;
     let Some(plot) = alpha_plot_of(&f.model, &PlotOptions::DEFAULT) else {
         bail!(
             "{}: the model has a single primitive, so there is no blending function to plot",

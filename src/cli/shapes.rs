@@ -6,10 +6,12 @@ use anyhow::{bail, Context, Result};
 use blendfit::cloud::PointCloud;
 use blendfit::io::model_file::{MeshResolution, ModelFile};
 use blendfit::io::{
-    is_stdio, write_cloud, write_cloud_stdout, write_mesh, write_mesh_stdout, write_text,
-    CloudFormat, STDOUT_NAME,
+    is_stdio, write_cloud, write_cloud_stdout, write_mesh, write_object_mesh,
+    write_object_mesh_stdout, write_text, CloudFormat, STDOUT_NAME,
 };
 use blendfit::mesh::{NodeGrid, GALLERY_RESOLUTION};
+use blendfit::object::synth::{sample_union_surface, sample_union_view};
+use blendfit::object::Object;
 use blendfit::synth;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -119,19 +121,31 @@ pub fn mesh(a: MeshArgs) -> Result<()> {
     let grid = f
         .grid()
         .with_context(|| format!("--resolution {}x{}", f.mesh.nu, f.mesh.nv))?;
-    let mesh = f.checked_mesh(&grid, &super::input_name(&a.model))?;
+    let name = super::input_name(&a.model);
+    // An object of several parts: one closed mesh per part, with a part id per face.
+    let (mesh, ids, genus) = if f.other_parts.is_empty() {
+        (f.checked_mesh(&grid, &name)?, None, u8::from(f.model.genus))
+    } else {
+        let (mesh, ids) = f.checked_object_mesh(&name)?;
+        (mesh, Some(ids), Object::new(f.parts()).genus())
+    };
     if is_stdio(&a.output) {
         let format = a.format.unwrap_or(MeshFormatArg::Ply).format();
-        write_mesh_stdout(&mut std::io::stdout().lock(), &mesh, format)?;
+        write_object_mesh_stdout(&mut std::io::stdout().lock(), &mesh, ids.as_deref(), format)?;
+    } else if let Some(ids) = &ids {
+        write_object_mesh(&a.output, &mesh, ids, a.force)?;
     } else {
         write_mesh(&a.output, &mesh, a.force)?;
     }
+    let parts = match f.other_parts.len() {
+        0 => String::new(),
+        n => format!("{} parts, ", n + 1),
+    };
     eprintln!(
-        "wrote {} ({} vertices, {} triangles, genus {})",
+        "wrote {} ({parts}{} vertices, {} triangles, genus {genus})",
         shown(&a.output),
         mesh.vertices.len(),
         mesh.faces.len(),
-        u8::from(f.model.genus)
     );
     Ok(())
 }
@@ -145,18 +159,30 @@ pub fn sample(a: SampleArgs) -> Result<()> {
     let f = super::read_model(&a.model)?;
     f.checked_mesh(&f.grid()?, &super::input_name(&a.model))?;
     let n = a.points as usize; // 1 ..= MAX_SAMPLES (clap's range)
-    let samples = match &a.view {
-        Some(v) => {
-            let view = parse_vec3(v).context("--view")?;
-            synth::sample_view(&f.model, n, view, a.noise, a.seed)
+    let view = a
+        .view
+        .as_deref()
+        .map(parse_vec3)
+        .transpose()
+        .context("--view")?;
+    let points = if f.other_parts.is_empty() {
+        match view {
+            Some(view) => synth::sample_view(&f.model, n, view, a.noise, a.seed),
+            None => synth::sample_surface(&f.model, n, a.noise, a.seed),
         }
-        None => synth::sample_surface(&f.model, n, a.noise, a.seed),
+        .map(|s| s.iter().map(|s| s.point).collect())
+    } else {
+        // An object: its union's surface (each part's surface outside the others).
+        let o = Object::new(f.parts());
+        match view {
+            Some(view) => sample_union_view(&o, n, view, a.noise, a.seed),
+            None => sample_union_surface(&o, n, a.noise, a.seed),
+        }
     }
     .with_context(|| format!("sampling {}", super::input_name(&a.model)))?;
     // Never fewer points than asked without a word: an error, so that a script that checks
     // only the exit status cannot go on with a smaller scan (the samplers' points are finite).
-    let (cloud, dropped) =
-        PointCloud::from_points_dropping_nonfinite(samples.iter().map(|s| s.point).collect());
+    let (cloud, dropped) = PointCloud::from_points_dropping_nonfinite(points);
     if cloud.len() < n {
         bail!(
             "sampling {}: only {} of the {n} points asked for ({dropped} not finite; a view's \

@@ -45,7 +45,7 @@ pub(crate) mod init;
 mod limits;
 pub mod options;
 mod param;
-mod prepare;
+pub(crate) mod prepare;
 pub(crate) mod quality;
 pub mod report;
 pub(crate) mod restart;

@@ -186,6 +186,11 @@ pub struct FitOptions {
     /// serialised, and not compared.
     #[serde(skip)]
     pub progress: Progress,
+    /// `auto` chooses by the data-to-model BIC even on a scan seen all round: for the parts of
+    /// an object ([`crate::object::fit`]), whose surface inside another part no datum can
+    /// support. Not serialised (what it changes is written as `selected_by`).
+    #[serde(skip)]
+    pub(crate) one_sided_selection: bool,
 }
 
 /// A callback that the fit tells what it is doing, in words (e.g. `looking for isolated
@@ -268,6 +273,7 @@ impl FitOptions {
         restarts: true,
         nested_start: true,
         progress: Progress::NONE,
+        one_sided_selection: false,
     };
 
     /// Sets the model family.

@@ -162,9 +162,10 @@ pub(crate) fn auto(
             surface_to_data: r.coverage.surface_to_data,
         })
         .collect();
-    let all_round = results
-        .iter()
-        .all(|r| r.coverage.view_strength <= view::VIEW_MIN);
+    let all_round = !opts.one_sided_selection
+        && results
+            .iter()
+            .all(|r| r.coverage.view_strength <= view::VIEW_MIN);
     let score = |c: &CandidateReport| if all_round { c.two_sided_bic } else { c.bic };
     let best = (0..results.len())
         .min_by(|&a, &b| score(&candidates[a]).total_cmp(&score(&candidates[b])))

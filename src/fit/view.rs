@@ -172,28 +172,7 @@ fn ray_hits(origin: &Vec3, dir: &Vec3, tri: [Vec3; 3]) -> bool {
     ray_distance(origin, dir, tri).is_some()
 }
 
-/// The parameter t > 0 at which the ray `origin + t·dir` crosses triangle (a, b, c)
-/// (Möller–Trumbore), or `None` when it misses it or runs parallel to it (|det| < 1e-14).
-pub(crate) fn ray_distance(origin: &Vec3, dir: &Vec3, [a, b, c]: [Vec3; 3]) -> Option<f64> {
-    let (e1, e2) = (b - a, c - a);
-    let p = dir.cross(&e2);
-    let det = e1.dot(&p);
-    if det.abs() < 1e-14 {
-        return None;
-    }
-    let s = origin - a;
-    let u = s.dot(&p) / det;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(&e1);
-    let v = dir.dot(&q) / det;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(&q) / det;
-    (t > 0.0).then_some(t)
-}
+pub(crate) use crate::mesh::ray_distance;
 
 /// Whether node `id` is hidden from the sensor by the model's own mesh: the ray from it toward
 /// the sensor crosses a triangle that does not touch it.

@@ -6,7 +6,8 @@
 //! three buffer views: POSITION (f32 VEC3, `ARRAY_BUFFER`, with the `min`/`max` the spec
 //! requires, computed from the stored f32 values), NORMAL (f32 VEC3, unit length) and the
 //! triangle indices (u32 SCALAR, `ELEMENT_ARRAY_BUFFER`). One scene, one node, one mesh,
-//! one primitive of mode 4 (triangles).
+//! one primitive of mode 4 (triangles); an object's mesh has one primitive per part instead,
+//! each with its own indices accessor into the one index view and `"extras": {"part": K}`.
 //!
 //! A mesh without normals gets area-weighted vertex normals from its faces; a vertex whose
 //! normal is zero (isolated, or a zero normal given) gets +z, since the spec requires unit
@@ -73,19 +74,61 @@ fn binary_chunk(mesh: &TriMesh) -> (Vec<u8>, [f32; 3], [f32; 3]) {
     (bin, lo, hi)
 }
 
-fn json_chunk(mesh: &TriMesh, bin_len: usize, lo: [f32; 3], hi: [f32; 3]) -> Vec<u8> {
+/// The runs of equal part ids (part, first face, face count); one run of part 0 for no ids.
+fn part_runs(faces: usize, parts: Option<&[u32]>) -> Vec<(u32, usize, usize)> {
+    let Some(p) = parts else {
+        return vec![(0, 0, faces)];
+    };
+    let mut runs: Vec<(u32, usize, usize)> = Vec::new();
+    for (k, &id) in p.iter().enumerate() {
+        match runs.last_mut() {
+            Some(r) if r.0 == id => r.2 += 1,
+            _ => runs.push((id, k, 1)),
+        }
+    }
+    runs
+}
+
+fn json_chunk(
+    mesh: &TriMesh,
+    parts: Option<&[u32]>,
+    bin_len: usize,
+    lo: [f32; 3],
+    hi: [f32; 3],
+) -> Vec<u8> {
     let n = mesh.vertices.len();
     let vec_bytes = 12 * n;
+    let runs = part_runs(mesh.faces.len(), parts);
+    let primitives: Vec<serde_json::Value> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, &(part, _, _))| {
+            let mut p = json!({
+                "attributes": { "POSITION": 0, "NORMAL": 1 },
+                "indices": 2 + k,
+                "mode": 4
+            });
+            if parts.is_some() {
+                p["extras"] = json!({ "part": part });
+            }
+            p
+        })
+        .collect();
+    let mut accessors = vec![
+        json!({ "bufferView": 0, "componentType": FLOAT, "count": n, "type": "VEC3",
+                "min": lo, "max": hi }),
+        json!({ "bufferView": 1, "componentType": FLOAT, "count": n, "type": "VEC3" }),
+    ];
+    accessors.extend(runs.iter().map(|&(_, first, count)| {
+        json!({ "bufferView": 2, "byteOffset": 12 * first, "componentType": UNSIGNED_INT,
+                "count": 3 * count, "type": "SCALAR" })
+    }));
     let doc = json!({
         "asset": { "version": "2.0", "generator": "blendfit" },
         "scene": 0,
         "scenes": [ { "nodes": [0] } ],
         "nodes": [ { "mesh": 0 } ],
-        "meshes": [ { "primitives": [ {
-            "attributes": { "POSITION": 0, "NORMAL": 1 },
-            "indices": 2,
-            "mode": 4
-        } ] } ],
+        "meshes": [ { "primitives": primitives } ],
         "buffers": [ { "byteLength": bin_len } ],
         "bufferViews": [
             { "buffer": 0, "byteOffset": 0, "byteLength": vec_bytes, "target": ARRAY_BUFFER },
@@ -94,13 +137,7 @@ fn json_chunk(mesh: &TriMesh, bin_len: usize, lo: [f32; 3], hi: [f32; 3]) -> Vec
             { "buffer": 0, "byteOffset": 2 * vec_bytes, "byteLength": 12 * mesh.faces.len(),
               "target": ELEMENT_ARRAY_BUFFER }
         ],
-        "accessors": [
-            { "bufferView": 0, "componentType": FLOAT, "count": n, "type": "VEC3",
-              "min": lo, "max": hi },
-            { "bufferView": 1, "componentType": FLOAT, "count": n, "type": "VEC3" },
-            { "bufferView": 2, "componentType": UNSIGNED_INT, "count": 3 * mesh.faces.len(),
-              "type": "SCALAR" }
-        ]
+        "accessors": accessors
     });
     let mut bytes = doc.to_string().into_bytes();
     while !bytes.len().is_multiple_of(4) {
@@ -110,12 +147,12 @@ fn json_chunk(mesh: &TriMesh, bin_len: usize, lo: [f32; 3], hi: [f32; 3]) -> Vec
 }
 
 /// The whole `.glb` file for a validated mesh; `Err(why)` when glTF cannot hold it.
-pub(crate) fn glb(mesh: &TriMesh) -> Result<Vec<u8>, String> {
+pub(crate) fn glb(mesh: &TriMesh, parts: Option<&[u32]>) -> Result<Vec<u8>, String> {
     if mesh.faces.is_empty() || mesh.vertices.is_empty() {
         return Err("glTF output needs at least one triangle".to_string());
     }
     let (bin, lo, hi) = binary_chunk(mesh);
-    let json = json_chunk(mesh, bin.len(), lo, hi);
+    let json = json_chunk(mesh, parts, bin.len(), lo, hi);
     let total = 12 + 8 + json.len() + 8 + bin.len();
     let total = u32::try_from(total).map_err(|_| "mesh too large for GLB (4 GiB)".to_string())?;
     let mut out = Vec::with_capacity(total as usize);

@@ -7,6 +7,11 @@
 //! * `.stl`: binary, f32, facet normals from the right-hand rule (zero for a degenerate
 //!   triangle); vertex normals are not stored (STL has none).
 //! * `.glb`: binary glTF 2.0, see [`super::gltf`].
+//!
+//! An object's mesh ([`write_object_mesh`], each part a closed mesh of its own) carries the part
+//! index of each face: a `uint part` property of PLY's `face` element, a group `g part_K` before
+//! each part's faces in OBJ, one glTF primitive per part (with `"extras": {"part": K}`); STL
+//! has no place for it.
 
 use std::io::Write;
 use std::path::Path;
@@ -66,27 +71,56 @@ impl MeshFormat {
 /// in range, and either no normals or one per vertex ([`IoError::InvalidMesh`]); `.glb`
 /// also needs at least one triangle.
 pub fn write_mesh(path: &Path, mesh: &TriMesh, overwrite: bool) -> Result<(), IoError> {
+    write_mesh_with(path, mesh, None, overwrite)
+}
+
+/// Writes an object's mesh as [`write_mesh`] does, with the part index of each face
+/// (`part_of_face`, one per face, a part's faces contiguous) where the format has a place for
+/// it (see the module docs).
+pub fn write_object_mesh(
+    path: &Path,
+    mesh: &TriMesh,
+    part_of_face: &[u32],
+    overwrite: bool,
+) -> Result<(), IoError> {
+    write_mesh_with(path, mesh, Some(part_of_face), overwrite)
+}
+
+fn write_mesh_with(
+    path: &Path,
+    mesh: &TriMesh,
+    parts: Option<&[u32]>,
+    overwrite: bool,
+) -> Result<(), IoError> {
     let format = MeshFormat::from_path(path)?;
-    match check_mesh(path, mesh, format)? {
+    match check_mesh(path, mesh, format, parts)? {
         Some(bytes) => atomic_write(path, overwrite, |w| w.write_all(&bytes)),
-        None => atomic_write(path, overwrite, |w| mesh_body(w, mesh, format)),
+        None => atomic_write(path, overwrite, |w| mesh_body(w, mesh, format, parts)),
     }
 }
 
-/// Checks `mesh` for `format` (errors name `path`); for `.glb`, returns the whole file.
+/// Checks `mesh` (and the part of each face, when given) for `format` (errors name `path`);
+/// for `.glb`, returns the whole file.
 pub(crate) fn check_mesh(
     path: &Path,
     mesh: &TriMesh,
     format: MeshFormat,
+    parts: Option<&[u32]>,
 ) -> Result<Option<Vec<u8>>, IoError> {
     validate(path, mesh)?;
+    if let Some(p) = parts.filter(|p| p.len() != mesh.faces.len()) {
+        return Err(IoError::InvalidMesh {
+            path: path.to_path_buf(),
+            why: format!("{} part ids for {} faces", p.len(), mesh.faces.len()),
+        });
+    }
     if matches!(format, MeshFormat::Stl | MeshFormat::Glb) {
         fits_f32(path, mesh)?;
     }
     if format != MeshFormat::Glb {
         return Ok(None);
     }
-    gltf::glb(mesh)
+    gltf::glb(mesh, parts)
         .map(Some)
         .map_err(|why| IoError::InvalidMesh {
             path: path.to_path_buf(),
@@ -100,10 +134,11 @@ pub(crate) fn mesh_body(
     w: &mut dyn Write,
     mesh: &TriMesh,
     format: MeshFormat,
+    parts: Option<&[u32]>,
 ) -> std::io::Result<()> {
     match format {
-        MeshFormat::Obj => obj_body(w, mesh),
-        MeshFormat::Ply => ply_body(w, mesh),
+        MeshFormat::Obj => obj_body(w, mesh, parts),
+        MeshFormat::Ply => ply_body(w, mesh, parts),
         MeshFormat::Stl => stl_body(w, mesh),
         MeshFormat::Glb => Ok(()),
     }
@@ -222,7 +257,7 @@ fn write_f64s(w: &mut dyn Write, v: &Vector3<f64>) -> std::io::Result<()> {
     Ok(())
 }
 
-fn obj_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
+fn obj_body(w: &mut dyn Write, mesh: &TriMesh, parts: Option<&[u32]>) -> std::io::Result<()> {
     writeln!(w, "# written by blendfit")?;
     for v in &mesh.vertices {
         writeln!(w, "v {} {} {}", v.x, v.y, v.z)?;
@@ -231,7 +266,10 @@ fn obj_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
         writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
     }
     let with_normals = !mesh.normals.is_empty();
-    for f in &mesh.faces {
+    for (k, f) in mesh.faces.iter().enumerate() {
+        if let Some(p) = parts.filter(|p| k == 0 || p[k] != p[k - 1]) {
+            writeln!(w, "g part_{}", p[k])?;
+        }
         let [a, b, c] = f.map(|i| i as u64 + 1);
         if with_normals {
             writeln!(w, "f {a}//{a} {b}//{b} {c}//{c}")?;
@@ -242,7 +280,7 @@ fn obj_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
     Ok(())
 }
 
-fn ply_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
+fn ply_body(w: &mut dyn Write, mesh: &TriMesh, parts: Option<&[u32]>) -> std::io::Result<()> {
     let with_normals = !mesh.normals.is_empty();
     write!(
         w,
@@ -258,19 +296,26 @@ fn ply_body(w: &mut dyn Write, mesh: &TriMesh) -> std::io::Result<()> {
     }
     write!(
         w,
-        "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+        "element face {}\nproperty list uchar uint vertex_indices\n",
         mesh.faces.len()
     )?;
+    if parts.is_some() {
+        writeln!(w, "property uint part")?;
+    }
+    writeln!(w, "end_header")?;
     for (i, v) in mesh.vertices.iter().enumerate() {
         write_f64s(w, v)?;
         if with_normals {
             write_f64s(w, &mesh.normals[i])?;
         }
     }
-    for f in &mesh.faces {
+    for (k, f) in mesh.faces.iter().enumerate() {
         w.write_all(&[3])?;
         for i in f {
             w.write_all(&i.to_le_bytes())?;
+        }
+        if let Some(p) = parts {
+            w.write_all(&p[k].to_le_bytes())?;
         }
     }
     Ok(())

@@ -67,11 +67,11 @@ use crate::cloud::PointCloud;
 
 pub use cloud_out::{write_cloud, CLOUD_OUT_EXTENSIONS};
 pub use error::{IoError, Location};
-pub use mesh_out::{write_cloud_ply, write_mesh, MeshFormat, MESH_EXTENSIONS};
+pub use mesh_out::{write_cloud_ply, write_mesh, write_object_mesh, MeshFormat, MESH_EXTENSIONS};
 pub use paths::{check_distinct, check_output, check_output_folder, same_file};
 pub use stdio::{
-    is_stdio, read_cloud_stdin, read_stdin, write_cloud_stdout, write_mesh_stdout, STDIN_NAME,
-    STDOUT_NAME,
+    is_stdio, read_cloud_stdin, read_stdin, write_cloud_stdout, write_mesh_stdout,
+    write_object_mesh_stdout, STDIN_NAME, STDOUT_NAME,
 };
 pub use trace::{parse_trace, read_trace};
 pub use units::{normalise_units, MAX_UNIT_CHARS};

@@ -18,6 +18,10 @@
 //! the local displacements (one body-frame vector per node id of the folded nu × nv grid of the
 //! model's genus, see [`crate::displacement`]).
 //!
+//! An object of several parts (`fit --parts`, [`crate::object`]) is written as version 2, with a
+//! `"parts"` list of models in place of `"model"` (the first part explains the most data);
+//! a single part is always written as version 1, so version 1 files stay what they were.
+//!
 //! Unknown fields are rejected, and so is every invalid value (ε ≤ 0, a ≤ 0, hole sizes < 1,
 //! control values outside [0, 1], unordered knots, wrong counts); the message names the field.
 
@@ -27,8 +31,10 @@ use serde::{Deserialize, Serialize};
 
 /// The value of the `format` field.
 pub const FORMAT: &str = "blendfit-model";
-/// The current (and only) format version.
+/// The format version of a model of one part.
 pub const VERSION: u32 = 1;
+/// The format version of an object of several parts (a `parts` list).
+pub const VERSION_PARTS: u32 = 2;
 
 /// Mesh resolution stored with a model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -48,20 +54,92 @@ impl Default for MeshResolution {
 
 /// The whole model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "Layout", into = "Layout")]
 pub struct ModelFile {
     /// Always [`FORMAT`].
     pub format: String,
-    /// Always [`VERSION`].
+    /// [`VERSION`], or [`VERSION_PARTS`] when it holds several parts.
     pub version: u32,
-    /// The model.
+    /// The model; of an object of several parts, the first part (the one that explains the
+    /// most data).
     pub model: Model,
+    /// The other parts of an object of several parts (empty for one model).
+    pub other_parts: Vec<Model>,
     /// Mesh resolution for `blendfit mesh` (default 17×17).
     #[serde(default)]
     pub mesh: MeshResolution,
     /// For a fitted model: what it was fitted to and how well (absent in a made model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fit: Option<FitRecord>,
+}
+
+/// The file's JSON layout: `model` in version 1, `parts` in version 2.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Layout {
+    format: String,
+    version: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    model: Option<Model>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    parts: Option<Vec<Model>>,
+    #[serde(default)]
+    mesh: MeshResolution,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fit: Option<FitRecord>,
+}
+
+impl TryFrom<Layout> for ModelFile {
+    type Error = String;
+    fn try_from(l: Layout) -> Result<Self, String> {
+        let (model, other_parts) = match (l.model, l.parts) {
+            (Some(_), None) if l.version == VERSION_PARTS => {
+                return Err("version 2 holds a `parts` list, not one `model`".into())
+            }
+            (None, Some(_)) if l.version == VERSION => {
+                return Err("a `parts` list needs version 2 (version 1 holds one `model`)".into())
+            }
+            (Some(m), None) => (m, Vec::new()),
+            (None, Some(mut parts)) if !parts.is_empty() => {
+                let first = parts.remove(0);
+                (first, parts)
+            }
+            (None, Some(_)) => return Err("parts: the list is empty".into()),
+            (Some(_), Some(_)) => {
+                return Err("both `model` and `parts`: a file holds one or the other".into())
+            }
+            (None, None) => return Err("missing field `model` (or `parts`)".into()),
+        };
+        Ok(Self {
+            format: l.format,
+            version: l.version,
+            model,
+            other_parts,
+            mesh: l.mesh,
+            fit: l.fit,
+        })
+    }
+}
+
+impl From<ModelFile> for Layout {
+    fn from(f: ModelFile) -> Self {
+        let (model, parts) = if f.other_parts.is_empty() {
+            (Some(f.model), None)
+        } else {
+            (
+                None,
+                Some(std::iter::once(f.model).chain(f.other_parts).collect()),
+            )
+        };
+        Self {
+            format: f.format,
+            version: f.version,
+            model,
+            parts,
+            mesh: f.mesh,
+            fit: f.fit,
+        }
+    }
 }
 
 /// What a fitted model file records of its fit (`fit --save`, `batch`), so that a model file
@@ -79,7 +157,8 @@ pub struct FitRecord {
     pub rms: f64,
     /// The same RMS as a percentage of the data's bounding-box diagonal.
     pub rms_pct: f64,
-    /// The model kind kept (`se`, `se+se`, `se+st`, `se+bend`).
+    /// The model kind kept (`se`, `se+se`, `se+st`, `se+bend`); for several parts, each
+    /// part's, comma-separated in part order.
     pub model: String,
     /// The blendfit version that fitted it.
     pub blendfit: String,
@@ -158,6 +237,16 @@ pub enum ModelFileError {
         /// The validation error (names the field).
         source: crate::model::ModelError,
     },
+    /// A value outside its domain in part `part` of a `parts` list.
+    #[error("{path}: parts[{part}].{source}")]
+    InvalidPart {
+        /// File name.
+        path: String,
+        /// The part's index in the list.
+        part: usize,
+        /// The validation error (names the field).
+        source: crate::model::ModelError,
+    },
     /// The model's surface cannot be represented in f64: its pose or size puts it beyond the
     /// f64 range, or rounding collapses it ([`crate::mesh::TriMesh::check_f64`]).
     #[error("{path}: the model's mesh cannot stand for its surface in f64: {source}")]
@@ -184,9 +273,33 @@ impl ModelFile {
             format: FORMAT.into(),
             version: VERSION,
             model,
+            other_parts: Vec::new(),
             mesh,
             fit: None,
         }
+    }
+
+    /// Wraps an object's parts (at least one; one part is [`ModelFile::new`]'s version 1).
+    pub fn of_parts(mut parts: Vec<Model>, mesh: MeshResolution) -> Self {
+        assert!(!parts.is_empty(), "an object has a part");
+        let first = parts.remove(0);
+        Self {
+            version: if parts.is_empty() {
+                VERSION
+            } else {
+                VERSION_PARTS
+            },
+            other_parts: parts,
+            ..Self::new(first, mesh)
+        }
+    }
+
+    /// Every part: the model, then the other parts.
+    pub fn parts(&self) -> Vec<Model> {
+        std::iter::once(&self.model)
+            .chain(&self.other_parts)
+            .cloned()
+            .collect()
     }
 
     /// Parses and validates a model file's text; `path` names it in errors. A leading UTF-8
@@ -214,16 +327,29 @@ impl ModelFile {
                 f.format
             )));
         }
-        if f.version != VERSION {
+        if f.version != VERSION && f.version != VERSION_PARTS {
             return Err(header(format!(
-                "version: this blendfit reads version {VERSION}, got {}",
+                "version: this blendfit reads versions {VERSION} and {VERSION_PARTS}, got {}",
                 f.version
             )));
         }
-        f.model.check().map_err(|source| ModelFileError::Invalid {
-            path: path.into(),
-            source,
-        })?;
+        let several = f.version == VERSION_PARTS;
+        for (k, m) in f.parts().iter().enumerate() {
+            m.check().map_err(|source| {
+                if several {
+                    ModelFileError::InvalidPart {
+                        path: path.into(),
+                        part: k,
+                        source,
+                    }
+                } else {
+                    ModelFileError::Invalid {
+                        path: path.into(),
+                        source,
+                    }
+                }
+            })?;
+        }
         f.grid().map_err(|source| ModelFileError::Mesh {
             path: path.into(),
             source,
@@ -269,6 +395,29 @@ impl ModelFile {
     pub fn grid(&self) -> Result<NodeGrid, crate::mesh::GridError> {
         NodeGrid::new(self.mesh.nu, self.mesh.nv, self.model.genus)
     }
+
+    /// Every part's closed mesh at the file's resolution, each checked as [`Self::checked_mesh`]
+    /// checks the model's, joined into one with the part index of each face
+    /// ([`crate::object::joined`]).
+    pub fn checked_object_mesh(&self, path: &str) -> Result<(TriMesh, Vec<u32>), ModelFileError> {
+        let mut meshes = Vec::new();
+        for m in self.parts() {
+            let grid = NodeGrid::new(self.mesh.nu, self.mesh.nv, m.genus).map_err(|source| {
+                ModelFileError::Mesh {
+                    path: path.into(),
+                    source,
+                }
+            })?;
+            let mesh = grid.to_trimesh(&m);
+            mesh.check_f64()
+                .map_err(|source| ModelFileError::Degenerate {
+                    path: path.into(),
+                    source,
+                })?;
+            meshes.push(mesh);
+        }
+        Ok(crate::object::joined(&meshes))
+    }
 }
 
 #[cfg(test)]
@@ -310,6 +459,62 @@ mod tests {
             (
                 t.replace("\"genus\": 0", "\"genus\": 5"),
                 "genus must be 0 or 1",
+            ),
+        ];
+        for (text, want) in cases {
+            let e = ModelFile::parse(&text, "m.json").unwrap_err().to_string();
+            assert!(
+                e.contains(want) && e.starts_with("m.json"),
+                "{e} should mention {want}"
+            );
+        }
+    }
+
+    fn two_part_file() -> String {
+        let sphere = Model::single(Primitive::Superellipsoid(Superellipsoid::sphere(1.0)));
+        let mut small = sphere.clone();
+        small.pose.center = [0.0, 0.0, 1.5];
+        ModelFile::of_parts(vec![sphere, small], MeshResolution::default()).to_json()
+    }
+
+    #[test]
+    fn several_parts_round_trip_as_version_2() {
+        let t = two_part_file();
+        let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+        assert_eq!(v["version"], 2);
+        assert_eq!(v["parts"].as_array().unwrap().len(), 2);
+        assert!(v.get("model").is_none());
+        let f = ModelFile::parse(&t, "m.json").unwrap();
+        assert_eq!(f.to_json(), t);
+        assert_eq!(f.parts().len(), 2);
+        assert_eq!(f.other_parts[0].pose.center, [0.0, 0.0, 1.5]);
+        // One part is the old format, byte for byte.
+        let one = ModelFile::of_parts(vec![f.model.clone()], MeshResolution::default());
+        assert_eq!(one.to_json(), sphere_file());
+        let (mesh, ids) = f.checked_object_mesh("m.json").unwrap();
+        assert_eq!(mesh.faces.len(), ids.len());
+        assert_eq!(mesh.euler_characteristic(), 4, "two closed spheres");
+    }
+
+    #[test]
+    fn part_errors_name_the_part_and_the_layout() {
+        let t = two_part_file();
+        let second_a2 = t.rfind("\"a2\": 1.0").unwrap();
+        let mut bad = t.clone();
+        bad.replace_range(second_a2..second_a2 + "\"a2\": 1.0".len(), "\"a2\": -2.0");
+        let cases = [
+            (bad, "parts[1].shape.s1.a2"),
+            (
+                t.replace("\"version\": 2", "\"version\": 1"),
+                "needs version 2",
+            ),
+            (
+                sphere_file().replace("\"version\": 1", "\"version\": 2"),
+                "not one `model`",
+            ),
+            (
+                t.replace("\"version\": 2", "\"version\": 3"),
+                "versions 1 and 2",
             ),
         ];
         for (text, want) in cases {

@@ -91,12 +91,23 @@ pub fn write_mesh_stdout(
     mesh: &TriMesh,
     format: MeshFormat,
 ) -> Result<(), IoError> {
+    write_object_mesh_stdout(w, mesh, None, format)
+}
+
+/// [`write_mesh_stdout`] for an object's mesh, with the part index of each face when given
+/// (as [`super::write_object_mesh`] writes it).
+pub fn write_object_mesh_stdout(
+    w: &mut dyn Write,
+    mesh: &TriMesh,
+    parts: Option<&[u32]>,
+    format: MeshFormat,
+) -> Result<(), IoError> {
     let name = Path::new(STDOUT_NAME);
-    let glb = check_mesh(name, mesh, format)?;
+    let glb = check_mesh(name, mesh, format, parts)?;
     let mut b = std::io::BufWriter::new(w);
     match glb {
         Some(bytes) => b.write_all(&bytes),
-        None => mesh_body(&mut b, mesh, format),
+        None => mesh_body(&mut b, mesh, format, parts),
     }
     .and_then(|()| b.flush())
     .map_err(unwritable)

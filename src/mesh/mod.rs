@@ -15,5 +15,5 @@ pub const SEARCH_RESOLUTION: usize = 33;
 pub const PICTURE_RESOLUTION: usize = 41;
 /// Node-mesh resolution (nu = nv) of the gallery's mesh and model files (`blendfit gallery`).
 pub const GALLERY_RESOLUTION: usize = 33;
-pub use trimesh::{MeshDefect, TriMesh, F64_STEPS};
+pub use trimesh::{ray_distance, MeshDefect, TriMesh, F64_STEPS};
 pub use walk::{NodeGraph, WalkEnd};

@@ -164,3 +164,49 @@ impl TriMesh {
             .sum()
     }
 }
+
+/// The parameter t > 0 at which the ray `origin + t·dir` crosses triangle (a, b, c)
+/// (Möller–Trumbore), or `None` when it misses it or runs parallel to it (|det| < 1e-14).
+pub fn ray_distance(
+    origin: &Vector3<f64>,
+    dir: &Vector3<f64>,
+    [a, b, c]: [Vector3<f64>; 3],
+) -> Option<f64> {
+    let (e1, e2) = (b - a, c - a);
+    let p = dir.cross(&e2);
+    let det = e1.dot(&p);
+    if det.abs() < 1e-14 {
+        return None;
+    }
+    let s = origin - a;
+    let u = s.dot(&p) / det;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(&e1);
+    let v = dir.dot(&q) / det;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(&q) / det;
+    (t > 0.0).then_some(t)
+}
+
+/// The ray direction [`TriMesh::contains`] casts: no axis, diagonal or simple ratio, so that a ray
+/// from a point of a grid mesh's symmetry plane does not run along its edges.
+const INSIDE_RAY: [f64; 3] = [0.286_482, 0.531_279, 0.797_321];
+
+impl TriMesh {
+    /// Whether `p` lies inside the closed mesh: the ray from `p` along a fixed oblique direction
+    /// crosses its faces an odd number of times (the parity rule, right for any closed mesh
+    /// that does not cross itself; a ray through an edge or vertex is rare and may miscount).
+    pub fn contains(&self, p: &Vector3<f64>) -> bool {
+        let dir = Vector3::from(INSIDE_RAY);
+        let crossings = self
+            .faces
+            .iter()
+            .filter(|f| ray_distance(p, &dir, f.map(|i| self.vertices[i as usize])).is_some())
+            .count();
+        crossings % 2 == 1
+    }
+}

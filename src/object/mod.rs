@@ -1,0 +1,429 @@
+//! Objects of several parts: the union of blended models (a mug is a body and a handle).
+//!
+//! Each part is a [`Model`] of its own (pose, shapes, α, deformations, genus); the object is the
+//! solid union of the parts. Its surface is the part of each part's surface that lies inside no
+//! other part ([`outer_faces`]), and its genus is that of the union's surface, counted on a
+//! voxel grid ([`union_genus`]).
+
+pub mod fit;
+pub mod segment;
+pub mod synth;
+
+use crate::math::Vec3;
+use crate::mesh::{GridError, NodeGrid, TriMesh};
+use crate::model::{Model, ModelError};
+use crate::query::nearest::PointIndex;
+
+/// An object: the solid union of one or more parts, each a blended model in the same frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Object {
+    /// The parts (at least one).
+    pub parts: Vec<Model>,
+}
+
+impl Object {
+    /// The object of these parts.
+    pub fn new(parts: Vec<Model>) -> Self {
+        Self { parts }
+    }
+
+    /// Validates every part ([`Model::check`]); the error names the part.
+    pub fn check(&self) -> Result<(), (usize, ModelError)> {
+        self.parts
+            .iter()
+            .enumerate()
+            .try_for_each(|(k, m)| m.check().map_err(|e| (k, e)))
+    }
+
+    /// Each part's mesh on an `nu × nv` node grid, joined into one mesh with the part index of
+    /// each face ([`joined`]).
+    pub fn to_trimesh(&self, nu: usize, nv: usize) -> Result<(TriMesh, Vec<u32>), GridError> {
+        Ok(joined(&part_meshes(&self.parts, nu, nv)?))
+    }
+
+    /// Genus of the union's surface ([`union_genus`], on 33 × 33 node meshes of the parts).
+    pub fn genus(&self) -> u8 {
+        let meshes = part_meshes(&self.parts, 33, 33).expect("a valid resolution");
+        union_genus(&meshes)
+    }
+}
+
+/// Each part's surface as a triangle mesh on an `nu × nv` node grid folded for its genus.
+pub fn part_meshes(parts: &[Model], nu: usize, nv: usize) -> Result<Vec<TriMesh>, GridError> {
+    parts
+        .iter()
+        .map(|m| Ok(NodeGrid::new(nu, nv, m.genus)?.to_trimesh(m)))
+        .collect()
+}
+
+/// The parts' meshes written as one mesh, with the part index of each face (what `--mesh`
+/// writes for an object: one closed mesh per part, together).
+pub fn joined(meshes: &[TriMesh]) -> (TriMesh, Vec<u32>) {
+    let mut out = TriMesh::default();
+    let mut part_of_face = Vec::new();
+    for (k, m) in meshes.iter().enumerate() {
+        let base = out.vertices.len() as u32;
+        out.vertices.extend_from_slice(&m.vertices);
+        out.faces
+            .extend(m.faces.iter().map(|f| f.map(|i| i + base)));
+        part_of_face.extend(std::iter::repeat_n(k as u32, m.faces.len()));
+    }
+    // Normals only when every part has them (one per vertex or none).
+    if meshes.iter().all(|m| m.normals.len() == m.vertices.len()) {
+        out.normals = meshes.iter().flat_map(|m| m.normals.clone()).collect();
+    }
+    (out, part_of_face)
+}
+
+/// For each part, for each face of its mesh: whether the face's centroid lies inside no other
+/// part (the face belongs to the union's surface). With one part every face is outer.
+pub fn outer_faces(meshes: &[TriMesh]) -> Vec<Vec<bool>> {
+    use rayon::prelude::*;
+    meshes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            m.faces
+                .par_iter()
+                .map(|f| {
+                    let c = centroid(m, f);
+                    !meshes
+                        .iter()
+                        .enumerate()
+                        .any(|(j, other)| j != k && other.contains(&c))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn centroid(m: &TriMesh, f: &[u32; 3]) -> Vec3 {
+    f.iter().map(|&i| m.vertices[i as usize]).sum::<Vec3>() / 3.0
+}
+
+/// Mean distance from the union's surface to the nearest datum, area-weighted: the faces of
+/// each part's mesh that [`outer_faces`] keeps, each weighted by its area (0 when no face is
+/// kept). The model-to-data half of the two-sided distance for an object.
+pub fn union_surface_to_data(meshes: &[TriMesh], index: &PointIndex) -> f64 {
+    let outer = outer_faces(meshes);
+    let (mut sum, mut area) = (0.0, 0.0);
+    for (m, keep) in meshes.iter().zip(&outer) {
+        for (f, _) in m.faces.iter().zip(keep).filter(|(_, &k)| k) {
+            let [a, b, c] = f.map(|k| m.vertices[k as usize]);
+            let w = 0.5 * (b - a).cross(&(c - a)).norm();
+            if let Some((_, d2)) = index.nearest(&((a + b + c) / 3.0)) {
+                if w.is_finite() && d2.is_finite() {
+                    sum += w * d2.sqrt();
+                    area += w;
+                }
+            }
+        }
+    }
+    if area > 0.0 {
+        sum / area
+    } else {
+        0.0
+    }
+}
+
+/// Voxels along the longest side of the box [`union_genus`] counts on.
+pub const GENUS_VOXELS: usize = 64;
+
+/// The genus of the union's surface: `g = c − χ`, where the union is voxelised on a grid of
+/// [`GENUS_VOXELS`] cubes along the longest side of the parts' bounding box (a cube is in when
+/// its centre lies inside some part, [`TriMesh::contains`] along z-columns), `c` is the number
+/// of connected pieces of the solid (cubes meeting at a face, edge or corner) and
+/// `χ = V − E + F − C` the Euler characteristic of the closed cubes. For a solid without
+/// cavities, its boundary's genus summed over its pieces is `c − χ`: a ball gives 0, a torus 1,
+/// a ball with a ring handle dipping into it 1, three balls touching in a row 0. Tubes thinner
+/// than about two voxels may be lost. Clamped at 0 (a cavity counts −1).
+pub fn union_genus(meshes: &[TriMesh]) -> u8 {
+    let Some(grid) = VoxelGrid::of(meshes) else {
+        return 0;
+    };
+    let solid = grid.fill(meshes);
+    let c = grid.components(&solid) as i64;
+    let chi = grid.euler_characteristic(&solid);
+    (c - chi).clamp(0, u8::MAX as i64) as u8
+}
+
+/// Where the vertical line through (x, y) crosses triangle (a, b, c): its height and whether the
+/// face looks up. Points on an edge count (barycentric coordinates down to −1e-12), so that a
+/// line through an edge meets at least one of its two faces; a face seen edge-on is missed.
+fn column_crossing(x: f64, y: f64, [a, b, c]: [Vec3; 3]) -> Option<(f64, bool)> {
+    let det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let l1 = ((x - a.x) * (c.y - a.y) - (c.x - a.x) * (y - a.y)) / det;
+    let l2 = ((b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)) / det;
+    let eps = -1e-12;
+    if l1 < eps || l2 < eps || 1.0 - l1 - l2 < eps {
+        return None;
+    }
+    Some((a.z + l1 * (b.z - a.z) + l2 * (c.z - a.z), det > 0.0))
+}
+
+/// A regular grid of cubes over the parts' bounding box, one cube of margin around it.
+struct VoxelGrid {
+    lo: Vec3,
+    h: f64,
+    n: [usize; 3],
+}
+
+impl VoxelGrid {
+    fn of(meshes: &[TriMesh]) -> Option<Self> {
+        let mut it = meshes.iter().flat_map(|m| m.vertices.iter());
+        let first = *it.next()?;
+        let (lo, hi) = it.fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let side = (hi - lo).amax();
+        if !(side > 0.0 && side.is_finite()) {
+            return None;
+        }
+        let h = side / GENUS_VOXELS as f64;
+        let n = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / h).ceil() as usize + 2);
+        Some(Self {
+            lo: lo - Vec3::repeat(h),
+            h,
+            n,
+        })
+    }
+
+    fn index(&self, i: usize, j: usize, k: usize) -> usize {
+        (i * self.n[1] + j) * self.n[2] + k
+    }
+
+    /// Which cubes are in: along each z-column through cube centres, the crossings of every
+    /// part's mesh sorted (two within 1e-9 cube of each other on faces that face the same way,
+    /// where the column runs through an edge, once), and the cubes between the 1st and 2nd, 3rd and 4th, … crossing in.
+    fn fill(&self, meshes: &[TriMesh]) -> Vec<bool> {
+        let [nx, ny, nz] = self.n;
+        let mut solid = vec![false; nx * ny * nz];
+        let centre = |i: usize| self.h * (i as f64 + 0.5);
+        for m in meshes {
+            // (height, whether the face looks up) of each crossing.
+            let mut columns: Vec<Vec<(f64, bool)>> = vec![Vec::new(); nx * ny];
+            for f in &m.faces {
+                let [a, b, c] = f.map(|i| m.vertices[i as usize]);
+                let lo = a.inf(&b).inf(&c) - self.lo;
+                let hi = a.sup(&b).sup(&c) - self.lo;
+                let range = |l: f64, u: f64, n: usize| {
+                    let first = ((l / self.h - 0.5).ceil().max(0.0)) as usize;
+                    let last = ((u / self.h - 0.5).floor().min(n as f64 - 1.0)) as isize;
+                    first..(last + 1).max(0) as usize
+                };
+                for i in range(lo.x, hi.x, nx) {
+                    for j in range(lo.y, hi.y, ny) {
+                        let (x, y) = (self.lo.x + centre(i), self.lo.y + centre(j));
+                        if let Some(crossing) = column_crossing(x, y, [a, b, c]) {
+                            let z = crossing.0 - self.lo.z;
+                            columns[i * ny + j].push((z, crossing.1));
+                        }
+                    }
+                }
+            }
+            for (col, ts) in columns.iter_mut().enumerate() {
+                ts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // A column through an edge meets both its faces at one height: counted once
+                // where they face the same way (not at a rim, where it enters and leaves).
+                ts.dedup_by(|b, a| b.0 - a.0 < 1e-9 * self.h && a.1 == b.1);
+                let ts: Vec<f64> = ts.iter().map(|t| t.0).collect();
+                for pair in ts.chunks_exact(2) {
+                    let first = ((pair[0] / self.h - 0.5).ceil().max(0.0)) as usize;
+                    let last = ((pair[1] / self.h - 0.5).floor()).min(nz as f64 - 1.0);
+                    if last < 0.0 {
+                        continue;
+                    }
+                    for k in first..=(last as usize) {
+                        solid[col * nz + k] = true;
+                    }
+                }
+            }
+        }
+        solid
+    }
+
+    /// Connected pieces of the solid, cubes meeting at a face, an edge or a corner.
+    fn components(&self, solid: &[bool]) -> usize {
+        let [nx, ny, nz] = self.n;
+        let mut seen = vec![false; solid.len()];
+        let mut count = 0;
+        let mut stack = Vec::new();
+        for start in 0..solid.len() {
+            if !solid[start] || seen[start] {
+                continue;
+            }
+            count += 1;
+            seen[start] = true;
+            stack.push(start);
+            while let Some(id) = stack.pop() {
+                let (i, j, k) = (id / (ny * nz), (id / nz) % ny, id % nz);
+                for di in -1i64..=1 {
+                    for dj in -1i64..=1 {
+                        for dk in -1i64..=1 {
+                            let (a, b, c) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                            if a < 0 || b < 0 || c < 0 {
+                                continue;
+                            }
+                            let (a, b, c) = (a as usize, b as usize, c as usize);
+                            if a >= nx || b >= ny || c >= nz {
+                                continue;
+                            }
+                            let nb = self.index(a, b, c);
+                            if solid[nb] && !seen[nb] {
+                                seen[nb] = true;
+                                stack.push(nb);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        count
+    }
+
+    /// χ = V − E + F − C of the union of the closed cubes in `solid`: each lattice vertex,
+    /// edge and square counted once when some cube in the solid has it.
+    fn euler_characteristic(&self, solid: &[bool]) -> i64 {
+        let [nx, ny, nz] = self.n;
+        let inside = |i: i64, j: i64, k: i64| {
+            i >= 0
+                && j >= 0
+                && k >= 0
+                && (i as usize) < nx
+                && (j as usize) < ny
+                && (k as usize) < nz
+                && solid[self.index(i as usize, j as usize, k as usize)]
+        };
+        // A lattice cell of dimension d at (i, j, k) with `span` axes is touched by the cubes
+        // at (i − s) for s ∈ {0, 1} along each axis not spanned.
+        let touched = |i: i64, j: i64, k: i64, span: [bool; 3]| {
+            let offs = |s: bool| if s { 0..=0 } else { -1..=0 };
+            offs(span[0])
+                .any(|a| offs(span[1]).any(|b| offs(span[2]).any(|c| inside(i + a, j + b, k + c))))
+        };
+        let mut chi = 0i64;
+        for i in 0..=nx as i64 {
+            for j in 0..=ny as i64 {
+                for k in 0..=nz as i64 {
+                    for mask in 0u8..8 {
+                        let span = [mask & 1 != 0, mask & 2 != 0, mask & 4 != 0];
+                        let dim = span.iter().filter(|&&s| s).count();
+                        if touched(i, j, k, span) {
+                            chi += if dim % 2 == 0 { 1 } else { -1 };
+                        }
+                    }
+                }
+            }
+        }
+        chi
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gallery;
+    use crate::pose::Pose;
+
+    fn placed(name: &str, at: [f64; 3], scale: f64) -> Model {
+        let m = gallery::by_name(name).unwrap();
+        let m = crate::fit::init::scale_model(&m, scale, Vec3::zeros());
+        Model {
+            pose: Pose {
+                center: at,
+                ..m.pose
+            },
+            ..m
+        }
+    }
+
+    fn genus_of(parts: &[Model]) -> u8 {
+        union_genus(&part_meshes(parts, 33, 33).unwrap())
+    }
+
+    #[test]
+    fn genus_of_one_part_is_its_own() {
+        assert_eq!(genus_of(&[placed("sphere", [0.0; 3], 1.0)]), 0);
+        assert_eq!(genus_of(&[placed("torus", [0.0; 3], 1.0)]), 1);
+        assert_eq!(genus_of(&[placed("box", [0.0; 3], 1.0)]), 0);
+    }
+
+    #[test]
+    fn genus_of_a_union_counts_its_handles() {
+        // Three balls in a row, each overlapping the next: one piece, genus 0.
+        let row = [
+            placed("sphere", [0.0, 0.0, 0.0], 1.0),
+            placed("sphere", [0.0, 0.0, 1.6], 0.75),
+            placed("sphere", [0.0, 0.0, 2.7], 0.5),
+        ];
+        assert_eq!(genus_of(&row), 0);
+        // Two separate balls: two pieces of genus 0.
+        let apart = [
+            placed("sphere", [0.0; 3], 1.0),
+            placed("sphere", [3.0, 0.0, 0.0], 1.0),
+        ];
+        assert_eq!(genus_of(&apart), 0);
+        // A ball with a torus dipping into it on one side (a mug's handle): genus 1.
+        let handle = [
+            placed("sphere", [0.0; 3], 1.0),
+            placed("torus", [1.3, 0.0, 0.0], 0.5),
+        ];
+        assert_eq!(genus_of(&handle), 1);
+        // (It does dip in: some of the torus's surface lies inside the ball.)
+        let meshes = part_meshes(&handle, 33, 33).unwrap();
+        assert!(outer_faces(&meshes)[1].iter().any(|&k| !k));
+        // Two tori apart: genus 1 each, 2 in all.
+        let tori = [
+            placed("torus", [0.0; 3], 1.0),
+            placed("torus", [3.0, 0.0, 0.0], 1.0),
+        ];
+        assert_eq!(genus_of(&tori), 2);
+    }
+
+    #[test]
+    fn faces_inside_another_part_are_not_outer() {
+        // Two unit balls whose centres are 1 apart: about a third of each sphere's area
+        // lies inside the other (the cap beyond the plane x = 0.5 has area 2π·0.5·… of 4π
+        // times (1 − 0.5)/2 = 1/4 of the sphere).
+        let parts = [
+            placed("sphere", [0.0; 3], 1.0),
+            placed("sphere", [1.0, 0.0, 0.0], 1.0),
+        ];
+        let meshes = part_meshes(&parts, 65, 65).unwrap();
+        let outer = outer_faces(&meshes);
+        for (m, keep) in meshes.iter().zip(&outer) {
+            let (mut inner, mut all) = (0.0, 0.0);
+            for (f, &k) in m.faces.iter().zip(keep) {
+                let [a, b, c] = f.map(|i| m.vertices[i as usize]);
+                let w = 0.5 * (b - a).cross(&(c - a)).norm();
+                all += w;
+                if !k {
+                    inner += w;
+                }
+            }
+            // A cap of height h = 0.5 on a unit sphere has area 2πh, a quarter of 4π.
+            assert!((inner / all - 0.25).abs() < 0.02, "{}", inner / all);
+        }
+    }
+
+    #[test]
+    fn joined_meshes_keep_each_part_closed_and_labelled() {
+        let parts = [
+            placed("sphere", [0.0; 3], 1.0),
+            placed("torus", [3.0, 0.0, 0.0], 1.0),
+        ];
+        let meshes = part_meshes(&parts, 17, 17).unwrap();
+        let (m, ids) = joined(&meshes);
+        assert_eq!(m.faces.len(), ids.len());
+        assert_eq!(m.euler_characteristic(), 2);
+        assert_eq!(
+            ids.iter().filter(|&&k| k == 1).count(),
+            meshes[1].faces.len()
+        );
+        assert!(
+            (m.signed_volume() - meshes[0].signed_volume() - meshes[1].signed_volume()).abs()
+                < 1e-9
+        );
+    }
+}

@@ -1,0 +1,239 @@
+//! Objects of several parts (issue 20): `fit --parts`, the version 2 model file, meshes with a
+//! part id per face, and fits of sampled objects with known truth.
+
+use blendfit::cloud::PointCloud;
+use blendfit::fit::FitOptions;
+use blendfit::io::model_file::{MeshResolution, ModelFile};
+use blendfit::object::fit::{fit_object, PartCount};
+use blendfit::object::synth::{object_by_name, sample_union_surface};
+use blendfit::object::Object;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_blendfit"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("object")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    bin().args(args).output().expect("binary runs")
+}
+
+fn cloud(points: Vec<nalgebra::Vector3<f64>>) -> PointCloud {
+    PointCloud::from_points_dropping_nonfinite(points).0
+}
+
+/// The fitted part nearest to each true part's centre must lie within `tol` of it, and each
+/// fitted part must be matched by one true part.
+fn assert_parts_at(truth: &Object, found: &Object, tol: f64, what: &str) {
+    assert_eq!(found.parts.len(), truth.parts.len(), "{what}: part count");
+    let mut used = vec![false; found.parts.len()];
+    for t in &truth.parts {
+        let c = nalgebra::Vector3::from(t.pose.center);
+        let (k, d) = found
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(k, f)| (k, (nalgebra::Vector3::from(f.pose.center) - c).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(
+            d < tol,
+            "{what}: no part within {tol} of {c:?} (nearest {d})"
+        );
+        assert!(!used[k], "{what}: part {k} matched twice");
+        used[k] = true;
+    }
+}
+
+#[test]
+fn a_cup_is_a_body_and_a_handle() {
+    let cup = object_by_name("cup").unwrap();
+    let pts = sample_union_surface(&cup, 2000, 0.006, 1).unwrap();
+    let r = fit_object(&cloud(pts.clone()), &FitOptions::DEFAULT, PartCount::Auto).unwrap();
+    let o = &r.report;
+    assert_parts_at(&cup, &r.object(), 0.15, "cup");
+    // The body claims most data; the handle's share of the area is about a tenth.
+    assert!(
+        o.part_points[1] > 100 && o.part_points[1] < 400,
+        "{:?}",
+        o.part_points
+    );
+    // Two parts explain the data better than one, by the criterion that chose them.
+    assert_eq!(o.tried[0].parts, 1);
+    let kept = o.tried.iter().find(|t| t.parts == 2).unwrap();
+    assert!(kept.two_sided_bic < o.tried[0].two_sided_bic);
+    assert!(o.rms < o.tried[0].rms);
+    // The body is about the true one (its size within 10 %).
+    let size = r.parts[0].model.size();
+    assert!(
+        (size - cup.parts[0].size()).abs() < 0.1 * cup.parts[0].size(),
+        "{size}"
+    );
+}
+
+#[test]
+fn a_snowman_is_three_balls() {
+    let snowman = object_by_name("snowman").unwrap();
+    let pts = sample_union_surface(&snowman, 2000, 0.004, 2).unwrap();
+    let r = fit_object(&cloud(pts), &FitOptions::DEFAULT, PartCount::Auto).unwrap();
+    assert_parts_at(&snowman, &r.object(), 0.1, "snowman");
+    assert_eq!(r.report.genus, 0);
+    // Each ball's size within 10 % of its radius.
+    let found = r.object();
+    for t in &snowman.parts {
+        let c = nalgebra::Vector3::from(t.pose.center);
+        let f = found
+            .parts
+            .iter()
+            .min_by(|a, b| {
+                let d = |m: &blendfit::Model| (nalgebra::Vector3::from(m.pose.center) - c).norm();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        assert!(
+            (f.size() - t.size()).abs() < 0.1 * t.size(),
+            "{} vs {}",
+            f.size(),
+            t.size()
+        );
+    }
+}
+
+#[test]
+fn a_sphere_stays_one_part() {
+    let m = blendfit::gallery::by_name("sphere").unwrap();
+    let pts = sample_union_surface(&Object::new(vec![m]), 2000, 0.005, 3).unwrap();
+    let r = fit_object(&cloud(pts), &FitOptions::DEFAULT, PartCount::Auto).unwrap();
+    assert_eq!(r.report.parts, 1);
+    assert_eq!(r.report.tried.len(), 1, "no piece to split off");
+}
+
+/// A scratch folder with the cup's model file (version 2) and a scan of it.
+fn cup_scan(name: &str) -> (PathBuf, String) {
+    let d = scratch(name);
+    let cup = object_by_name("cup").unwrap();
+    let model = d.join("cup.json");
+    std::fs::write(
+        &model,
+        ModelFile::of_parts(cup.parts, MeshResolution { nu: 33, nv: 33 }).to_json(),
+    )
+    .unwrap();
+    let pts = d.join("cup.ply").to_str().unwrap().to_string();
+    let s = run(&[
+        "sample",
+        model.to_str().unwrap(),
+        "--points",
+        "1500",
+        "--noise",
+        "0.006",
+        "-o",
+        &pts,
+    ]);
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    (d, pts)
+}
+
+#[test]
+fn fit_parts_writes_parts_everywhere() {
+    let (d, pts) = cup_scan("outputs");
+    let mesh = d.join("fit.ply");
+    let save = d.join("fit.json");
+    let out = run(&[
+        "fit",
+        &pts,
+        "--parts",
+        "2",
+        "--json",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--save",
+        save.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["object"]["parts"], 2);
+    let parts = v["parts"].as_array().unwrap();
+    assert_eq!(parts.len(), 2);
+    // The top level is the first part's report; the parts' data add up to the object's.
+    assert_eq!(v["rms"], parts[0]["rms"]);
+    let claimed: u64 = v["object"]["part_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_u64().unwrap())
+        .sum();
+    assert_eq!(claimed, v["object"]["points"].as_u64().unwrap());
+    assert_eq!(v["object"]["tried"].as_array().unwrap().len(), 2);
+    // The PLY's faces carry their part.
+    let bytes = std::fs::read(&mesh).unwrap();
+    let head = String::from_utf8_lossy(&bytes[..400]);
+    assert!(head.contains("property uint part"), "{head}");
+    // The model file is version 2 with both parts, and `mesh` writes both.
+    let f: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&save).unwrap()).unwrap();
+    assert_eq!(f["version"], 2);
+    assert_eq!(f["parts"].as_array().unwrap().len(), 2);
+    assert!(f["fit"]["model"].as_str().unwrap().contains(','));
+    let again = d.join("again.obj");
+    let m = run(&[
+        "mesh",
+        save.to_str().unwrap(),
+        "-o",
+        again.to_str().unwrap(),
+    ]);
+    assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
+    assert!(String::from_utf8_lossy(&m.stderr).contains("2 parts"));
+    let obj = std::fs::read_to_string(&again).unwrap();
+    assert!(obj.contains("g part_0") && obj.contains("g part_1"));
+    // `render` does not draw objects yet, and says so.
+    let png = d.join("r.png");
+    let r = run(&[
+        "render",
+        save.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(e.contains("2 parts") && e.contains("fit.json"), "{e}");
+    assert!(!png.exists());
+}
+
+#[test]
+fn parts_1_is_the_one_model_fit_and_bad_counts_are_refused() {
+    let (_d, pts) = cup_scan("one");
+    let strip = |out: std::process::Output| {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v.as_object_mut().unwrap().remove("seconds");
+        v
+    };
+    let plain = strip(run(&["fit", &pts, "--model", "se", "--json"]));
+    let one = strip(run(&[
+        "fit", &pts, "--model", "se", "--json", "--parts", "1",
+    ]));
+    assert_eq!(plain, one);
+    for bad in ["0", "5", "two", "-1"] {
+        let out = run(&["fit", &pts, &format!("--parts={bad}")]);
+        assert!(!out.status.success());
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains("--parts") && e.contains("auto"), "{bad}: {e}");
+    }
+}
