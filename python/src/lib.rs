@@ -593,6 +593,100 @@ fn io_error(e: &blendfit::io::IoError) -> PyErr {
     }
 }
 
+/// An object's mesh as NumPy arrays: vertices (m×3 float64), faces (k×3 int64), the part of
+/// each face (k int64).
+type ObjectMeshArrays<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<i64>>,
+    Bound<'py, numpy::PyArray1<i64>>,
+);
+
+/// The result of `fit_object`: the object's parts, each a `FitResult`, and the report.
+#[pyclass(module = "blendfit", name = "ObjectFit", frozen)]
+struct PyObjectFit {
+    result: blendfit::object::fit::ObjectFit,
+    units: Option<String>,
+}
+
+#[pymethods]
+impl PyObjectFit {
+    /// Each part's fit, the part that claims the most data first.
+    #[getter]
+    fn parts(&self) -> Vec<PyFitResult> {
+        self.result
+            .parts
+            .iter()
+            .map(|p| wrap(p.clone(), None))
+            .collect()
+    }
+
+    /// The report as a dict: the fields of `blendfit fit --parts … --json` (`object`, `parts`).
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = self.result.json(self.units.as_deref()).to_string();
+        json_loads(py, &text)
+    }
+
+    /// `(vertices, faces, part)` of the parts' meshes written together on nu×nv node meshes:
+    /// vertices m×3 float64, faces k×3 int64, the part index of each face (k int64).
+    #[pyo3(signature = (nu = OUTPUT_MESH.0, nv = OUTPUT_MESH.1))]
+    fn mesh<'py>(&self, py: Python<'py>, nu: usize, nv: usize) -> PyResult<ObjectMeshArrays<'py>> {
+        let object = self.result.object();
+        let (mesh, ids) = py
+            .detach(|| object.to_trimesh(nu, nv))
+            .map_err(|e| value_error(message(&e)))?;
+        let v: Vec<f64> = mesh.vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        let f: Vec<i64> = mesh.faces.iter().flat_map(|t| t.map(i64::from)).collect();
+        let v = Array2::from_shape_vec((mesh.vertices.len(), 3), v).expect("3 coordinates");
+        let f = Array2::from_shape_vec((mesh.faces.len(), 3), f).expect("3 indices");
+        let ids: Vec<i64> = ids.into_iter().map(i64::from).collect();
+        Ok((
+            v.into_pyarray(py),
+            f.into_pyarray(py),
+            numpy::ndarray::Array1::from(ids).into_pyarray(py),
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        let o = &self.result.report;
+        format!(
+            "ObjectFit(parts={}, genus={}, points={}, rms={:.6e}, rms_pct={:.4})",
+            o.parts, o.genus, o.points, o.rms, o.rms_pct
+        )
+    }
+}
+
+/// Fits `points` (an n×3 array, as `fit` takes them) as an object of several parts, as
+/// `blendfit fit --parts` does: `parts` is `"auto"` or a count 1–4; `model` and the options
+/// apply to every part.
+#[pyfunction]
+#[pyo3(signature = (points, parts = "auto", model = "auto", units = None, **options))]
+fn fit_object(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    parts: &str,
+    model: &str,
+    units: Option<&str>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyObjectFit> {
+    let count: blendfit::object::fit::PartCount = parts
+        .parse()
+        .map_err(|e: String| value_error(format!("parts: {e}")))?;
+    let opts = self::options(model, options)?;
+    let units = units_arg(units)?;
+    let rows = points_of(py, points)?;
+    let (cloud, dropped) =
+        PointCloud::from_points_dropping_nonfinite(rows.into_iter().map(Into::into).collect());
+    let mut result = py
+        .detach(|| blendfit::object::fit::fit_object(&cloud, &opts, count))
+        .map_err(|e| value_error(message(&e)))?;
+    for p in &mut result.parts {
+        p.report.dropped = dropped;
+        p.report.set_units(units.clone());
+    }
+    Ok(PyObjectFit { result, units })
+}
+
 /// Reads a model file (validated as `blendfit mesh` reads it).
 #[pyfunction]
 fn load_model(path: PathBuf) -> PyResult<PyModel> {
@@ -680,11 +774,13 @@ fn gallery() -> Vec<&'static str> {
 fn blendfit_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit_file, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_object, m)?)?;
     m.add_function(wrap_pyfunction!(load_model, m)?)?;
     m.add_function(wrap_pyfunction!(sample, m)?)?;
     m.add_function(wrap_pyfunction!(gallery, m)?)?;
     m.add_class::<PyModel>()?;
     m.add_class::<PyFitResult>()?;
+    m.add_class::<PyObjectFit>()?;
     m.add(
         "OPTIONS",
         ["model"]

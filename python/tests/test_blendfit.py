@@ -316,3 +316,19 @@ def test_real_scan_equals_cli(cli):
     assert got.model.fit["units"] == "m"
     v, f = got.mesh()
     assert len(v) > 0 and np.isfinite(v).all()
+
+
+def test_fit_object_finds_two_balls():
+    a = blendfit.sample("sphere", 800, noise=0.005, seed=1)
+    b = blendfit.sample("sphere", 800, noise=0.005, seed=2) * 0.6 + np.array([3.0, 0.0, 0.0])
+    o = blendfit.fit_object(np.vstack([a, b]), parts="auto", model="se")
+    rep = o.report
+    assert rep["object"]["parts"] == 2 and len(rep["parts"]) == 2
+    assert sorted(rep["object"]["part_points"]) == [800, 800]
+    centres = sorted(p.params["center.x"] for p in o.parts)
+    assert abs(centres[0]) < 0.02 and abs(centres[1] - 3.0) < 0.02
+    v, f, part = o.mesh(nu=17, nv=17)
+    assert f.shape[0] == part.shape[0] and set(part.tolist()) == {0, 1}
+    assert "parts=2" in repr(o)
+    with pytest.raises(ValueError, match="parts"):
+        blendfit.fit_object(a, parts="7")

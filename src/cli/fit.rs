@@ -291,10 +291,7 @@ fn object_outputs(
         .iter()
         .any(|p| p.as_deref().is_some_and(is_stdio));
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string(&object_json(&r, units.as_deref())?)?
-        );
+        println!("{}", serde_json::to_string(&r.json(units.as_deref()))?);
     } else if !a.quiet {
         let text = object_summary(&r, &name, units.as_deref());
         if data_on_stdout {
@@ -304,18 +301,6 @@ fn object_outputs(
         }
     }
     Ok(())
-}
-
-/// The `--json` report of an object: the first part's report (the part that claims the most
-/// data), with `object` (the object's figures, [`blendfit::object::fit::ObjectReport`]) and
-/// `parts` (every part's report, the first included) added.
-fn object_json(r: &ObjectFit, units: Option<&str>) -> Result<serde_json::Value> {
-    let mut v = serde_json::to_value(&r.parts[0].report)?;
-    let mut object = serde_json::to_value(&r.report)?;
-    object["units"] = units.into();
-    v["object"] = object;
-    v["parts"] = serde_json::to_value(r.parts.iter().map(|p| &p.report).collect::<Vec<_>>())?;
-    Ok(v)
 }
 
 /// The human-readable summary of an object: its figures, the criterion per part count tried,

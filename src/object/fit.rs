@@ -52,6 +52,37 @@ impl ObjectFit {
     pub fn object(&self) -> super::Object {
         super::Object::new(self.parts.iter().map(|p| p.model.clone()).collect())
     }
+
+    /// The report of `fit --parts --json` (`units`: the input's length unit): the first part's
+    /// report (the part that claims the most data) with `object` (the object's figures,
+    /// [`ObjectReport`], and `units`) and `parts` (every part's report, the first included)
+    /// added. With several parts kept, the top-level `points`, `rms`, `rms_pct`, `genus` (of
+    /// the union) and `model` (the parts' kinds, comma-separated) are the object's, so that a
+    /// script reading them reads the object; the top-level `seconds` is always the whole
+    /// object fit's.
+    pub fn json(&self, units: Option<&str>) -> serde_json::Value {
+        let mut v = value(&self.parts[0].report);
+        let o = &self.report;
+        let mut object = value(o);
+        object["units"] = units.into();
+        v["seconds"] = o.seconds.into();
+        if o.parts > 1 {
+            v["points"] = o.points.into();
+            v["rms"] = o.rms.into();
+            v["rms_pct"] = o.rms_pct.into();
+            v["genus"] = o.genus.into();
+            let kinds: Vec<&str> = self.parts.iter().map(|p| p.report.model.as_str()).collect();
+            v["model"] = kinds.join(",").into();
+        }
+        v["object"] = object;
+        v["parts"] = self.parts.iter().map(|p| value(&p.report)).collect();
+        v
+    }
+}
+
+/// A report as JSON (plain data: numbers, strings, lists, which always serialise).
+fn value<T: Serialize>(x: &T) -> serde_json::Value {
+    serde_json::to_value(x).expect("a report always serialises")
 }
 
 impl std::str::FromStr for PartCount {
@@ -84,7 +115,7 @@ pub struct ObjectFit {
 pub struct ObjectReport {
     /// Parts kept.
     pub parts: usize,
-    /// Genus of the union's surface ([`super::union_genus`]).
+    /// Genus of the union's surface ([`super::union_genus`]; of one part, its own).
     pub genus: u8,
     /// Data the parts explain (clutter set aside).
     pub points: usize,
@@ -208,7 +239,11 @@ pub fn fit_object(
     let diagonal = crate::cloud::bbox_diagonal(&data);
     let report = ObjectReport {
         parts: best.fits.len(),
-        genus: union_genus(&meshes),
+        // One part's genus is its own (the voxels would only approximate it).
+        genus: match best.fits.as_slice() {
+            [one] => one.report.genus,
+            _ => union_genus(&models(&best), &meshes),
+        },
         points: data.len(),
         part_points: (0..best.fits.len())
             .map(|k| best.owner.iter().filter(|&&o| o == k).count())

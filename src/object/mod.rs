@@ -44,7 +44,7 @@ impl Object {
     /// Genus of the union's surface ([`union_genus`], on 33 × 33 node meshes of the parts).
     pub fn genus(&self) -> u8 {
         let meshes = part_meshes(&self.parts, 33, 33).expect("a valid resolution");
-        union_genus(&meshes)
+        union_genus(&self.parts, &meshes)
     }
 }
 
@@ -129,22 +129,52 @@ pub fn union_surface_to_data(meshes: &[TriMesh], index: &PointIndex) -> f64 {
 /// Voxels along the longest side of the box [`union_genus`] counts on.
 pub const GENUS_VOXELS: usize = 64;
 
-/// The genus of the union's surface: `g = c − χ`, where the union is voxelised on a grid of
-/// [`GENUS_VOXELS`] cubes along the longest side of the parts' bounding box (a cube is in when
-/// its centre lies inside some part, [`TriMesh::contains`] along z-columns), `c` is the number
-/// of connected pieces of the solid (cubes meeting at a face, edge or corner) and
-/// `χ = V − E + F − C` the Euler characteristic of the closed cubes. For a solid without
-/// cavities, its boundary's genus summed over its pieces is `c − χ`: a ball gives 0, a torus 1,
-/// a ball with a ring handle dipping into it 1, three balls touching in a row 0. Tubes thinner
-/// than about two voxels may be lost. Clamped at 0 (a cavity counts −1).
-pub fn union_genus(meshes: &[TriMesh]) -> u8 {
+/// Pieces of an overlap of two parts are not counted below this share of the smaller part's
+/// voxels, nor below 8 voxels: the specks where two surfaces graze, or that a folded surface
+/// (which has no well-defined inside) leaves.
+pub const MIN_OVERLAP_SHARE: f64 = 0.01;
+
+/// The genus of the union's surface, `g = c − P + Σ gₚ + Σ kᵢⱼ`: P parts of genus gₚ (their
+/// own, [`Model::genus`]), `c` connected pieces of the union, and `kᵢⱼ` connected pieces of the
+/// overlap of parts i and j. This is `c − χ` for the solid union (χ by inclusion–exclusion,
+/// each part's solid χ = 1 − gₚ and each overlap piece a ball, triple overlaps ignored): a
+/// ball with a ring handle dipping into it is genus 1, three balls touching in a row 0, two
+/// tori apart 2. The solids are voxelised on a grid of [`GENUS_VOXELS`] cubes along the longest
+/// side of the parts' bounding box (a cube is in a part when the part's mesh winds round its
+/// centre along a z-column, whichever way), then grown by one cube so that a part thinner than
+/// a cube stays one piece; pieces are cubes meeting at a face, an edge or a corner,
+/// and overlap pieces under [`MIN_OVERLAP_SHARE`] of the smaller part are not counted.
+/// Clamped at 0.
+pub fn union_genus(parts: &[Model], meshes: &[TriMesh]) -> u8 {
     let Some(grid) = VoxelGrid::of(meshes) else {
         return 0;
     };
-    let solid = grid.fill(meshes);
-    let c = grid.components(&solid) as i64;
-    let chi = grid.euler_characteristic(&solid);
-    (c - chi).clamp(0, u8::MAX as i64) as u8
+    let solids: Vec<Vec<bool>> = meshes
+        .iter()
+        .map(|m| grid.dilate(&grid.fill(std::slice::from_ref(m))))
+        .collect();
+    let union: Vec<bool> = (0..solids[0].len())
+        .map(|i| solids.iter().any(|s| s[i]))
+        .collect();
+    let mut g = grid.components(&union, 1) as i64 - parts.len() as i64;
+    g += parts
+        .iter()
+        .map(|m| i64::from(u8::from(m.genus)))
+        .sum::<i64>();
+    for i in 0..solids.len() {
+        for j in i + 1..solids.len() {
+            let both: Vec<bool> = solids[i]
+                .iter()
+                .zip(&solids[j])
+                .map(|(a, b)| *a && *b)
+                .collect();
+            let count = |s: &[bool]| s.iter().filter(|&&x| x).count();
+            let smaller = count(&solids[i]).min(count(&solids[j]));
+            let min = ((MIN_OVERLAP_SHARE * smaller as f64).ceil() as usize).max(8);
+            g += grid.components(&both, min) as i64;
+        }
+    }
+    g.clamp(0, u8::MAX as i64) as u8
 }
 
 /// Where the vertical line through (x, y) crosses triangle (a, b, c): its height and whether the
@@ -195,7 +225,8 @@ impl VoxelGrid {
 
     /// Which cubes are in: along each z-column through cube centres, the crossings of every
     /// part's mesh sorted (two within 1e-9 cube of each other on faces that face the same way,
-    /// where the column runs through an edge, once), and the cubes between the 1st and 2nd, 3rd and 4th, … crossing in.
+    /// where the column runs through an edge, once), and the cubes where the column's winding
+    /// number is not 0 in.
     fn fill(&self, meshes: &[TriMesh]) -> Vec<bool> {
         let [nx, ny, nz] = self.n;
         let mut solid = vec![false; nx * ny * nz];
@@ -227,10 +258,17 @@ impl VoxelGrid {
                 // A column through an edge meets both its faces at one height: counted once
                 // where they face the same way (not at a rim, where it enters and leaves).
                 ts.dedup_by(|b, a| b.0 - a.0 < 1e-9 * self.h && a.1 == b.1);
-                let ts: Vec<f64> = ts.iter().map(|t| t.0).collect();
-                for pair in ts.chunks_exact(2) {
-                    let first = ((pair[0] / self.h - 0.5).ceil().max(0.0)) as usize;
-                    let last = ((pair[1] / self.h - 0.5).floor()).min(nz as f64 - 1.0);
+                // The winding number along the column: +1 through a face looking down (into
+                // the solid), −1 through one looking up; in wherever it is not 0, so that a
+                // fold (two layers of one surface) or a part turned inside out leaves no gap.
+                let mut winding = 0i32;
+                for w in ts.windows(2) {
+                    winding += if w[0].1 { -1 } else { 1 };
+                    if winding == 0 {
+                        continue;
+                    }
+                    let first = ((w[0].0 / self.h - 0.5).ceil().max(0.0)) as usize;
+                    let last = ((w[1].0 / self.h - 0.5).floor()).min(nz as f64 - 1.0);
                     if last < 0.0 {
                         continue;
                     }
@@ -243,8 +281,32 @@ impl VoxelGrid {
         solid
     }
 
-    /// Connected pieces of the solid, cubes meeting at a face, an edge or a corner.
-    fn components(&self, solid: &[bool]) -> usize {
+    /// The solid grown by one cube (every cube meeting one of it at a face, an edge or a corner).
+    fn dilate(&self, solid: &[bool]) -> Vec<bool> {
+        let [nx, ny, nz] = self.n;
+        let mut out = solid.to_vec();
+        for i in 0..nx {
+            for j in 0..ny {
+                for k in 0..nz {
+                    if !solid[self.index(i, j, k)] {
+                        continue;
+                    }
+                    for a in i.saturating_sub(1)..(i + 2).min(nx) {
+                        for b in j.saturating_sub(1)..(j + 2).min(ny) {
+                            for c in k.saturating_sub(1)..(k + 2).min(nz) {
+                                out[self.index(a, b, c)] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Connected pieces of the solid of at least `min` cubes, cubes meeting at a face, an edge
+    /// or a corner.
+    fn components(&self, solid: &[bool], min: usize) -> usize {
         let [nx, ny, nz] = self.n;
         let mut seen = vec![false; solid.len()];
         let mut count = 0;
@@ -253,10 +315,11 @@ impl VoxelGrid {
             if !solid[start] || seen[start] {
                 continue;
             }
-            count += 1;
+            let mut size = 0;
             seen[start] = true;
             stack.push(start);
             while let Some(id) = stack.pop() {
+                size += 1;
                 let (i, j, k) = (id / (ny * nz), (id / nz) % ny, id % nz);
                 for di in -1i64..=1 {
                     for dj in -1i64..=1 {
@@ -278,45 +341,9 @@ impl VoxelGrid {
                     }
                 }
             }
+            count += usize::from(size >= min);
         }
         count
-    }
-
-    /// χ = V − E + F − C of the union of the closed cubes in `solid`: each lattice vertex,
-    /// edge and square counted once when some cube in the solid has it.
-    fn euler_characteristic(&self, solid: &[bool]) -> i64 {
-        let [nx, ny, nz] = self.n;
-        let inside = |i: i64, j: i64, k: i64| {
-            i >= 0
-                && j >= 0
-                && k >= 0
-                && (i as usize) < nx
-                && (j as usize) < ny
-                && (k as usize) < nz
-                && solid[self.index(i as usize, j as usize, k as usize)]
-        };
-        // A lattice cell of dimension d at (i, j, k) with `span` axes is touched by the cubes
-        // at (i − s) for s ∈ {0, 1} along each axis not spanned.
-        let touched = |i: i64, j: i64, k: i64, span: [bool; 3]| {
-            let offs = |s: bool| if s { 0..=0 } else { -1..=0 };
-            offs(span[0])
-                .any(|a| offs(span[1]).any(|b| offs(span[2]).any(|c| inside(i + a, j + b, k + c))))
-        };
-        let mut chi = 0i64;
-        for i in 0..=nx as i64 {
-            for j in 0..=ny as i64 {
-                for k in 0..=nz as i64 {
-                    for mask in 0u8..8 {
-                        let span = [mask & 1 != 0, mask & 2 != 0, mask & 4 != 0];
-                        let dim = span.iter().filter(|&&s| s).count();
-                        if touched(i, j, k, span) {
-                            chi += if dim % 2 == 0 { 1 } else { -1 };
-                        }
-                    }
-                }
-            }
-        }
-        chi
     }
 }
 
@@ -339,7 +366,7 @@ mod tests {
     }
 
     fn genus_of(parts: &[Model]) -> u8 {
-        union_genus(&part_meshes(parts, 33, 33).unwrap())
+        union_genus(parts, &part_meshes(parts, 33, 33).unwrap())
     }
 
     #[test]
@@ -379,6 +406,22 @@ mod tests {
             placed("torus", [3.0, 0.0, 0.0], 1.0),
         ];
         assert_eq!(genus_of(&tori), 2);
+    }
+
+    #[test]
+    fn a_part_thinner_than_a_voxel_is_one_piece() {
+        // A disc 0.004 thick (a tenth of a voxel) through a ball: one piece, genus 0.
+        let disc = Model::single(crate::primitive::Primitive::Superellipsoid(
+            crate::primitive::Superellipsoid {
+                a1: 1.6,
+                a2: 1.6,
+                a3: 0.002,
+                eps1: 0.5,
+                eps2: 1.0,
+            },
+        ));
+        let parts = [placed("sphere", [0.0; 3], 1.0), disc];
+        assert_eq!(genus_of(&parts), 0);
     }
 
     #[test]

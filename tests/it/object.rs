@@ -167,8 +167,17 @@ fn fit_parts_writes_parts_everywhere() {
     assert_eq!(v["object"]["parts"], 2);
     let parts = v["parts"].as_array().unwrap();
     assert_eq!(parts.len(), 2);
-    // The top level is the first part's report; the parts' data add up to the object's.
-    assert_eq!(v["rms"], parts[0]["rms"]);
+    // The top level is the first part's report with the object's figures; the parts' data
+    // add up to the object's.
+    assert_eq!(v["rms"], v["object"]["rms"]);
+    assert_eq!(v["seconds"], v["object"]["seconds"]);
+    assert_eq!(v["summary"], parts[0]["summary"]);
+    let kinds = format!(
+        "{},{}",
+        parts[0]["model"].as_str().unwrap(),
+        parts[1]["model"].as_str().unwrap()
+    );
+    assert_eq!(v["model"], kinds.as_str());
     let claimed: u64 = v["object"]["part_points"]
         .as_array()
         .unwrap()
