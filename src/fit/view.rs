@@ -139,8 +139,24 @@ pub fn view_strength(grid: NodeGrid, normals: &[Vec3], matches: &[Option<Match>]
 /// distance between data and model: surface the data do not support (a brim, a fold, a second
 /// component grown where no datum is) raises it, while the data-to-model distance cannot see it.
 pub fn surface_to_data(mesh: &crate::mesh::TriMesh, index: &PointIndex) -> f64 {
+    let (sum, area) = face_distance_sums(mesh, index, |_| true);
+    if area > 0.0 {
+        sum / area
+    } else {
+        0.0
+    }
+}
+
+/// Over the faces `keep` keeps (by index): Σ area · distance from the face's centroid to the
+/// nearest datum, and Σ area (faces of non-finite area or distance left out). Their ratio is
+/// [`surface_to_data`].
+pub fn face_distance_sums(
+    mesh: &crate::mesh::TriMesh,
+    index: &PointIndex,
+    keep: impl Fn(usize) -> bool,
+) -> (f64, f64) {
     let (mut sum, mut area) = (0.0, 0.0);
-    for f in &mesh.faces {
+    for (_, f) in mesh.faces.iter().enumerate().filter(|(k, _)| keep(*k)) {
         let [a, b, c] = f.map(|k| mesh.vertices[k as usize]);
         let w = 0.5 * (b - a).cross(&(c - a)).norm();
         if let Some((_, d2)) = index.nearest(&((a + b + c) / 3.0)) {
@@ -150,11 +166,7 @@ pub fn surface_to_data(mesh: &crate::mesh::TriMesh, index: &PointIndex) -> f64 {
             }
         }
     }
-    if area > 0.0 {
-        sum / area
-    } else {
-        0.0
-    }
+    (sum, area)
 }
 
 /// Median distance from a datum to its nearest other datum (the upper median; 0 for fewer than

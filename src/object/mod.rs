@@ -106,19 +106,13 @@ fn centroid(m: &TriMesh, f: &[u32; 3]) -> Vec3 {
 /// kept). The model-to-data half of the two-sided distance for an object.
 pub fn union_surface_to_data(meshes: &[TriMesh], index: &PointIndex) -> f64 {
     let outer = outer_faces(meshes);
-    let (mut sum, mut area) = (0.0, 0.0);
-    for (m, keep) in meshes.iter().zip(&outer) {
-        for (f, _) in m.faces.iter().zip(keep).filter(|(_, &k)| k) {
-            let [a, b, c] = f.map(|k| m.vertices[k as usize]);
-            let w = 0.5 * (b - a).cross(&(c - a)).norm();
-            if let Some((_, d2)) = index.nearest(&((a + b + c) / 3.0)) {
-                if w.is_finite() && d2.is_finite() {
-                    sum += w * d2.sqrt();
-                    area += w;
-                }
-            }
-        }
-    }
+    let (sum, area) = meshes
+        .iter()
+        .zip(&outer)
+        .fold((0.0, 0.0), |(s, a), (m, keep)| {
+            let (ms, ma) = crate::fit::view::face_distance_sums(m, index, |k| keep[k]);
+            (s + ms, a + ma)
+        });
     if area > 0.0 {
         sum / area
     } else {
