@@ -161,7 +161,8 @@ struct Parts {
     dist: Vec<f64>,
 }
 
-/// Fits `cloud` as an object of `count` parts (see the module docs).
+/// Fits `cloud` as an object of `count` parts (see the module docs). `opts` apply to every
+/// part; their time limit is the whole object fit's (each fit gets what is left).
 pub fn fit_object(
     cloud: &PointCloud,
     opts: &FitOptions,
@@ -172,23 +173,16 @@ pub fn fit_object(
     let data = explained_data(cloud, opts)?;
     let all_round = whole.coverage.view_strength <= crate::fit::view::VIEW_MIN;
     let index = PointIndex::new(&data);
-    let score = |p: &Parts| criterion(p, &data, &index);
     let one = Parts::claiming(vec![whole], &data);
-    let mut tried = vec![score(&one)];
+    let mut search = Search {
+        tried: vec![criterion(&one, &data, &index)],
+        best: one,
+        all_round,
+    };
     let target = match count {
         PartCount::Auto => PARTS_MAX,
         PartCount::Exactly(n) => n,
     };
-    // Parts fitted to subsets keep all they are given: the clutter is already set aside. A
-    // part's family is chosen by how well it explains its data alone: its surface inside
-    // another part has no data by nature (the object's criterion sees the union's surface).
-    let sub = FitOptions {
-        remove_support_plane: false,
-        remove_sparse_points: false,
-        one_sided_selection: true,
-        ..opts.clone()
-    };
-    let pick = |t: &PartCountReport| if all_round { t.two_sided_bic } else { t.bic };
     let need = (PART_MIN_SHARE * data.len() as f64)
         .ceil()
         .max(crate::fit::MIN_POINTS as f64) as usize;
@@ -197,68 +191,115 @@ pub fn fit_object(
         .take_while(|p| p.len() >= need)
         .take(target)
         .collect();
-    let mut best = one;
-    let mut best_score = pick(&tried[0]);
     if seeds.len() >= 2 {
-        let mut piece_fits = Vec::with_capacity(seeds.len());
-        for piece in &seeds {
-            piece_fits.push(fit(
-                &cloud_of(piece.iter().map(|&i| data[i]).collect()),
-                &sub,
-            )?);
-        }
+        let piece_fits = seeds
+            .iter()
+            .map(|piece| {
+                let points = piece.iter().map(|&i| data[i]).collect();
+                fit(&cloud_of(points), &part_options(opts, start))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         for k in 2..=seeds.len() {
             if opts.time_up(start) {
                 break;
             }
-            let Some(next) = refine(
-                Parts::claiming(piece_fits[..k].to_vec(), &data),
-                &data,
-                &sub,
-            )?
-            else {
+            let claimed = Parts::claiming(piece_fits[..k].to_vec(), &data);
+            let Some(next) = refine(claimed, &data, opts, start)? else {
                 break;
             };
-            let s = score(&next);
-            let better = pick(&s) < best_score;
-            tried.push(s);
-            if better || count == PartCount::Exactly(k) {
-                best_score = pick(tried.last().expect("pushed"));
-                best = next;
-            }
+            let s = criterion(&next, &data, &index);
+            search.offer(next, s, count == PartCount::Exactly(k));
         }
     }
+    let Search {
+        mut best, tried, ..
+    } = search;
     best.order_by_claim();
-    let kept = tried
+    let report = object_report(&best, tried, &data, all_round, start);
+    Ok(ObjectFit {
+        parts: best.fits,
+        report,
+    })
+}
+
+/// The options of a part's fit: those of the object, with no clutter set aside (it already
+/// is), the time the object fit has left, and the family chosen by how well it explains its
+/// data alone (its surface inside another part has no data by nature; the object's criterion
+/// sees the union's surface).
+fn part_options(opts: &FitOptions, start: Instant) -> FitOptions {
+    FitOptions {
+        remove_support_plane: false,
+        remove_sparse_points: false,
+        one_sided_selection: true,
+        max_seconds: opts
+            .max_seconds
+            .map(|s| (s - start.elapsed().as_secs_f64()).max(f64::MIN_POSITIVE)),
+        ..opts.clone()
+    }
+}
+
+/// The part counts tried so far and the best.
+struct Search {
+    tried: Vec<PartCountReport>,
+    best: Parts,
+    all_round: bool,
+}
+
+impl Search {
+    /// The criterion that chooses: two-sided on a scan seen all round, else the data RMS's.
+    fn pick(&self, t: &PartCountReport) -> f64 {
+        if self.all_round {
+            t.two_sided_bic
+        } else {
+            t.bic
+        }
+    }
+
+    /// Records a candidate and keeps it when its criterion is the lowest so far, or when it
+    /// is the count asked for.
+    fn offer(&mut self, parts: Parts, score: PartCountReport, asked: bool) {
+        let best = self.tried.iter().find(|t| t.parts == self.best.fits.len());
+        let better = best.is_none_or(|b| self.pick(&score) < self.pick(b));
+        self.tried.push(score);
+        if better || asked {
+            self.best = parts;
+        }
+    }
+}
+
+/// The object's report of the kept parts (`tried` holds their count's criterion).
+fn object_report(
+    best: &Parts,
+    tried: Vec<PartCountReport>,
+    data: &[Vec3],
+    all_round: bool,
+    start: Instant,
+) -> ObjectReport {
+    let t = tried
         .iter()
-        .position(|t| t.parts == best.fits.len())
-        .expect("the kept count was tried");
-    let t = &tried[kept];
-    let meshes = part_meshes(&models(&best), SEARCH_RESOLUTION, SEARCH_RESOLUTION)
+        .find(|t| t.parts == best.fits.len())
+        .expect("the kept count was tried")
+        .clone();
+    let meshes = part_meshes(&models(best), SEARCH_RESOLUTION, SEARCH_RESOLUTION)
         .expect("the search resolution is valid");
-    let diagonal = crate::cloud::bbox_diagonal(&data);
-    let report = ObjectReport {
+    ObjectReport {
         parts: best.fits.len(),
         // One part's genus is its own (the voxels would only approximate it).
         genus: match best.fits.as_slice() {
             [one] => one.report.genus,
-            _ => union_genus(&models(&best), &meshes),
+            _ => union_genus(&models(best), &meshes),
         },
         points: data.len(),
         part_points: (0..best.fits.len())
             .map(|k| best.owner.iter().filter(|&&o| o == k).count())
             .collect(),
         rms: t.rms,
-        rms_pct: 100.0 * t.rms / diagonal,
+        rms_pct: 100.0 * t.rms / crate::cloud::bbox_diagonal(data),
         two_sided: t.two_sided,
         selected_by: if all_round { "two_sided_bic" } else { "bic" },
-        tried: tried.clone(),
+        tried,
         seconds: start.elapsed().as_secs_f64(),
-    };
-    Ok(ObjectFit {
-        parts: best.fits,
-        report,
-    })
+    }
 }
 
 /// The data a fit of `cloud` explains: its points less the clutter `opts` set aside (the same
@@ -332,7 +373,12 @@ impl Parts {
 
 /// [`ROUNDS`] of joint refinement: each part refitted to the data it claims, then the data
 /// claimed again; `None` when a part is left with too few data to fit.
-fn refine(mut parts: Parts, data: &[Vec3], opts: &FitOptions) -> Result<Option<Parts>, FitError> {
+fn refine(
+    mut parts: Parts,
+    data: &[Vec3],
+    opts: &FitOptions,
+    start: Instant,
+) -> Result<Option<Parts>, FitError> {
     for _ in 0..ROUNDS {
         let mut fits = Vec::with_capacity(parts.fits.len());
         for (k, f) in parts.fits.iter().enumerate() {
@@ -340,7 +386,11 @@ fn refine(mut parts: Parts, data: &[Vec3], opts: &FitOptions) -> Result<Option<P
             if claim.len() < crate::fit::MIN_POINTS {
                 return Ok(None);
             }
-            fits.push(refit(&f.model, &cloud_of(claim), opts)?);
+            fits.push(refit(
+                &f.model,
+                &cloud_of(claim),
+                &part_options(opts, start),
+            )?);
         }
         parts = Parts::claiming(fits, data);
     }
