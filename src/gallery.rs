@@ -19,7 +19,8 @@ pub fn half_blend() -> BlendFunction {
     BlendFunction::new(controls, knots).expect("valid")
 }
 
-fn se(a1: f64, a2: f64, a3: f64, eps1: f64, eps2: f64) -> Primitive {
+/// A superellipsoid of sizes a1..a3 and squareness ε1, ε2.
+pub(crate) fn se(a1: f64, a2: f64, a3: f64, eps1: f64, eps2: f64) -> Primitive {
     Primitive::Superellipsoid(Superellipsoid {
         a1,
         a2,

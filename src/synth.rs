@@ -177,7 +177,8 @@ pub(crate) fn gauss(r: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
 }
 
-fn add_noise(p: Vec3, sigma: f64, r: &mut ChaCha8Rng) -> Vec3 {
+/// `p` plus Gaussian noise σ on each coordinate (`p` itself for σ = 0).
+pub(crate) fn add_noise(p: Vec3, sigma: f64, r: &mut ChaCha8Rng) -> Vec3 {
     if sigma == 0.0 {
         return p;
     }

@@ -377,13 +377,7 @@ impl ModelFile {
     /// rounding, as a unit sphere centred at 1e308 is, to one point). A model file may hold
     /// such a model (every value is valid on its own); what is made of it is checked here.
     pub fn checked_mesh(&self, grid: &NodeGrid, path: &str) -> Result<TriMesh, ModelFileError> {
-        let mesh = grid.to_trimesh(&self.model);
-        mesh.check_f64()
-            .map_err(|source| ModelFileError::Degenerate {
-                path: path.into(),
-                source,
-            })?;
-        Ok(mesh)
+        checked(grid.to_trimesh(&self.model), path)
     }
 
     /// Pretty JSON text.
@@ -408,16 +402,21 @@ impl ModelFile {
                     source,
                 }
             })?;
-            let mesh = grid.to_trimesh(&m);
-            mesh.check_f64()
-                .map_err(|source| ModelFileError::Degenerate {
-                    path: path.into(),
-                    source,
-                })?;
-            meshes.push(mesh);
+            meshes.push(checked(grid.to_trimesh(&m), path)?);
         }
         Ok(crate::object::joined(&meshes))
     }
+}
+
+/// `mesh`, or [`ModelFileError::Degenerate`] (naming `path`) when it cannot stand for its
+/// surface in f64 ([`TriMesh::check_f64`]).
+fn checked(mesh: TriMesh, path: &str) -> Result<TriMesh, ModelFileError> {
+    mesh.check_f64()
+        .map_err(|source| ModelFileError::Degenerate {
+            path: path.into(),
+            source,
+        })?;
+    Ok(mesh)
 }
 
 #[cfg(test)]

@@ -348,14 +348,13 @@ impl Parts {
         for (r, &k) in order.iter().enumerate() {
             rank[k] = r;
         }
-        let mut fits: Vec<Option<FitResult>> = std::mem::take(&mut self.fits)
+        let mut ranked: Vec<(usize, FitResult)> = std::mem::take(&mut self.fits)
             .into_iter()
-            .map(Some)
+            .enumerate()
+            .map(|(k, f)| (rank[k], f))
             .collect();
-        self.fits = order
-            .iter()
-            .map(|&k| fits[k].take().expect("each once"))
-            .collect();
+        ranked.sort_by_key(|(r, _)| *r);
+        self.fits = ranked.into_iter().map(|(_, f)| f).collect();
         for o in &mut self.owner {
             *o = rank[*o];
         }

@@ -143,10 +143,7 @@ pub fn union_genus(parts: &[Model], meshes: &[TriMesh]) -> u8 {
     let Some(grid) = VoxelGrid::of(meshes) else {
         return 0;
     };
-    let solids: Vec<Vec<bool>> = meshes
-        .iter()
-        .map(|m| grid.dilate(&grid.fill(std::slice::from_ref(m))))
-        .collect();
+    let solids: Vec<Vec<bool>> = meshes.iter().map(|m| grid.dilate(&grid.fill(m))).collect();
     let union: Vec<bool> = (0..solids[0].len())
         .map(|i| solids.iter().any(|s| s[i]))
         .collect();
@@ -221,58 +218,55 @@ impl VoxelGrid {
     /// part's mesh sorted (two within 1e-9 cube of each other on faces that face the same way,
     /// where the column runs through an edge, once), and the cubes where the column's winding
     /// number is not 0 in.
-    fn fill(&self, meshes: &[TriMesh]) -> Vec<bool> {
-        let [nx, ny, nz] = self.n;
-        let mut solid = vec![false; nx * ny * nz];
-        let centre = |i: usize| self.h * (i as f64 + 0.5);
-        for m in meshes {
-            // (height, whether the face looks up) of each crossing.
-            let mut columns: Vec<Vec<(f64, bool)>> = vec![Vec::new(); nx * ny];
-            for f in &m.faces {
-                let [a, b, c] = f.map(|i| m.vertices[i as usize]);
-                let lo = a.inf(&b).inf(&c) - self.lo;
-                let hi = a.sup(&b).sup(&c) - self.lo;
-                let range = |l: f64, u: f64, n: usize| {
-                    let first = ((l / self.h - 0.5).ceil().max(0.0)) as usize;
-                    let last = ((u / self.h - 0.5).floor().min(n as f64 - 1.0)) as isize;
-                    first..(last + 1).max(0) as usize
-                };
-                for i in range(lo.x, hi.x, nx) {
-                    for j in range(lo.y, hi.y, ny) {
-                        let (x, y) = (self.lo.x + centre(i), self.lo.y + centre(j));
-                        if let Some(crossing) = column_crossing(x, y, [a, b, c]) {
-                            let z = crossing.0 - self.lo.z;
-                            columns[i * ny + j].push((z, crossing.1));
-                        }
-                    }
-                }
-            }
-            for (col, ts) in columns.iter_mut().enumerate() {
-                ts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                // A column through an edge meets both its faces at one height: counted once
-                // where they face the same way (not at a rim, where it enters and leaves).
-                ts.dedup_by(|b, a| b.0 - a.0 < 1e-9 * self.h && a.1 == b.1);
-                // The winding number along the column: +1 through a face looking down (into
-                // the solid), −1 through one looking up; in wherever it is not 0, so that a
-                // fold (two layers of one surface) or a part turned inside out leaves no gap.
-                let mut winding = 0i32;
-                for w in ts.windows(2) {
-                    winding += if w[0].1 { -1 } else { 1 };
-                    if winding == 0 {
-                        continue;
-                    }
-                    let first = ((w[0].0 / self.h - 0.5).ceil().max(0.0)) as usize;
-                    let last = ((w[1].0 / self.h - 0.5).floor()).min(nz as f64 - 1.0);
-                    if last < 0.0 {
-                        continue;
-                    }
-                    for k in first..=(last as usize) {
-                        solid[col * nz + k] = true;
-                    }
+    fn fill(&self, m: &TriMesh) -> Vec<bool> {
+        let nz = self.n[2];
+        let mut solid = vec![false; self.n[0] * self.n[1] * nz];
+        for (col, mut ts) in self.column_crossings(m).into_iter().enumerate() {
+            ts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // A column through an edge meets both its faces at one height: counted once
+            // where they face the same way (not at a rim, where it enters and leaves).
+            ts.dedup_by(|b, a| b.0 - a.0 < 1e-9 * self.h && a.1 == b.1);
+            // The winding number along the column: +1 through a face looking down (into the
+            // solid), −1 through one looking up; in wherever it is not 0, so that a fold (two
+            // layers of one surface) or a part turned inside out leaves no gap.
+            let mut winding = 0i32;
+            for w in ts.windows(2) {
+                winding += if w[0].1 { -1 } else { 1 };
+                let first = ((w[0].0 / self.h - 0.5).ceil().max(0.0)) as usize;
+                let last = ((w[1].0 / self.h - 0.5).floor()).min(nz as f64 - 1.0);
+                if winding != 0 && last >= 0.0 && first <= last as usize {
+                    solid[col * nz + first..=col * nz + last as usize].fill(true);
                 }
             }
         }
         solid
+    }
+
+    /// Per z-column through cube centres (column `i · ny + j`): the heights above the grid's
+    /// floor where it crosses `m`'s faces, each with whether the face looks up.
+    fn column_crossings(&self, m: &TriMesh) -> Vec<Vec<(f64, bool)>> {
+        let [nx, ny, _] = self.n;
+        let centre = |i: usize| self.h * (i as f64 + 0.5);
+        // The columns whose centres lie within [l, u] (offsets from the floor) along an axis.
+        let range = |l: f64, u: f64, n: usize| {
+            let first = ((l / self.h - 0.5).ceil().max(0.0)) as usize;
+            let last = ((u / self.h - 0.5).floor().min(n as f64 - 1.0)) as isize;
+            first..(last + 1).max(0) as usize
+        };
+        let mut columns: Vec<Vec<(f64, bool)>> = vec![Vec::new(); nx * ny];
+        for f in &m.faces {
+            let [a, b, c] = f.map(|i| m.vertices[i as usize]);
+            let (lo, hi) = (a.inf(&b).inf(&c) - self.lo, a.sup(&b).sup(&c) - self.lo);
+            for i in range(lo.x, hi.x, nx) {
+                for j in range(lo.y, hi.y, ny) {
+                    let (x, y) = (self.lo.x + centre(i), self.lo.y + centre(j));
+                    if let Some((z, up)) = column_crossing(x, y, [a, b, c]) {
+                        columns[i * ny + j].push((z - self.lo.z, up));
+                    }
+                }
+            }
+        }
+        columns
     }
 
     /// The solid grown by one cube (every cube meeting one of it at a face, an edge or a corner).

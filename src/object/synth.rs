@@ -2,10 +2,11 @@
 //! model, and a small gallery of objects of several parts with known truth.
 
 use super::{part_meshes, Object};
+use crate::gallery::se;
 use crate::math::Vec3;
 use crate::mesh::NodeGrid;
 use crate::model::Model;
-use crate::primitive::{Primitive, Superellipsoid, Supertoroid};
+use crate::primitive::{Primitive, Supertoroid};
 use crate::synth::{sample_view, SampleError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -70,7 +71,7 @@ fn sample_union(
     out.shuffle(&mut r);
     out.truncate(n);
     for p in &mut out {
-        *p += Vec3::from_fn(|_, _| gauss(&mut r)) * sigma;
+        *p = crate::synth::add_noise(*p, sigma, &mut r);
     }
     Ok(out)
 }
@@ -121,24 +122,6 @@ fn hides(m: &crate::mesh::TriMesh, p: &Vec3, d: &Vec3) -> bool {
         .any(|f| crate::mesh::ray_distance(p, d, f.map(|i| m.vertices[i as usize])).is_some())
 }
 
-/// A standard normal draw (Box–Muller).
-fn gauss(r: &mut ChaCha8Rng) -> f64 {
-    use rand::Rng;
-    let u1: f64 = r.random_range(f64::MIN_POSITIVE..1.0);
-    let u2: f64 = r.random_range(0.0..1.0);
-    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-}
-
-fn se(a: [f64; 3], eps1: f64, eps2: f64) -> Primitive {
-    Primitive::Superellipsoid(Superellipsoid {
-        a1: a[0],
-        a2: a[1],
-        a3: a[2],
-        eps1,
-        eps2,
-    })
-}
-
 fn placed(p: Primitive, center: [f64; 3], rotation: [f64; 4]) -> Model {
     let mut m = Model::single(p);
     m.pose.center = center;
@@ -171,20 +154,20 @@ pub fn objects() -> Vec<(&'static str, Object)> {
         eps1: 1.0,
         eps2: 1.0,
     };
-    let ball = |r: f64, z: f64| placed(se([r, r, r], 1.0, 1.0), [0.0, 0.0, z], NO_TURN);
+    let ball = |r: f64, z: f64| placed(se(r, r, r, 1.0, 1.0), [0.0, 0.0, z], NO_TURN);
     vec![
         (
             "cup",
             Object::new(vec![
-                placed(se([0.6, 0.6, 0.8], 0.2, 1.0), [0.0; 3], NO_TURN),
+                placed(se(0.6, 0.6, 0.8, 0.2, 1.0), [0.0; 3], NO_TURN),
                 placed(Primitive::Supertoroid(ring), [0.75, 0.0, 0.0], QUARTER_X),
             ]),
         ),
         (
             "hammer",
             Object::new(vec![
-                placed(se([0.08, 0.08, 0.8], 0.2, 1.0), [0.0; 3], NO_TURN),
-                placed(se([0.35, 0.12, 0.12], 0.2, 0.2), [0.0, 0.0, 0.8], NO_TURN),
+                placed(se(0.08, 0.08, 0.8, 0.2, 1.0), [0.0; 3], NO_TURN),
+                placed(se(0.35, 0.12, 0.12, 0.2, 0.2), [0.0, 0.0, 0.8], NO_TURN),
             ]),
         ),
         (

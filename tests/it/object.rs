@@ -60,8 +60,11 @@ fn a_cup_is_a_body_and_a_handle() {
     let pts = sample_union_surface(&cup, 2000, 0.006, 1).unwrap();
     let r = fit_object(&cloud(pts.clone()), &FitOptions::DEFAULT, PartCount::Auto).unwrap();
     let o = &r.report;
+    // Within the handle's tube radius (0.12 across, so a part at the handle, not the body),
+    // with room for noise of 0.006.
     assert_parts_at(&cup, &r.object(), 0.15, "cup");
-    // The body claims most data; the handle's share of the area is about a tenth.
+    // The body claims most data; the handle's share of the area is about a tenth (200 of
+    // the 2 000 points), within a factor of two.
     assert!(
         o.part_points[1] > 100 && o.part_points[1] < 400,
         "{:?}",
@@ -85,6 +88,7 @@ fn a_snowman_is_three_balls() {
     let snowman = object_by_name("snowman").unwrap();
     let pts = sample_union_surface(&snowman, 2000, 0.004, 2).unwrap();
     let r = fit_object(&cloud(pts), &FitOptions::DEFAULT, PartCount::Auto).unwrap();
+    // Within a third of the smallest ball's radius (0.3): each part sits on its own ball.
     assert_parts_at(&snowman, &r.object(), 0.1, "snowman");
     assert_eq!(r.report.genus, 0);
     // Each ball's size within 10 % of its radius.
