@@ -2,13 +2,13 @@
 
 use super::flags::{options, output_mesh, CloudFormatArg, FitFlags, MeshFormatArg};
 use anyhow::{bail, Context, Result};
-use blendfit::fit::{self, FitOptions, FitReport, FitResult};
+use blendfit::fit::{self, FitOptions, FitReport, FitResult, TraceRecord};
 use blendfit::io::model_file::{file_sha256, FitRecord, MeshResolution, ModelFile};
 use blendfit::io::{
     is_stdio, read_cloud_as, read_cloud_stdin, write_mesh, write_mesh_stdout, write_object_mesh,
     write_object_mesh_stdout, write_text, LoadedCloud, MeshFormat, STDIN_NAME, STDOUT_NAME,
 };
-use blendfit::object::fit::{fit_object, ObjectFit, PartCount};
+use blendfit::object::fit::{fit_object, ObjectFit, PartCount, PARTS_MAX};
 use clap::Args;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -85,9 +85,6 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
             on_stdout.join(" and ")
         );
     }
-    if a.parts != PartCount::Exactly(1) && a.report.is_some() {
-        bail!("--report draws one model; with --parts other than 1 it is not written yet (checked before fitting)");
-    }
     if a.report.as_deref().is_some_and(is_stdio) {
         bail!("--report -: the report is a folder of files, not one stream; name a folder");
     }
@@ -111,6 +108,13 @@ fn check_outputs(a: &FitArgs) -> Result<()> {
     }
     if let Some(dir) = &a.report {
         blendfit::report::check_report_dir(dir, a.force).context("--report")?;
+        // An object's report has a page per part too (`DIR/part_K/index.html`).
+        if a.parts != PartCount::Exactly(1) {
+            for k in 0..PARTS_MAX {
+                let part = dir.join(blendfit::report::object::part_dir(k));
+                blendfit::report::check_report_dir(&part, a.force).context("--report")?;
+            }
+        }
     }
     if let Some(m) = a.mesh.as_deref().filter(|m| !is_stdio(m)) {
         blendfit::io::MeshFormat::from_path(m).context("--mesh")?;
@@ -279,13 +283,24 @@ fn object_outputs(
         let mut s = String::new();
         for (k, part) in r.parts.iter().enumerate() {
             for t in &part.trace {
-                let mut v = serde_json::to_value(t)?;
-                v["part"] = k.into();
-                s += &serde_json::to_string(&v)?;
+                let t = TraceRecord {
+                    part: Some(k),
+                    ..t.clone()
+                };
+                s += &serde_json::to_string(&t)?;
                 s.push('\n');
             }
         }
         write_text_to(p, &s, a.force)?;
+    }
+    if let Some(dir) = &a.report {
+        blendfit::report::object::write_object_report(
+            dir,
+            &r,
+            loaded.cloud.points(),
+            &name,
+            a.force,
+        )?;
     }
     let data_on_stdout = [&a.mesh, &a.save, &a.trace]
         .iter()

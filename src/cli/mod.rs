@@ -154,19 +154,22 @@ pub fn piped_stdin(what: &str, example: &str) -> Result<std::io::StdinLock<'stat
 /// Reads a model file, or with `-` standard input (at most
 /// [`MAX_MODEL_FILE_BYTES`](blendfit::io::limits::MAX_MODEL_FILE_BYTES), refused when it is a
 /// terminal).
-/// [`read_model`] for a command that draws one model (`render`, `plot`): a file of several parts
-/// is refused, naming the file and the part count.
-pub fn read_one_model(path: &Path, command: &str) -> Result<ModelFile> {
-    let f = read_model(path)?;
-    if !f.other_parts.is_empty() {
-        anyhow::bail!(
-            "{}: an object of {} parts; `{command}` draws one model and does not draw objects \
-             of several parts yet (`blendfit mesh` writes their meshes)",
+/// The parts a command draws from a model file (`render`, `plot`), with their indices: every
+/// part, or with `--part K` part K alone, refused naming the file and its part count when the
+/// file has no part K.
+pub fn drawn_parts(f: &ModelFile, path: &Path, part: Option<usize>) -> Result<Vec<(usize, Model)>> {
+    let parts: Vec<(usize, Model)> = f.parts().into_iter().enumerate().collect();
+    match part {
+        None => Ok(parts),
+        Some(k) if k < parts.len() => Ok(vec![parts[k].clone()]),
+        Some(k) => bail!(
+            "{}: --part {k}: the file has {} part{}, numbered from 0 to {}",
             input_name(path),
-            f.other_parts.len() + 1
-        );
+            parts.len(),
+            if parts.len() == 1 { "" } else { "s" },
+            parts.len() - 1
+        ),
     }
-    Ok(f)
 }
 
 pub fn read_model(path: &Path) -> Result<ModelFile> {

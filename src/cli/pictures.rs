@@ -7,12 +7,12 @@ use blendfit::fit::FitResult;
 use blendfit::io::{
     is_stdio, read_cloud, read_cloud_stdin, read_trace, write_bytes, write_text, STDOUT_NAME,
 };
-use blendfit::mesh::{NodeGrid, PICTURE_RESOLUTION};
+use blendfit::mesh::PICTURE_RESOLUTION;
 use blendfit::model::Model;
-use blendfit::render::plot::PlotOptions;
+use blendfit::render::plot::{stack_svg, Plot, PlotOptions};
 use blendfit::render::{render, render_views, Image, RenderOptions, Scene};
 use blendfit::report::{
-    alpha_plot_of, fit_report, point_distances, point_radius_for, sequence_image,
+    alpha_plot_of, fit_report, point_distances_to_parts, point_radius_for, sequence_image,
 };
 use clap::Args;
 use nalgebra::Vector3;
@@ -47,38 +47,47 @@ pub struct RenderArgs {
     /// pixel: some 5 GB at 8192x8192).
     #[arg(long, default_value = "640x480")]
     size: String,
+    /// Of an object of several parts (`fit --parts`), draw part K alone (0 = the part that
+    /// claims the most data); without it every part is drawn. `--trace` needs it for an object.
+    #[arg(long, value_name = "K")]
+    part: Option<usize>,
     /// Overwrite an existing output file.
     #[arg(long)]
     force: bool,
 }
 
-/// `blendfit plot MODEL.json -o ALPHA.{svg,png}`
+/// `blendfit plot MODEL.json -o ALPHA.{svg,png} [--part K]`
 #[derive(Args)]
 pub struct PlotArgs {
-    /// Model file (JSON) with a blended shape.
+    /// Model file (JSON) with a blended shape; of an object, every blended part's α(u) is
+    /// drawn, one plot above the other.
     model: PathBuf,
     /// Output .svg or .png.
     #[arg(short, long)]
     output: PathBuf,
+    /// Of an object of several parts, plot part K's α(u) alone (0 = the part that claims the
+    /// most data).
+    #[arg(long, value_name = "K")]
+    part: Option<usize>,
     /// Overwrite an existing output file.
     #[arg(long)]
     force: bool,
 }
 
-/// A scene of the model's mesh at 41×41 and optional points coloured by their surface
-/// distances (scale 0 to the 95th percentile).
+/// A scene of the parts' meshes at 41×41 and optional points coloured by their distances to
+/// the nearest part (scale 0 to the 95th percentile).
 fn scene_images(
-    model: &Model,
+    parts: &[Model],
     points: &[Vector3<f64>],
     opts: &RenderOptions,
     views: usize,
 ) -> Image {
-    let mesh = NodeGrid::new(PICTURE_RESOLUTION, PICTURE_RESOLUTION, model.genus)
-        .expect("valid grid")
-        .to_trimesh(model);
+    let meshes = blendfit::object::part_meshes(parts, PICTURE_RESOLUTION, PICTURE_RESOLUTION)
+        .expect("valid grid");
+    let (mesh, _) = blendfit::object::joined(&meshes);
     let mut scene = Scene::with_mesh(&mesh);
     if !points.is_empty() {
-        let d = point_distances(model, points);
+        let d = point_distances_to_parts(parts, points);
         let mut s: Vec<f64> = d.iter().copied().filter(|x| x.is_finite()).collect();
         s.sort_by(f64::total_cmp);
         let hi = s
@@ -114,8 +123,10 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     if from_stdin > 1 || a.trace.as_deref().is_some_and(is_stdio) {
         bail!("only the model or --points can be read from standard input (`-`), once");
     }
-    let f = super::read_one_model(&a.model, "render")?;
-    f.checked_mesh(&f.grid()?, &super::input_name(&a.model))?;
+    let f = super::read_model(&a.model)?;
+    let name = super::input_name(&a.model);
+    f.checked_object_mesh(&name)?;
+    let drawn = super::drawn_parts(&f, &a.model, a.part)?;
     let (w, h) = parse_size(&a.size)?;
     let mut opts = RenderOptions::DEFAULT.with_size(w, h)?;
     let points = match &a.points {
@@ -140,25 +151,36 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     }
     let img = match &a.trace {
         Some(t) => {
-            let trace = read_trace(t)?;
+            let [(k, model)] = drawn.as_slice() else {
+                bail!(
+                    "{name}: an object of {} parts; --trace draws one part's sequence: add \
+                     --part K",
+                    drawn.len()
+                );
+            };
+            let mut trace = read_trace(t)?;
+            // An object's trace holds every part's records, each with its part.
+            trace.retain(|r| r.part.unwrap_or(0) == *k);
             if trace.is_empty() {
-                bail!("{}: no trace records", t.display());
+                bail!("{}: no trace records of part {k}", t.display());
             }
-            let n = f.model.params().len();
+            let n = model.params().len();
             if let Some(r) = trace.iter().find(|r| r.params.len() != n) {
                 bail!(
-                    "{}: iteration {} has {} parameters but {} has {}: the trace is not of \
+                    "{}: iteration {} has {} parameters but {name} has {}: the trace is not of \
                      this model's family (pass the fit's --save file)",
                     t.display(),
                     r.iteration,
                     r.params.len(),
-                    super::input_name(&a.model),
                     n
                 );
             }
-            sequence_image(&f.model, &trace, &points, (w, h))
+            sequence_image(model, &trace, &points, (w, h))
         }
-        None => scene_images(&f.model, &points, &opts, views),
+        None => {
+            let models: Vec<Model> = drawn.into_iter().map(|(_, m)| m).collect();
+            scene_images(&models, &points, &opts, views)
+        }
     };
     let shown = if to_stdout {
         let mut out = std::io::stdout().lock();
@@ -177,15 +199,35 @@ pub fn render_cmd(a: RenderArgs) -> Result<()> {
     Ok(())
 }
 
+/// Pixels between the α(u) plots of an object's parts, one above the other.
+const PLOT_GAP: u32 = 8;
+
 pub fn plot_cmd(a: PlotArgs) -> Result<()> {
     check_paths(&[("model", &a.model)], &[("-o", &a.output)], a.force)?;
-    let f = super::read_one_model(&a.model, "plot")?;
-    let Some(plot) = alpha_plot_of(&f.model, &PlotOptions::DEFAULT) else {
+    let f = super::read_model(&a.model)?;
+    let name = super::input_name(&a.model);
+    let several = !f.other_parts.is_empty();
+    let plots: Vec<Plot> = super::drawn_parts(&f, &a.model, a.part)?
+        .into_iter()
+        .filter_map(|(k, m)| {
+            let opts = if several {
+                PlotOptions::DEFAULT.with_title(format!("part {k}: α(u)"))
+            } else {
+                PlotOptions::DEFAULT
+            };
+            alpha_plot_of(&m, &opts)
+        })
+        .collect();
+    if plots.is_empty() {
         bail!(
-            "{}: the model has a single primitive, so there is no blending function to plot",
-            super::input_name(&a.model)
+            "{name}: {} a single primitive, so there is no blending function to plot",
+            match (several, a.part) {
+                (false, _) => "the model has".to_string(),
+                (true, Some(k)) => format!("part {k} is"),
+                (true, None) => "every part is".to_string(),
+            }
         );
-    };
+    }
     let ext = a
         .output
         .extension()
@@ -193,8 +235,15 @@ pub fn plot_cmd(a: PlotArgs) -> Result<()> {
         .unwrap_or("")
         .to_ascii_lowercase();
     match ext.as_str() {
-        "svg" => write_text(&a.output, &plot.to_svg(), a.force)?,
-        "png" => write_bytes(&a.output, &plot.to_png(), a.force)?,
+        "svg" => write_text(&a.output, &stack_svg(&plots, PLOT_GAP), a.force)?,
+        "png" => {
+            let images: Vec<Image> = plots.iter().map(Plot::to_image).collect();
+            write_bytes(
+                &a.output,
+                &Image::stack(&images, PLOT_GAP, [255; 3]).to_png(),
+                a.force,
+            )?
+        }
         _ => bail!("{}: expected a .svg or .png output", a.output.display()),
     }
     eprintln!("wrote {}", a.output.display());

@@ -280,6 +280,10 @@ pub struct TraceRecord {
     /// On the last record of a stage: why the stage ended.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stage_end: Option<StageEnd>,
+    /// The part of an object (`fit --parts`) this record is of (0 = the part that claims the
+    /// most data); absent in the trace of a one-model fit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<usize>,
     /// The model (user units) at this iteration.
     pub params: Vec<f64>,
 }

@@ -465,6 +465,7 @@ fn trace_record(
         holes,
         event: t.event.clone(),
         stage_end: t.stage_end,
+        part: None,
         params: norm.to_user(&m).params(),
     }
 }

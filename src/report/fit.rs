@@ -22,7 +22,7 @@ const ALPHA_H: u32 = 220;
 /// Mesh resolution of the rendered models.
 const MESH: usize = crate::mesh::PICTURE_RESOLUTION;
 /// Quantile of the distances at which the colour scale saturates.
-const COLOR_QUANTILE: f64 = 0.95;
+pub(super) const COLOR_QUANTILE: f64 = 0.95;
 
 /// The name of the report's length unit: the input's (`units`) when known, else "input units".
 fn length_unit(result: &FitResult) -> &str {
@@ -30,7 +30,7 @@ fn length_unit(result: &FitResult) -> &str {
 }
 
 /// The unit text shown for a layout unit (`length` is the input's own length unit).
-fn unit_text(unit: &str) -> String {
+pub(super) fn unit_text(unit: &str) -> String {
     match unit {
         "length" => "input length unit".into(),
         "1" => "1 (dimensionless)".into(),
@@ -72,6 +72,16 @@ pub fn genus_frames(trace: &[TraceRecord]) -> Vec<(usize, usize)> {
 /// Closest-point distance of every point to the surface of `model` (input units).
 pub fn point_distances(model: &Model, points: &[Vector3<f64>]) -> Vec<f64> {
     crate::fit::surface_distances(model, points)
+}
+
+/// Distance of every point to the nearest of `parts` (input units): `min_k d(z, part k)`, each
+/// [`point_distances`]; for one part, that part's distances.
+pub fn point_distances_to_parts(parts: &[Model], points: &[Vector3<f64>]) -> Vec<f64> {
+    let mut each = parts.iter().map(|m| point_distances(m, points));
+    let first = each.next().unwrap_or_else(|| vec![f64::NAN; points.len()]);
+    each.fold(first, |best, d| {
+        best.into_iter().zip(d).map(|(b, d)| b.min(d)).collect()
+    })
 }
 
 /// The α(u) plot of a blended model (201 samples, knots and control values marked), or `None`
@@ -126,12 +136,21 @@ pub fn point_radius_for(n: usize, w: u32, h: u32) -> f64 {
 /// The scene of `model` (mesh at [`MESH`]²) with `points` coloured by their distance, the
 /// colour scale from 0 to the distances' 95th percentile.
 fn with_scene<T>(model: &Model, points: &[Vector3<f64>], f: impl FnOnce(&Scene) -> T) -> T {
-    let mesh = NodeGrid::new(MESH, MESH, model.genus)
-        .expect("valid grid")
-        .to_trimesh(model);
+    with_parts_scene(std::slice::from_ref(model), points, f)
+}
+
+/// [`with_scene`] of the parts of an object: their meshes drawn together, each point coloured
+/// by its distance to the nearest part ([`point_distances_to_parts`]).
+pub(super) fn with_parts_scene<T>(
+    parts: &[Model],
+    points: &[Vector3<f64>],
+    f: impl FnOnce(&Scene) -> T,
+) -> T {
+    let meshes = crate::object::part_meshes(parts, MESH, MESH).expect("valid grid");
+    let (mesh, _) = crate::object::joined(&meshes);
     let mut scene = Scene::with_mesh(&mesh);
     if !points.is_empty() {
-        let d = point_distances(model, points);
+        let d = point_distances_to_parts(parts, points);
         let hi = quantile(&d, COLOR_QUANTILE);
         scene.points = points.to_vec();
         scene.value_range = Some((0.0, if hi > 0.0 { hi } else { 1.0 }));
@@ -310,7 +329,7 @@ pub fn model_at(result: &FitResult, t: &TraceRecord) -> Model {
     model_from_record(&result.model, t)
 }
 
-fn png(caption: String, img: &Image) -> Figure {
+pub(super) fn png(caption: String, img: &Image) -> Figure {
     Figure {
         caption,
         kind: FigureKind::Png(img.to_png()),
@@ -382,31 +401,11 @@ pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> R
     Report {
         title: title.into(),
         summary: summary(result),
-        parameters: rep
-            .parameters
-            .iter()
-            .map(|p| ParamRow {
-                name: p.name.clone(),
-                value: p.value,
-                std_error: p.std_error,
-                unit: unit_text(&p.unit),
-                undetermined: p.determination.is_undetermined(),
-            })
-            .collect(),
+        parameters: param_rows(result, ""),
         tables: tables(result),
         figures,
         notes: vec![
-            match &result.report.units {
-                Some(u) => format!(
-                    "Lengths are in {u} (the unit the input's header or --units names), written \
-                     \"input units\" in the figures; angles in radians; shape exponents, blend \
-                     values and rotation quaternion components are dimensionless."
-                ),
-                None => "Lengths are in the input's own unit (the point cloud's coordinates); \
-                         angles in radians; shape exponents, blend values and rotation \
-                         quaternion components are dimensionless."
-                    .into(),
-            },
+            units_note(result.report.units.as_deref()),
             "MSE is 100 · mean(r²) / S², S² the mean squared distance of the data from their \
              centroid."
                 .into(),
@@ -416,6 +415,37 @@ pub fn fit_report(result: &FitResult, points: &[Vector3<f64>], title: &str) -> R
              roll about the newest x), in degrees: R = Rz · Ry · Rx, x = centre + R p."
                 .into(),
         ],
+    }
+}
+
+/// The parameter rows of `result`, each name after `prefix` (e.g. `parts[1].`).
+pub(super) fn param_rows(result: &FitResult, prefix: &str) -> Vec<ParamRow> {
+    result
+        .report
+        .parameters
+        .iter()
+        .map(|p| ParamRow {
+            name: format!("{prefix}{}", p.name),
+            value: p.value,
+            std_error: p.std_error,
+            unit: unit_text(&p.unit),
+            undetermined: p.determination.is_undetermined(),
+        })
+        .collect()
+}
+
+/// The note on units: lengths in `units` (the input's, when known), angles in radians.
+pub(super) fn units_note(units: Option<&str>) -> String {
+    match units {
+        Some(u) => format!(
+            "Lengths are in {u} (the unit the input's header or --units names), written \
+             \"input units\" in the figures; angles in radians; shape exponents, blend values \
+             and rotation quaternion components are dimensionless."
+        ),
+        None => "Lengths are in the input's own unit (the point cloud's coordinates); angles in \
+                 radians; shape exponents, blend values and rotation quaternion components are \
+                 dimensionless."
+            .into(),
     }
 }
 

@@ -37,9 +37,10 @@ use std::path::{Path, PathBuf};
 pub use html::render_html;
 
 mod fit;
+pub mod object;
 pub use fit::{
     alpha_plot_of, fit_report, genus_frames, model_at, model_from_record, point_distances,
-    point_radius_for, sequence_image, stage_ends,
+    point_distances_to_parts, point_radius_for, sequence_image, stage_ends,
 };
 
 /// Everything a report shows, in order: title, summary table, parameter table, further tables,

@@ -211,18 +211,177 @@ fn fit_parts_writes_parts_everywhere() {
     assert!(String::from_utf8_lossy(&m.stderr).contains("2 parts"));
     let obj = std::fs::read_to_string(&again).unwrap();
     assert!(obj.contains("g part_0") && obj.contains("g part_1"));
-    // `render` does not draw objects yet, and says so.
-    let png = d.join("r.png");
-    let r = run(&[
-        "render",
+}
+
+#[test]
+fn an_object_fit_writes_its_report_and_trace_per_part() {
+    let (d, pts) = cup_scan("report");
+    let (report, trace, save) = (d.join("report"), d.join("t.jsonl"), d.join("fit.json"));
+    let out = run(&[
+        "fit",
+        &pts,
+        "--parts",
+        "2",
+        "--quiet",
+        "--report",
+        report.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+        "--save",
         save.to_str().unwrap(),
-        "-o",
-        png.to_str().unwrap(),
     ]);
-    assert!(!r.status.success());
-    let e = String::from_utf8_lossy(&r.stderr);
-    assert!(e.contains("2 parts") && e.contains("fit.json"), "{e}");
-    assert!(!png.exists());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The object's page links each part's own page.
+    let index = std::fs::read_to_string(report.join("index.html")).unwrap();
+    for k in 0..2 {
+        assert!(
+            index.contains(&format!("part_{k}/index.html")),
+            "part {k} not linked"
+        );
+        let page = std::fs::read_to_string(report.join(format!("part_{k}/index.html"))).unwrap();
+        assert!(
+            page.contains(&format!("part {k}")),
+            "part {k}'s page is not titled so"
+        );
+    }
+    assert!(index.contains("Part counts tried") && index.contains("parts[1]."));
+    // Every trace record names its part, and both parts have records.
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let parts: Vec<u64> = text
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["part"]
+                .as_u64()
+                .unwrap()
+        })
+        .collect();
+    assert!(parts.contains(&0) && parts.contains(&1) && parts.iter().all(|&k| k < 2));
+    // `render --trace` draws one part's sequence, so an object needs `--part`.
+    let png = d.join("seq.png");
+    let args = |part: Option<&str>| {
+        let mut v = vec![
+            "render".to_string(),
+            save.to_str().unwrap().into(),
+            "--trace".into(),
+            trace.to_str().unwrap().into(),
+            "-o".into(),
+            png.to_str().unwrap().into(),
+        ];
+        v.extend(part.map(|k| format!("--part={k}")));
+        v
+    };
+    let no_part = bin().args(args(None)).output().unwrap();
+    assert!(!no_part.status.success());
+    let e = String::from_utf8_lossy(&no_part.stderr);
+    assert!(e.contains("--part") && e.contains("2 parts"), "{e}");
+    let one = bin().args(args(Some("1"))).output().unwrap();
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    // A second fit into the same folder is refused before fitting, without --force.
+    let again = run(&[
+        "fit",
+        &pts,
+        "--parts",
+        "2",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("index.html"));
+}
+
+/// An object file of the gallery's bullet and a light bulb beside it (both blended).
+fn two_blends(d: &Path) -> PathBuf {
+    let bullet = blendfit::gallery::by_name("bullet").unwrap();
+    let mut bulb = blendfit::gallery::by_name("light_bulb").unwrap();
+    bulb.pose.center = [4.0, 0.0, 0.0];
+    let path = d.join("blends.json");
+    let f = ModelFile::of_parts(vec![bullet, bulb], MeshResolution { nu: 33, nv: 33 });
+    std::fs::write(&path, f.to_json()).unwrap();
+    path
+}
+
+#[test]
+fn render_and_plot_draw_every_part_or_the_one_asked_for() {
+    let (d, pts) = cup_scan("pictures");
+    let cup = d.join("cup.json");
+    let draw = |part: Option<&str>, out: &Path| {
+        let mut a = vec![
+            "render",
+            cup.to_str().unwrap(),
+            "--points",
+            &pts,
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        a.extend(part.map(|k| ["--part", k]).into_iter().flatten());
+        run(&a)
+    };
+    let (all, handle) = (d.join("all.png"), d.join("handle.png"));
+    for (part, out) in [(None, &all), (Some("1"), &handle)] {
+        let r = draw(part, out);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    // The handle alone covers fewer pixels than body and handle together.
+    let covered = |p: &Path| {
+        let img = blendfit::render::Image::from_png(&std::fs::read(p).unwrap()).unwrap();
+        let bg = img.pixel(0, 0);
+        (0..img.height())
+            .flat_map(|y| (0..img.width()).map(move |x| (x, y)))
+            .filter(|&(x, y)| img.pixel(x, y) != bg)
+            .count()
+    };
+    assert!(covered(&handle) < covered(&all));
+    let bad = draw(Some("2"), &d.join("none.png"));
+    assert!(!bad.status.success());
+    let e = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        e.contains("--part 2") && e.contains("2 parts") && e.contains("cup.json"),
+        "{e}"
+    );
+    assert!(!d.join("none.png").exists());
+    // `plot` stacks the α(u) of every blended part, or plots the one asked for.
+    let blends = two_blends(&d);
+    let plot = |part: Option<&str>, out: &str| {
+        let mut a = vec!["plot", blends.to_str().unwrap(), "-o", out];
+        a.extend(part.map(|k| ["--part", k]).into_iter().flatten());
+        run(&a)
+    };
+    let (both, one) = (d.join("both.svg"), d.join("one.svg"));
+    assert!(plot(None, both.to_str().unwrap()).status.success());
+    assert!(plot(Some("1"), one.to_str().unwrap()).status.success());
+    let curves = |p: &Path| {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .matches("class=\"alpha-curve\"")
+            .count()
+    };
+    assert_eq!((curves(&both), curves(&one)), (2, 1));
+    let png = d.join("both.png");
+    assert!(plot(None, png.to_str().unwrap()).status.success());
+    let img = blendfit::render::Image::from_png(&std::fs::read(&png).unwrap()).unwrap();
+    let single = blendfit::render::plot::PlotOptions::DEFAULT;
+    assert!(
+        img.height() > 2 * single.height,
+        "two plots one above the other"
+    );
+    // The cup's parts are single primitives: nothing to plot, and the error says so.
+    let none = run(&[
+        "plot",
+        cup.to_str().unwrap(),
+        "-o",
+        d.join("c.svg").to_str().unwrap(),
+    ]);
+    assert!(!none.status.success());
+    assert!(String::from_utf8_lossy(&none.stderr).contains("every part"));
 }
 
 #[test]

@@ -232,6 +232,27 @@ impl Plot {
     }
 }
 
+/// `plots` as one SVG document, one above the other, `gap` pixels apart, left-aligned: each
+/// plot's own document nested at its place (an SVG reader sees the same elements and
+/// classes as in [`Plot::to_svg`]). The width is the widest plot's.
+pub fn stack_svg(plots: &[Plot], gap: u32) -> String {
+    let w = plots.iter().map(|p| p.width).max().unwrap_or(1);
+    let h = plots.iter().map(|p| p.height).sum::<u32>() + gap * (plots.len().max(1) as u32 - 1);
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n\
+         <rect class=\"background\" x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>\n"
+    );
+    let mut y = 0;
+    for p in plots {
+        // A nested <svg> takes x and y; its own xmlns is redundant there but harmless.
+        let doc = p.to_svg();
+        out += &doc.replacen("<svg ", &format!("<svg x=\"0\" y=\"{y}\" "), 1);
+        y += p.height + gap;
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
 /// Joins numbers with spaces using Rust's shortest round-trip formatting.
 pub(crate) fn join_exact(v: impl Iterator<Item = f64>) -> String {
     v.map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")
