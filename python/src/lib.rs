@@ -308,14 +308,7 @@ impl PyModel {
     /// `overwrite`.
     #[pyo3(signature = (path, overwrite = false))]
     fn save(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
-        blendfit::io::write_text(&path, &self.file.to_json(), overwrite).map_err(|e| {
-            let m = message(&e);
-            if matches!(e, blendfit::io::IoError::AlreadyExists { .. }) {
-                PyFileExistsError::new_err(m)
-            } else {
-                value_error(m)
-            }
-        })
+        save_file(&self.file, &path, overwrite)
     }
 
     /// Genus of the model's surface (0 or 1).
@@ -380,6 +373,18 @@ impl PyModel {
             m.param_names().len()
         )
     }
+}
+
+/// Writes `file` to `path`; an existing file is kept (FileExistsError) unless `overwrite`.
+fn save_file(file: &ModelFile, path: &Path, overwrite: bool) -> PyResult<()> {
+    blendfit::io::write_text(path, &file.to_json(), overwrite).map_err(|e| {
+        let m = message(&e);
+        if matches!(e, blendfit::io::IoError::AlreadyExists { .. }) {
+            PyFileExistsError::new_err(m)
+        } else {
+            value_error(m)
+        }
+    })
 }
 
 fn json_loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -631,20 +636,19 @@ impl PyObjectFit {
     /// vertices m×3 float64, faces k×3 int64, the part index of each face (k int64).
     #[pyo3(signature = (nu = OUTPUT_MESH.0, nv = OUTPUT_MESH.1))]
     fn mesh<'py>(&self, py: Python<'py>, nu: usize, nv: usize) -> PyResult<ObjectMeshArrays<'py>> {
-        let object = self.result.object();
-        let (mesh, ids) = py
-            .detach(|| object.to_trimesh(nu, nv))
-            .map_err(|e| value_error(message(&e)))?;
-        let v: Vec<f64> = mesh.vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-        let f: Vec<i64> = mesh.faces.iter().flat_map(|t| t.map(i64::from)).collect();
-        let v = Array2::from_shape_vec((mesh.vertices.len(), 3), v).expect("3 coordinates");
-        let f = Array2::from_shape_vec((mesh.faces.len(), 3), f).expect("3 indices");
-        let ids: Vec<i64> = ids.into_iter().map(i64::from).collect();
-        Ok((
-            v.into_pyarray(py),
-            f.into_pyarray(py),
-            numpy::ndarray::Array1::from(ids).into_pyarray(py),
-        ))
+        object_mesh_arrays(py, &self.result.object(), nu, nv)
+    }
+
+    /// The fitted object (save it with `.object.save(path)`): what `fit --parts --save` writes.
+    #[getter]
+    fn object(&self) -> PyObjectModel {
+        let mesh = MeshResolution {
+            nu: OUTPUT_MESH.0,
+            nv: OUTPUT_MESH.1,
+        };
+        PyObjectModel {
+            file: ModelFile::of_parts(self.result.object().parts, mesh),
+        }
     }
 
     fn __repr__(&self) -> String {
@@ -656,20 +660,150 @@ impl PyObjectFit {
     }
 }
 
+/// The `(vertices, faces, part)` arrays of `object`'s parts on nu×nv node meshes.
+fn object_mesh_arrays<'py>(
+    py: Python<'py>,
+    object: &blendfit::object::Object,
+    nu: usize,
+    nv: usize,
+) -> PyResult<ObjectMeshArrays<'py>> {
+    let (mesh, ids) = py
+        .detach(|| object.to_trimesh(nu, nv))
+        .map_err(|e| value_error(message(&e)))?;
+    let v: Vec<f64> = mesh.vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+    let f: Vec<i64> = mesh.faces.iter().flat_map(|t| t.map(i64::from)).collect();
+    let v = Array2::from_shape_vec((mesh.vertices.len(), 3), v).expect("3 coordinates");
+    let f = Array2::from_shape_vec((mesh.faces.len(), 3), f).expect("3 indices");
+    let ids: Vec<i64> = ids.into_iter().map(i64::from).collect();
+    Ok((
+        v.into_pyarray(py),
+        f.into_pyarray(py),
+        numpy::ndarray::Array1::from(ids).into_pyarray(py),
+    ))
+}
+
+/// An object of one or more parts, each a `Model`: what `blendfit fit --parts --save` writes
+/// (a model file of version 2) and `blendfit mesh`/`render` read. A one-part file is an
+/// object of one part.
+#[pyclass(module = "blendfit", name = "Object")]
+#[derive(Clone)]
+struct PyObjectModel {
+    file: ModelFile,
+}
+
+#[pymethods]
+impl PyObjectModel {
+    /// Parses a model file's JSON text, of one part or several.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let file = ModelFile::parse(text, "<json>").map_err(|e| value_error(message(&e)))?;
+        Ok(Self { file })
+    }
+
+    /// The model file's JSON text (version 1 for one part, 2 for several).
+    fn to_json(&self) -> String {
+        self.file.to_json()
+    }
+
+    /// Writes the model file to `path`; an existing file is kept (FileExistsError) unless
+    /// `overwrite`.
+    #[pyo3(signature = (path, overwrite = false))]
+    fn save(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
+        save_file(&self.file, &path, overwrite)
+    }
+
+    /// Each part as a `Model` (with the file's mesh resolution), the part that claims the most
+    /// data first.
+    #[getter]
+    fn parts(&self) -> Vec<PyModel> {
+        self.file
+            .parts()
+            .into_iter()
+            .map(|m| PyModel {
+                file: ModelFile::new(m, self.file.mesh),
+            })
+            .collect()
+    }
+
+    /// Genus of the union's surface (of one part, its own).
+    #[getter]
+    fn genus(&self) -> u8 {
+        match self.file.other_parts.as_slice() {
+            [] => self.file.model.genus.into(),
+            _ => blendfit::object::Object::new(self.file.parts()).genus(),
+        }
+    }
+
+    /// `(vertices, faces, part)` of the parts' meshes on nu×nv node meshes (default: the
+    /// file's resolution), as `ObjectFit.mesh`.
+    #[pyo3(signature = (nu = None, nv = None))]
+    fn mesh<'py>(
+        &self,
+        py: Python<'py>,
+        nu: Option<usize>,
+        nv: Option<usize>,
+    ) -> PyResult<ObjectMeshArrays<'py>> {
+        let object = blendfit::object::Object::new(self.file.parts());
+        object_mesh_arrays(
+            py,
+            &object,
+            nu.unwrap_or(self.file.mesh.nu),
+            nv.unwrap_or(self.file.mesh.nv),
+        )
+    }
+
+    fn __len__(&self) -> usize {
+        self.file.other_parts.len() + 1
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.file == other.file
+    }
+
+    /// Pickles as its JSON text.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let ctor = slf.get_type().getattr("from_json")?;
+        Ok((ctor, (slf.borrow().file.to_json(),)))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Object(parts={})", self.file.other_parts.len() + 1)
+    }
+}
+
+/// Reads a model file of one part or several as an `Object` (validated as `blendfit mesh`
+/// reads it).
+#[pyfunction]
+fn load_object(path: PathBuf) -> PyResult<PyObjectModel> {
+    Ok(PyObjectModel {
+        file: read_file(&path)?,
+    })
+}
+
 /// Fits `points` (an n×3 array, as `fit` takes them) as an object of several parts, as
-/// `blendfit fit --parts` does: `parts` is `"auto"` or a count 1–4; `model` and the options
+/// `blendfit fit --parts` does: `parts` is `"auto"` (the default) or a count 1–4 (a number or its text); `model` and the options
 /// apply to every part.
 #[pyfunction]
-#[pyo3(signature = (points, parts = "auto", model = "auto", units = None, **options))]
+#[pyo3(signature = (points, parts = None, model = "auto", units = None, **options))]
 fn fit_object(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
-    parts: &str,
+    parts: Option<&Bound<'_, PyAny>>,
     model: &str,
     units: Option<&str>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyObjectFit> {
-    let count: blendfit::object::fit::PartCount = parts
+    // `parts` is "auto" or a count, given as a number or its text.
+    let text = match parts {
+        None => "auto".to_string(),
+        Some(p) => match p.extract::<i64>() {
+            Ok(n) => n.to_string(),
+            Err(_) => p
+                .extract::<String>()
+                .map_err(|_| PyTypeError::new_err("parts: expected \"auto\" or a count 1-4"))?,
+        },
+    };
+    let count: blendfit::object::fit::PartCount = text
         .parse()
         .map_err(|e: String| value_error(format!("parts: {e}")))?;
     let opts = self::options(model, options)?;
@@ -690,12 +824,17 @@ fn fit_object(
 /// Reads a model file (validated as `blendfit mesh` reads it).
 #[pyfunction]
 fn load_model(path: PathBuf) -> PyResult<PyModel> {
-    let file = ModelFile::read(Path::new(&path)).map_err(|e| match &e {
-        blendfit::io::model_file::ModelFileError::Read(io) => io_error(io),
-        _ => value_error(message(&e)),
-    })?;
+    let file = read_file(&path)?;
     one_part(&file, &path.display().to_string())?;
     Ok(PyModel { file })
+}
+
+/// Reads and validates a model file (I/O errors as OSError, the rest as ValueError).
+fn read_file(path: &Path) -> PyResult<ModelFile> {
+    ModelFile::read(path).map_err(|e| match &e {
+        blendfit::io::model_file::ModelFileError::Read(io) => io_error(io),
+        _ => value_error(message(&e)),
+    })
 }
 
 /// Refuses a model file of several parts (`fit --parts`), which `Model` does not hold yet.
@@ -704,8 +843,8 @@ fn one_part(file: &ModelFile, name: &str) -> PyResult<()> {
         return Ok(());
     }
     Err(value_error(format!(
-        "{name}: an object of {} parts; blendfit.Model holds one model and does not read \
-         objects of several parts yet",
+        "{name}: an object of {} parts; blendfit.Model holds one model: read it with \
+         blendfit.load_object (or Object.from_json)",
         file.other_parts.len() + 1
     )))
 }
@@ -776,11 +915,13 @@ fn blendfit_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_file, m)?)?;
     m.add_function(wrap_pyfunction!(fit_object, m)?)?;
     m.add_function(wrap_pyfunction!(load_model, m)?)?;
+    m.add_function(wrap_pyfunction!(load_object, m)?)?;
     m.add_function(wrap_pyfunction!(sample, m)?)?;
     m.add_function(wrap_pyfunction!(gallery, m)?)?;
     m.add_class::<PyModel>()?;
     m.add_class::<PyFitResult>()?;
     m.add_class::<PyObjectFit>()?;
+    m.add_class::<PyObjectModel>()?;
     m.add(
         "OPTIONS",
         ["model"]

@@ -332,3 +332,32 @@ def test_fit_object_finds_two_balls():
     assert "parts=2" in repr(o)
     with pytest.raises(ValueError, match="parts"):
         blendfit.fit_object(a, parts="7")
+
+
+def test_an_object_round_trips_through_its_file(tmp_path):
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(700, 3))
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b = a * 0.6 + [2.2, 0.0, 0.0]
+    o = blendfit.fit_object(np.vstack([a, b]), parts=2, model="se")
+    obj = o.object
+    assert len(obj) == 2 and len(obj.parts) == 2
+    assert obj.genus == 0
+    path = tmp_path / "two.json"
+    obj.save(path)
+    back = blendfit.load_object(path)
+    assert back == obj
+    assert blendfit.Object.from_json(obj.to_json()) == obj
+    v, f, part = back.mesh(17, 17)
+    assert v.shape[1] == 3 and f.shape[0] == part.shape[0]
+    assert set(part.tolist()) == {0, 1}
+    # Each part is a Model of its own; a Model does not read a file of two parts.
+    assert all(isinstance(m, blendfit.Model) for m in back.parts)
+    with pytest.raises(ValueError, match="load_object"):
+        blendfit.load_model(path)
+    with pytest.raises(FileExistsError):
+        obj.save(path)
+    # A one-part file is an object of one part.
+    one = tmp_path / "one.json"
+    back.parts[0].save(one)
+    assert len(blendfit.load_object(one)) == 1
