@@ -10,10 +10,11 @@
 //! Resume: a scan whose row says it was fitted, and whose outputs are there, is skipped;
 //! `--force` redoes it. A scan that failed is tried again.
 
-use super::fit::{fit_loaded, write_outputs};
+use super::fit::{fit_loaded, write_object_outputs_to, write_outputs, Outputs, Source};
 use super::flags::{options, output_mesh, FitFlags};
 use anyhow::{bail, Context, Result};
-use blendfit::io::{read_cloud, CloudFormat};
+use blendfit::io::{read_cloud, CloudFormat, MeshFormat};
+use blendfit::object::fit::{fit_object, PartCount};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -46,6 +47,11 @@ pub struct BatchArgs {
     mesh_format: String,
     #[command(flatten)]
     flags: FitFlags,
+    /// Fit each scan as an object of several parts, as `fit --parts` does: the model file is
+    /// then version 2 (`parts`), the mesh one closed mesh per part, and the row's `model` the
+    /// parts' kinds (`se,se+st`), its `genus`, `rms` and `points` the object's.
+    #[arg(long, default_value = "1", value_name = "auto|N")]
+    parts: PartCount,
     /// No progress bar and no closing line.
     #[arg(short, long)]
     quiet: bool,
@@ -178,24 +184,54 @@ fn fit_one(
         seconds: 0.0,
         error: None,
     };
-    let work = || -> Result<blendfit::fit::FitReport> {
+    let work = || -> Result<Fitted> {
         let loaded = read_cloud(scan)?;
-        let r = fit_loaded(&loaded, opts, &row.file, a.flags.units.as_deref())?;
         let mesh = a.output.join(format!("{name}.{}", a.mesh_format));
         let save = a.output.join(format!("{name}.json"));
         let res = output_mesh(&a.flags.mesh_resolution)?;
-        write_outputs(&r, scan, Some(&mesh), Some(&save), None, res, overwrite)?;
-        Ok(r.report)
+        if a.parts == PartCount::Exactly(1) {
+            let r = fit_loaded(&loaded, opts, &row.file, a.flags.units.as_deref())?;
+            write_outputs(&r, scan, Some(&mesh), Some(&save), None, res, overwrite)?;
+            return Ok(Fitted::of(&r.report));
+        }
+        let mut r = fit_object(&loaded.cloud, opts, a.parts).with_context(|| row.file.clone())?;
+        let units = a.flags.units.clone().or_else(|| loaded.units.clone());
+        for p in &mut r.parts {
+            p.report.dropped = loaded.dropped_nonfinite;
+            p.report.set_units(units.clone());
+        }
+        let outputs = Outputs {
+            mesh: Some(&mesh),
+            mesh_format: MeshFormat::Ply,
+            save: Some(&save),
+            trace: None,
+            mesh_resolution: res,
+            force: overwrite,
+        };
+        write_object_outputs_to(&r, &Source::File(scan), &outputs)?;
+        let o = &r.report;
+        if let [one] = r.parts.as_slice() {
+            // One part kept: its own fit's figures, as `fit --parts auto --json` gives them.
+            return Ok(Fitted::of(&one.report));
+        }
+        Ok(Fitted {
+            model: r.kinds(),
+            genus: o.genus,
+            rms: o.rms,
+            rms_pct: o.rms_pct,
+            points: o.points,
+            units,
+        })
     };
     // A panic in one fit is that scan's error, not the batch's end.
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)) {
-        Ok(Ok(rep)) => {
-            row.model = rep.model;
-            row.genus = Some(rep.genus);
-            row.rms = Some(rep.rms);
-            row.rms_pct = Some(rep.rms_pct);
-            row.points = Some(rep.points);
-            row.units = rep.units;
+        Ok(Ok(f)) => {
+            row.model = f.model;
+            row.genus = Some(f.genus);
+            row.rms = Some(f.rms);
+            row.rms_pct = Some(f.rms_pct);
+            row.points = Some(f.points);
+            row.units = f.units;
         }
         Ok(Err(e)) => row.error = Some(crate::message(&e)),
         Err(p) => {
@@ -209,6 +245,30 @@ fn fit_one(
     }
     row.seconds = start.elapsed().as_secs_f64();
     row
+}
+
+/// What a scan's row records of its fit (of an object: the object's figures).
+struct Fitted {
+    model: String,
+    genus: u8,
+    rms: f64,
+    rms_pct: f64,
+    points: usize,
+    units: Option<String>,
+}
+
+impl Fitted {
+    /// The figures of one model's fit.
+    fn of(rep: &blendfit::fit::FitReport) -> Self {
+        Self {
+            model: rep.model.clone(),
+            genus: rep.genus,
+            rms: rep.rms,
+            rms_pct: rep.rms_pct,
+            points: rep.points,
+            units: rep.units.clone(),
+        }
+    }
 }
 
 /// Whether an earlier row says this scan was fitted and its outputs are still there.

@@ -254,45 +254,15 @@ fn object_outputs(
         p.report.set_units(units.clone());
         print_warnings(&p.report, &name, a.quiet);
     }
-    let (nu, nv) = output_mesh(&a.flags.mesh_resolution)?;
-    if let Some(p) = a.mesh.as_deref() {
-        let (mesh, ids) = r.object().to_trimesh(nu, nv).context("--mesh-resolution")?;
-        if is_stdio(p) {
-            let format = a.mesh_format.unwrap_or(MeshFormatArg::Ply).format();
-            write_object_mesh_stdout(&mut std::io::stdout().lock(), &mesh, Some(&ids), format)?;
-        } else {
-            write_object_mesh(p, &mesh, &ids, a.force)?;
-        }
-    }
-    if let Some(p) = a.save.as_deref() {
-        let mut f = ModelFile::of_parts(r.object().parts, MeshResolution { nu, nv });
-        let kinds: Vec<&str> = r.parts.iter().map(|p| p.report.model.as_str()).collect();
-        f.fit = Some(FitRecord {
-            input: name.clone(),
-            input_sha256: source.sha256()?,
-            points: r.report.points,
-            rms: r.report.rms,
-            rms_pct: r.report.rms_pct,
-            model: kinds.join(","),
-            blendfit: env!("CARGO_PKG_VERSION").to_string(),
-            units: units.clone(),
-        });
-        write_text_to(p, &f.to_json(), a.force)?;
-    }
-    if let Some(p) = a.trace.as_deref() {
-        let mut s = String::new();
-        for (k, part) in r.parts.iter().enumerate() {
-            for t in &part.trace {
-                let t = TraceRecord {
-                    part: Some(k),
-                    ..t.clone()
-                };
-                s += &serde_json::to_string(&t)?;
-                s.push('\n');
-            }
-        }
-        write_text_to(p, &s, a.force)?;
-    }
+    let outputs = Outputs {
+        mesh: a.mesh.as_deref(),
+        mesh_format: a.mesh_format.unwrap_or(MeshFormatArg::Ply).format(),
+        save: a.save.as_deref(),
+        trace: a.trace.as_deref(),
+        mesh_resolution: output_mesh(&a.flags.mesh_resolution)?,
+        force: a.force,
+    };
+    write_object_outputs_to(&r, source, &outputs)?;
     if let Some(dir) = &a.report {
         blendfit::report::object::write_object_report(
             dir,
@@ -457,6 +427,55 @@ pub(super) fn write_outputs_to(r: &FitResult, source: &Source, o: &Outputs) -> R
         for t in &r.trace {
             s += &serde_json::to_string(t)?;
             s.push('\n');
+        }
+        write_text_to(p, &s, o.force)?;
+    }
+    Ok(())
+}
+
+/// [`write_outputs_to`] for an object (`--parts`): one closed mesh per part with the part of
+/// each face, a version 2 model file (one part: version 1) with the object's record, and every
+/// part's trace records, each with its part.
+pub(super) fn write_object_outputs_to(r: &ObjectFit, source: &Source, o: &Outputs) -> Result<()> {
+    let (nu, nv) = o.mesh_resolution;
+    if let Some(p) = o.mesh {
+        let (mesh, ids) = r.object().to_trimesh(nu, nv).context("--mesh-resolution")?;
+        if is_stdio(p) {
+            write_object_mesh_stdout(
+                &mut std::io::stdout().lock(),
+                &mesh,
+                Some(&ids),
+                o.mesh_format,
+            )?;
+        } else {
+            write_object_mesh(p, &mesh, &ids, o.force)?;
+        }
+    }
+    if let Some(p) = o.save {
+        let mut f = ModelFile::of_parts(r.object().parts, MeshResolution { nu, nv });
+        f.fit = Some(FitRecord {
+            input: source.name(),
+            input_sha256: source.sha256()?,
+            points: r.report.points,
+            rms: r.report.rms,
+            rms_pct: r.report.rms_pct,
+            model: r.kinds(),
+            blendfit: env!("CARGO_PKG_VERSION").to_string(),
+            units: r.parts[0].report.units.clone(),
+        });
+        write_text_to(p, &f.to_json(), o.force)?;
+    }
+    if let Some(p) = o.trace {
+        let mut s = String::new();
+        for (k, part) in r.parts.iter().enumerate() {
+            for t in &part.trace {
+                let t = TraceRecord {
+                    part: Some(k),
+                    ..t.clone()
+                };
+                s += &serde_json::to_string(&t)?;
+                s.push('\n');
+            }
         }
         write_text_to(p, &s, o.force)?;
     }

@@ -53,6 +53,12 @@ impl ObjectFit {
         super::Object::new(self.parts.iter().map(|p| p.model.clone()).collect())
     }
 
+    /// The parts' model kinds, comma-separated, the first part's first (`se,se+st`).
+    pub fn kinds(&self) -> String {
+        let kinds: Vec<&str> = self.parts.iter().map(|p| p.report.model.as_str()).collect();
+        kinds.join(",")
+    }
+
     /// The report of `fit --parts --json` (`units`: the input's length unit): the first part's
     /// report (the part that claims the most data) with `object` (the object's figures,
     /// [`ObjectReport`], and `units`) and `parts` (every part's report, the first included)
@@ -71,8 +77,7 @@ impl ObjectFit {
             v["rms"] = o.rms.into();
             v["rms_pct"] = o.rms_pct.into();
             v["genus"] = o.genus.into();
-            let kinds: Vec<&str> = self.parts.iter().map(|p| p.report.model.as_str()).collect();
-            v["model"] = kinds.join(",").into();
+            v["model"] = self.kinds().into();
         }
         v["object"] = object;
         v["parts"] = self.parts.iter().map(|p| value(&p.report)).collect();

@@ -409,3 +409,44 @@ fn parts_1_is_the_one_model_fit_and_bad_counts_are_refused() {
         assert!(e.contains("--parts") && e.contains("auto"), "{bad}: {e}");
     }
 }
+
+#[test]
+fn batch_fits_objects_as_fit_parts_does() {
+    let (d, pts) = cup_scan("batch");
+    let out = d.join("out");
+    let b = run(&[
+        "batch",
+        &pts,
+        "-o",
+        out.to_str().unwrap(),
+        "--parts",
+        "2",
+        "--model",
+        "se",
+        "--mesh-format",
+        "ply",
+        "--quiet",
+    ]);
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let row: serde_json::Value = serde_json::from_str(
+        std::fs::read_to_string(out.join("summary.jsonl"))
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(row["model"], "se,se", "{row}");
+    assert!(row["error"].is_null());
+    // The same object as `fit --parts 2` writes: its model file, whose record is the row's.
+    let f: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cup.json")).unwrap()).unwrap();
+    assert_eq!(f["version"], 2);
+    assert_eq!(f["parts"].as_array().unwrap().len(), 2);
+    assert_eq!(f["fit"]["rms"], row["rms"]);
+    let fit = run(&["fit", &pts, "--parts", "2", "--model", "se", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&fit.stdout).unwrap();
+    assert_eq!(v["rms"], row["rms"], "batch fits as fit does");
+    let ply = std::fs::read(out.join("cup.ply")).unwrap();
+    assert!(String::from_utf8_lossy(&ply[..400]).contains("property uint part"));
+}
