@@ -11,7 +11,7 @@
 //! scan, the fits that found the true number of parts.
 //!
 //! Per fit: the part count found, each part's kind, data and centre, the object's RMS and the
-//! criterion per part count tried, and the time.
+//! criterion per part count tried (the kept one marked), and the time.
 
 use blendfit::cloud::PointCloud;
 use blendfit::fit::FitOptions;
@@ -92,11 +92,17 @@ fn main() {
                     c[2]
                 );
                 }
-                for t in &o.tried {
+                for (k, t) in o.tried.iter().enumerate() {
                     println!(
-                    "    {} parts: p {} rms {:.4} two-sided {:.4} bic {:.0} two-sided bic {:.0}",
-                    t.parts, t.parameters, t.rms, t.two_sided, t.bic, t.two_sided_bic
-                );
+                        "    {}: p {} rms {:.4} two-sided {:.4} bic {:.0} two-sided bic {:.0}{}",
+                        t.label(),
+                        t.parameters,
+                        t.rms,
+                        t.two_sided,
+                        t.bic,
+                        t.two_sided_bic,
+                        if k == o.kept { " (kept)" } else { "" }
+                    );
                 }
             }
         }

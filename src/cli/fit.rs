@@ -312,9 +312,8 @@ fn object_summary(r: &ObjectFit, name: &str, units: Option<&str>) -> String {
     for t in &o.tried {
         let _ = writeln!(
             out,
-            "  {} part{}: params {:>3}  rms {:.6}  two-sided {:.6}  bic {:.1}  two_sided_bic {:.1}",
-            t.parts,
-            if t.parts == 1 { " " } else { "s" },
+            "  {}: params {:>3}  rms {:.6}  two-sided {:.6}  bic {:.1}  two_sided_bic {:.1}",
+            t.label(),
             t.parameters,
             t.rms,
             t.two_sided,

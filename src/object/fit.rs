@@ -5,6 +5,7 @@
 //!    the pieces holding at least [`PART_MIN_SHARE`] of the data (at most [`PARTS_MAX`],
 //!    largest first) are the seeds of parts, and each is fitted on its own
 //!    ([`crate::fit()`], `auto` or the model asked for).
+//!    The part fits run without restarts: the object's joint refits and criterion judge them.
 //! 3. **K parts** for K = 2, 3, …: the fits of the K largest pieces, every datum claimed by its
 //!    nearest part, then [`ROUNDS`] times each part refitted ([`crate::fit::refit`]) to its
 //!    claim and the data claimed again, so that the union explains the data.
@@ -136,6 +137,8 @@ pub struct ObjectReport {
     pub selected_by: &'static str,
     /// Each part count tried, in order.
     pub tried: Vec<PartCountReport>,
+    /// The kept candidate's index in `tried`.
+    pub kept: usize,
     /// Wall time of the whole object fit (s).
     pub seconds: f64,
 }
@@ -155,6 +158,14 @@ pub struct PartCountReport {
     pub bic: f64,
     /// `m ln(two_sided²/D²) + p ln m`.
     pub two_sided_bic: f64,
+}
+
+impl PartCountReport {
+    /// `1 part`, `2 parts`, ….
+    pub fn label(&self) -> String {
+        let s = if self.parts == 1 { "" } else { "s" };
+        format!("{} part{s}", self.parts)
+    }
 }
 
 /// Parts fitted so far, with the data each claims.
@@ -182,7 +193,12 @@ pub fn fit_object(
     let mut search = Search {
         tried: vec![criterion(&one, &data, &index)],
         best: one,
+        kept: 0,
         all_round,
+        asked: match count {
+            PartCount::Auto => None,
+            PartCount::Exactly(n) => Some(n),
+        },
     };
     let target = match count {
         PartCount::Auto => PARTS_MAX,
@@ -213,14 +229,17 @@ pub fn fit_object(
                 break;
             };
             let s = criterion(&next, &data, &index);
-            search.offer(next, s, count == PartCount::Exactly(k));
+            search.offer(next, s);
         }
     }
     let Search {
-        mut best, tried, ..
+        mut best,
+        tried,
+        kept,
+        ..
     } = search;
     best.order_by_claim();
-    let report = object_report(&best, tried, &data, all_round, start);
+    let report = object_report(&best, tried, kept, &data, all_round, start);
     Ok(ObjectFit {
         parts: best.fits,
         report,
@@ -228,14 +247,18 @@ pub fn fit_object(
 }
 
 /// The options of a part's fit: those of the object, with no clutter set aside (it already
-/// is), the time the object fit has left, and the family chosen by how well it explains its
-/// data alone (its surface inside another part has no data by nature; the object's criterion
-/// sees the union's surface).
+/// is), no restarts (the object's joint refits and criterion judge the parts), the time the
+/// object fit has left, and the family chosen by how well it explains its data alone (its
+/// surface inside another part has no data by nature; the object's criterion sees the
+/// union's surface).
 fn part_options(opts: &FitOptions, start: Instant) -> FitOptions {
     FitOptions {
         remove_support_plane: false,
         remove_sparse_points: false,
         one_sided_selection: true,
+        // Measured (docs/decisions.md, "Objects of several parts"): without the restarts the
+        // part fits take about half the time, and the real scans' object fits are no worse.
+        restarts: false,
         max_seconds: opts
             .max_seconds
             .map(|s| (s - start.elapsed().as_secs_f64()).max(f64::MIN_POSITIVE)),
@@ -247,7 +270,11 @@ fn part_options(opts: &FitOptions, start: Instant) -> FitOptions {
 struct Search {
     tried: Vec<PartCountReport>,
     best: Parts,
+    /// `best`'s index in `tried`.
+    kept: usize,
     all_round: bool,
+    /// The count `--parts N` asks for (none for `auto`).
+    asked: Option<usize>,
 }
 
 impl Search {
@@ -260,31 +287,31 @@ impl Search {
         }
     }
 
-    /// Records a candidate and keeps it when its criterion is the lowest so far, or when it
-    /// is the count asked for.
-    fn offer(&mut self, parts: Parts, score: PartCountReport, asked: bool) {
-        let best = self.tried.iter().find(|t| t.parts == self.best.fits.len());
-        let better = best.is_none_or(|b| self.pick(&score) < self.pick(b));
+    /// Records a candidate and keeps it when it beats the best so far: a candidate of the
+    /// count asked for (`--parts N`) beats one of another count; otherwise the lower
+    /// criterion wins.
+    fn offer(&mut self, parts: Parts, score: PartCountReport) {
+        let rank = |t: &PartCountReport| (self.asked.is_some_and(|n| n != t.parts), self.pick(t));
+        let (new, old) = (rank(&score), rank(&self.tried[self.kept]));
+        let better = new.0 < old.0 || (new.0 == old.0 && new.1 < old.1);
         self.tried.push(score);
-        if better || asked {
+        if better {
             self.best = parts;
+            self.kept = self.tried.len() - 1;
         }
     }
 }
 
-/// The object's report of the kept parts (`tried` holds their count's criterion).
+/// The object's report of the kept parts (`tried[kept]` is their criterion).
 fn object_report(
     best: &Parts,
     tried: Vec<PartCountReport>,
+    kept: usize,
     data: &[Vec3],
     all_round: bool,
     start: Instant,
 ) -> ObjectReport {
-    let t = tried
-        .iter()
-        .find(|t| t.parts == best.fits.len())
-        .expect("the kept count was tried")
-        .clone();
+    let t = tried[kept].clone();
     let meshes = part_meshes(&models(best), SEARCH_RESOLUTION, SEARCH_RESOLUTION)
         .expect("the search resolution is valid");
     ObjectReport {
@@ -303,6 +330,7 @@ fn object_report(
         two_sided: t.two_sided,
         selected_by: if all_round { "two_sided_bic" } else { "bic" },
         tried,
+        kept,
         seconds: start.elapsed().as_secs_f64(),
     }
 }

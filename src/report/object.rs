@@ -235,13 +235,10 @@ fn counts_table(fit: &ObjectFit, unit: &str) -> Table {
         rows: o
             .tried
             .iter()
-            .map(|t| TableRow {
+            .enumerate()
+            .map(|(k, t)| TableRow {
                 cells: vec![
-                    format!(
-                        "{}{}",
-                        t.parts,
-                        if t.parts == o.parts { " (kept)" } else { "" }
-                    ),
+                    format!("{}{}", t.label(), if k == o.kept { " (kept)" } else { "" }),
                     t.parameters.to_string(),
                     format!("{:.6}", t.rms),
                     format!("{:.6}", t.two_sided),

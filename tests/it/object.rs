@@ -72,7 +72,8 @@ fn a_cup_is_a_body_and_a_handle() {
     );
     // Two parts explain the data better than one, by the criterion that chose them.
     assert_eq!(o.tried[0].parts, 1);
-    let kept = o.tried.iter().find(|t| t.parts == 2).unwrap();
+    let kept = &o.tried[o.kept];
+    assert_eq!(kept.parts, 2);
     assert!(kept.two_sided_bic < o.tried[0].two_sided_bic);
     assert!(o.rms < o.tried[0].rms);
     // The body is about the true one (its size within 10 %).
@@ -449,4 +450,24 @@ fn batch_fits_objects_as_fit_parts_does() {
     assert_eq!(v["rms"], row["rms"], "batch fits as fit does");
     let ply = std::fs::read(out.join("cup.ply")).unwrap();
     assert!(String::from_utf8_lossy(&ply[..400]).contains("property uint part"));
+}
+
+/// `--max-seconds` bounds the whole object fit: the one-part fit, the pieces' fits and the
+/// joint refits share the limit (each fit gets the time left). A cup of 2 000 points whose
+/// `--parts auto` fit takes some 10 s here, limited to 1 s: the bound, 8× the limit, leaves
+/// room for the reports and the claims, which the limit does not cut, and a loaded machine.
+#[test]
+fn the_time_limit_bounds_an_object_fit() {
+    let cup = object_by_name("cup").unwrap();
+    let pts = sample_union_surface(&cup, 2000, 0.006, 4).unwrap();
+    let opts = FitOptions::DEFAULT.with_max_seconds(1.0).unwrap();
+    let t0 = std::time::Instant::now();
+    let r = fit_object(&cloud(pts), &opts, PartCount::Auto).unwrap();
+    let took = t0.elapsed().as_secs_f64();
+    assert!(took < 8.0, "{took} s");
+    assert_eq!(
+        r.parts[0].report.stop_reason,
+        blendfit::fit::StopReason::TimeLimit
+    );
+    assert!(r.report.rms.is_finite() && r.object().check().is_ok());
 }
