@@ -292,8 +292,7 @@ impl Search {
     /// criterion wins.
     fn offer(&mut self, parts: Parts, score: PartCountReport) {
         let rank = |t: &PartCountReport| (self.asked.is_some_and(|n| n != t.parts), self.pick(t));
-        let (new, old) = (rank(&score), rank(&self.tried[self.kept]));
-        let better = new.0 < old.0 || (new.0 == old.0 && new.1 < old.1);
+        let better = rank(&score) < rank(&self.tried[self.kept]);
         self.tried.push(score);
         if better {
             self.best = parts;
