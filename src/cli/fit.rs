@@ -145,6 +145,21 @@ impl Source<'_> {
         }
     }
 
+    /// The model file's record of a fit of this scan: its name and SHA-256, the fit's
+    /// quality and unit from `report`, the model kind `model`.
+    fn record(&self, report: &FitReport, model: String) -> Result<FitRecord> {
+        Ok(FitRecord {
+            input: self.name(),
+            input_sha256: self.sha256()?,
+            points: report.points,
+            rms: report.rms,
+            rms_pct: report.rms_pct,
+            model,
+            blendfit: env!("CARGO_PKG_VERSION").to_string(),
+            units: report.units.clone(),
+        })
+    }
+
     /// SHA-256 of the scan's bytes.
     fn sha256(&self) -> Result<String> {
         Ok(match self {
@@ -409,16 +424,7 @@ pub(super) fn write_outputs_to(r: &FitResult, source: &Source, o: &Outputs) -> R
     }
     if let Some(p) = o.save {
         let mut f = ModelFile::new(r.model.clone(), MeshResolution { nu, nv });
-        f.fit = Some(FitRecord {
-            input: source.name(),
-            input_sha256: source.sha256()?,
-            points: r.report.points,
-            rms: r.report.rms,
-            rms_pct: r.report.rms_pct,
-            model: r.report.model.clone(),
-            blendfit: env!("CARGO_PKG_VERSION").to_string(),
-            units: r.report.units.clone(),
-        });
+        f.fit = Some(source.record(&r.report, r.report.model.clone())?);
         write_text_to(p, &f.to_json(), o.force)?;
     }
     if let Some(p) = o.trace {
@@ -452,16 +458,10 @@ pub(super) fn write_object_outputs_to(r: &ObjectFit, source: &Source, o: &Output
     }
     if let Some(p) = o.save {
         let mut f = ModelFile::of_parts(r.object().parts, MeshResolution { nu, nv });
-        f.fit = Some(FitRecord {
-            input: source.name(),
-            input_sha256: source.sha256()?,
-            points: r.report.points,
-            rms: r.report.rms,
-            rms_pct: r.report.rms_pct,
-            model: r.kinds(),
-            blendfit: env!("CARGO_PKG_VERSION").to_string(),
-            units: r.parts[0].report.units.clone(),
-        });
+        let mut record = source.record(&r.parts[0].report, r.kinds())?;
+        (record.points, record.rms, record.rms_pct) =
+            (r.report.points, r.report.rms, r.report.rms_pct);
+        f.fit = Some(record);
         write_text_to(p, &f.to_json(), o.force)?;
     }
     if let Some(p) = o.trace {
