@@ -26,7 +26,6 @@ use crate::math::stats::rms;
 use crate::math::Vec3;
 use crate::mesh::SEARCH_RESOLUTION;
 use crate::query::nearest::PointIndex;
-use crate::query::surface::surface_distances;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -344,7 +343,11 @@ fn explained_data(cloud: &PointCloud, opts: &FitOptions) -> Result<Vec<Vec3>, Fi
 }
 
 fn models(p: &Parts) -> Vec<crate::model::Model> {
-    p.fits.iter().map(|f| f.model.clone()).collect()
+    models_of(&p.fits)
+}
+
+fn models_of(fits: &[FitResult]) -> Vec<crate::model::Model> {
+    fits.iter().map(|f| f.model.clone()).collect()
 }
 
 fn cloud_of(points: Vec<Vec3>) -> PointCloud {
@@ -354,18 +357,9 @@ fn cloud_of(points: Vec<Vec3>) -> PointCloud {
 impl Parts {
     /// The parts with every datum claimed by its nearest part.
     fn claiming(fits: Vec<FitResult>, data: &[Vec3]) -> Self {
-        let per_part: Vec<Vec<f64>> = fits
-            .iter()
-            .map(|f| surface_distances(&f.model, data))
-            .collect();
-        let (owner, dist) = (0..data.len())
-            .map(|i| {
-                (0..fits.len())
-                    .map(|k| (k, per_part[k][i]))
-                    .filter(|(_, d)| d.is_finite())
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .unwrap_or((0, f64::INFINITY))
-            })
+        let (owner, dist) = super::nearest_parts(&models_of(&fits), data)
+            .into_iter()
+            .map(|n| n.unwrap_or((0, f64::INFINITY)))
             .unzip();
         Self { fits, owner, dist }
     }

@@ -56,6 +56,24 @@ pub fn part_meshes(parts: &[Model], nu: usize, nv: usize) -> Result<Vec<TriMesh>
         .collect()
 }
 
+/// For each point, the part nearest to it (index into `parts`) and its distance, by exact
+/// closest points ([`crate::query::surface::surface_distances`]); `None` where no part gives a
+/// finite distance. Each datum of an object is claimed by its nearest part.
+pub fn nearest_parts(parts: &[Model], points: &[Vec3]) -> Vec<Option<(usize, f64)>> {
+    let each: Vec<Vec<f64>> = parts
+        .iter()
+        .map(|m| crate::query::surface::surface_distances(m, points))
+        .collect();
+    (0..points.len())
+        .map(|i| {
+            (0..parts.len())
+                .map(|k| (k, each[k][i]))
+                .filter(|(_, d)| d.is_finite())
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        })
+        .collect()
+}
+
 /// The parts' meshes written as one mesh, with the part index of each face (what `--mesh`
 /// writes for an object: one closed mesh per part, together).
 pub fn joined(meshes: &[TriMesh]) -> (TriMesh, Vec<u32>) {

@@ -74,14 +74,13 @@ pub fn point_distances(model: &Model, points: &[Vector3<f64>]) -> Vec<f64> {
     crate::fit::surface_distances(model, points)
 }
 
-/// Distance of every point to the nearest of `parts` (input units): `min_k d(z, part k)`, each
-/// [`point_distances`]; for one part, that part's distances.
+/// Distance of every point to the nearest of `parts` (input units; NaN where no part gives a
+/// finite one): [`crate::object::nearest_parts`]; for one part, its [`point_distances`].
 pub fn point_distances_to_parts(parts: &[Model], points: &[Vector3<f64>]) -> Vec<f64> {
-    let mut each = parts.iter().map(|m| point_distances(m, points));
-    let first = each.next().unwrap_or_else(|| vec![f64::NAN; points.len()]);
-    each.fold(first, |best, d| {
-        best.into_iter().zip(d).map(|(b, d)| b.min(d)).collect()
-    })
+    crate::object::nearest_parts(parts, points)
+        .into_iter()
+        .map(|n| n.map_or(f64::NAN, |(_, d)| d))
+        .collect()
 }
 
 /// The α(u) plot of a blended model (201 samples, knots and control values marked), or `None`

@@ -5,7 +5,7 @@
 
 use nalgebra::Vector3;
 
-use super::fit::{param_rows, png, point_distances, units_note, with_parts_scene, COLOR_QUANTILE};
+use super::fit::{param_rows, png, units_note, with_parts_scene, COLOR_QUANTILE};
 use super::{fit_report, write_report, Figure, FigureKind, Report, ReportError, Table, TableRow};
 use crate::fit::FitResult;
 use crate::model::Model;
@@ -20,21 +20,6 @@ const VIEW: (u32, u32) = (480, 400);
 /// The folder of part `k`'s page inside an object report's folder.
 pub fn part_dir(k: usize) -> String {
     format!("part_{k}")
-}
-
-/// For each point, the part nearest to it (index into `parts`) and its distance (input
-/// units): the data each part claims, as `fit --parts` claims them.
-pub fn claims(parts: &[Model], points: &[Vector3<f64>]) -> Vec<(usize, f64)> {
-    let each: Vec<Vec<f64>> = parts.iter().map(|m| point_distances(m, points)).collect();
-    (0..points.len())
-        .map(|i| {
-            (0..parts.len())
-                .map(|k| (k, each[k][i]))
-                .filter(|(_, d)| d.is_finite())
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .unwrap_or((0, f64::NAN))
-        })
-        .collect()
 }
 
 /// The object page of `fit` fitted to `points` (the cloud, input units), titled `title`:
@@ -269,12 +254,12 @@ pub fn write_object_report(
         check(&dir.join(part_dir(k)))?;
     }
     let parts: Vec<Model> = fit.parts.iter().map(|p| p.model.clone()).collect();
-    let claimed = claims(&parts, points);
+    let claimed = crate::object::nearest_parts(&parts, points);
     for (k, p) in fit.parts.iter().enumerate() {
         let own: Vec<Vector3<f64>> = points
             .iter()
             .zip(&claimed)
-            .filter(|(_, (o, d))| *o == k && d.is_finite())
+            .filter(|(_, c)| c.is_some_and(|(o, _)| o == k))
             .map(|(z, _)| *z)
             .collect();
         let page = fit_report(p, &own, &format!("{title}: part {k} ({})", p.report.model));
