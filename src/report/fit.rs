@@ -30,7 +30,7 @@ fn length_unit(result: &FitResult) -> &str {
 }
 
 /// The unit text shown for a layout unit (`length` is the input's own length unit).
-pub(super) fn unit_text(unit: &str) -> String {
+fn unit_text(unit: &str) -> String {
     match unit {
         "length" => "input length unit".into(),
         "1" => "1 (dimensionless)".into(),

@@ -234,8 +234,12 @@ impl Plot {
 
 /// `plots` as one SVG document, one above the other, `gap` pixels apart, left-aligned: each
 /// plot's own document nested at its place (an SVG reader sees the same elements and
-/// classes as in [`Plot::to_svg`]). The width is the widest plot's.
+/// classes as in [`Plot::to_svg`]). The width is the widest plot's. One plot is its own
+/// document, [`Plot::to_svg`].
 pub fn stack_svg(plots: &[Plot], gap: u32) -> String {
+    if let [one] = plots {
+        return one.to_svg();
+    }
     let w = plots.iter().map(|p| p.width).max().unwrap_or(1);
     let h = plots.iter().map(|p| p.height).sum::<u32>() + gap * (plots.len().max(1) as u32 - 1);
     let mut out = format!(
