@@ -152,6 +152,7 @@ fn fit_parts_writes_parts_everywhere() {
     let (d, pts) = cup_scan("outputs");
     let mesh = d.join("fit.ply");
     let save = d.join("fit.json");
+    let (report, trace) = (d.join("report"), d.join("t.jsonl"));
     let out = run(&[
         "fit",
         &pts,
@@ -162,6 +163,10 @@ fn fit_parts_writes_parts_everywhere() {
         mesh.to_str().unwrap(),
         "--save",
         save.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
     ]);
     assert!(
         out.status.success(),
@@ -212,30 +217,13 @@ fn fit_parts_writes_parts_everywhere() {
     assert!(String::from_utf8_lossy(&m.stderr).contains("2 parts"));
     let obj = std::fs::read_to_string(&again).unwrap();
     assert!(obj.contains("g part_0") && obj.contains("g part_1"));
+    check_report_and_trace(&d, &pts);
 }
 
-#[test]
-fn an_object_fit_writes_its_report_and_trace_per_part() {
-    let (d, pts) = cup_scan("report");
+/// The report, trace and `render --trace` of the cup's two-part fit in `d` (`fit.json`,
+/// `report/`, `t.jsonl`), of the scan `pts`.
+fn check_report_and_trace(d: &Path, pts: &str) {
     let (report, trace, save) = (d.join("report"), d.join("t.jsonl"), d.join("fit.json"));
-    let out = run(&[
-        "fit",
-        &pts,
-        "--parts",
-        "2",
-        "--quiet",
-        "--report",
-        report.to_str().unwrap(),
-        "--trace",
-        trace.to_str().unwrap(),
-        "--save",
-        save.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     // The object's page links each part's own page.
     let index = std::fs::read_to_string(report.join("index.html")).unwrap();
     for k in 0..2 {
@@ -289,7 +277,7 @@ fn an_object_fit_writes_its_report_and_trace_per_part() {
     // A second fit into the same folder is refused before fitting, without --force.
     let again = run(&[
         "fit",
-        &pts,
+        pts,
         "--parts",
         "2",
         "--report",
