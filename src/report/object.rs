@@ -29,7 +29,7 @@ pub fn part_dir(k: usize) -> String {
 /// α(u).
 pub fn object_report(fit: &ObjectFit, points: &[Vector3<f64>], title: &str) -> Report {
     let o = &fit.report;
-    let parts: Vec<Model> = fit.parts.iter().map(|p| p.model.clone()).collect();
+    let parts = fit.object().parts;
     let units = fit.parts[0].report.units.as_deref();
     let unit = units.unwrap_or("input units");
     let mut summary: Vec<(String, String)> = fit
@@ -253,7 +253,7 @@ pub fn write_object_report(
     for k in 0..fit.parts.len() {
         check(&dir.join(part_dir(k)))?;
     }
-    let parts: Vec<Model> = fit.parts.iter().map(|p| p.model.clone()).collect();
+    let parts = fit.object().parts;
     let claimed = crate::object::nearest_parts(&parts, points);
     for (k, p) in fit.parts.iter().enumerate() {
         let own: Vec<Vector3<f64>> = points
