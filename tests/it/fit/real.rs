@@ -1,9 +1,31 @@
 //! Real scans in ../shared/data/real: every 2k file fits with RMS below a bound per object class.
 //! Under CI=true a missing folder is a failure, not a skip.
 
-use blendfit::fit::{fit, FitOptions, ModelKind};
+use blendfit::fit::{fit, FitOptions, FitResult, ModelKind};
 use blendfit::io::read_cloud;
-use std::path::Path;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// The `se+se` fit of the real scan at `path`, made once per run of the tests: both tests
+/// below fit the YCB scans so, and a fit is deterministic, so sharing it changes no assertion
+/// (it saves 18 fits, about 25 s of the suite).
+fn sese_fit(path: &Path) -> Arc<FitResult> {
+    type Cells = Mutex<HashMap<PathBuf, Arc<OnceLock<Arc<FitResult>>>>>;
+    static FITS: OnceLock<Cells> = OnceLock::new();
+    let cell = FITS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry(path.to_path_buf())
+        .or_default()
+        .clone();
+    cell.get_or_init(|| {
+        let c = read_cloud(path).unwrap();
+        Arc::new(fit(&c.cloud, &FitOptions::DEFAULT.with_model(ModelKind::SeSe)).unwrap())
+    })
+    .clone()
+}
 
 /// The real-data folder, or `None` (skip) when it is missing outside CI; under CI=true a missing
 /// folder fails the test.
@@ -61,8 +83,7 @@ fn real_scans_fit_within_class_bounds() {
     assert!(!files.is_empty());
     for f in files {
         let name = f.file_name().unwrap().to_string_lossy().to_string();
-        let c = read_cloud(&f).unwrap();
-        let r = fit(&c.cloud, &FitOptions::DEFAULT.with_model(ModelKind::SeSe)).unwrap();
+        let r = sese_fit(&f);
         eprintln!(
             "{name}: rms {:.3} % of diagonal, {} it, {:.2} s",
             r.report.rms_pct, r.report.iterations, r.report.seconds
@@ -122,18 +143,21 @@ fn ycb_fits_are_close_to_the_full_true_surface() {
             .any(|k| name.contains(k));
         let bound = if single { 5.0 } else { 10.0 };
         // se+se, and the default (`auto`).
-        for opts in [
-            FitOptions::DEFAULT.with_model(ModelKind::SeSe),
-            FitOptions::DEFAULT,
-        ] {
-            let r = fit(&c.cloud, &opts).unwrap();
+        let fits = [
+            (ModelKind::SeSe, sese_fit(&f)),
+            (
+                ModelKind::Auto,
+                Arc::new(fit(&c.cloud, &FitOptions::DEFAULT).unwrap()),
+            ),
+        ];
+        for (kind, r) in fits {
             let fitted: Vec<_> = blendfit::synth::sample_surface(&r.model, 20_000, 0.0, 1)
                 .unwrap()
                 .into_iter()
                 .map(|s| s.point)
                 .collect();
             let pct = 100.0 * super::chamfer(&fitted, &truth) / diag;
-            let model = format!("{:?} → {}", opts.model, r.report.model);
+            let model = format!("{kind:?} → {}", r.report.model);
             eprintln!("{name} ({model}): Chamfer to the full truth {pct:.2} % of the diagonal (bound {bound} %)");
             if pct.is_nan() || pct >= bound {
                 failures.push(format!("{name} ({model}): {pct:.2} % ≥ {bound} %"));
