@@ -170,6 +170,10 @@ pub fn union_genus(parts: &[Model], meshes: &[TriMesh]) -> u8 {
         .iter()
         .map(|m| i64::from(u8::from(m.genus)))
         .sum::<i64>();
+    let sizes: Vec<usize> = solids
+        .iter()
+        .map(|s| s.iter().filter(|&&x| x).count())
+        .collect();
     for i in 0..solids.len() {
         for j in i + 1..solids.len() {
             let both: Vec<bool> = solids[i]
@@ -177,8 +181,7 @@ pub fn union_genus(parts: &[Model], meshes: &[TriMesh]) -> u8 {
                 .zip(&solids[j])
                 .map(|(a, b)| *a && *b)
                 .collect();
-            let count = |s: &[bool]| s.iter().filter(|&&x| x).count();
-            let smaller = count(&solids[i]).min(count(&solids[j]));
+            let smaller = sizes[i].min(sizes[j]);
             let min = ((MIN_OVERLAP_SHARE * smaller as f64).ceil() as usize).max(8);
             g += grid.components(&both, min) as i64;
         }

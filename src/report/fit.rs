@@ -135,21 +135,26 @@ pub fn point_radius_for(n: usize, w: u32, h: u32) -> f64 {
 /// The scene of `model` (mesh at [`MESH`]²) with `points` coloured by their distance, the
 /// colour scale from 0 to the distances' 95th percentile.
 fn with_scene<T>(model: &Model, points: &[Vector3<f64>], f: impl FnOnce(&Scene) -> T) -> T {
-    with_parts_scene(std::slice::from_ref(model), points, f)
+    let d = if points.is_empty() {
+        Vec::new()
+    } else {
+        point_distances(model, points)
+    };
+    with_parts_scene(std::slice::from_ref(model), points, d, f)
 }
 
-/// [`with_scene`] of the parts of an object: their meshes drawn together, each point coloured
-/// by its distance to the nearest part ([`point_distances_to_parts`]).
+/// The scene of an object's parts (meshes at [`MESH`]², drawn together) with `points`
+/// coloured by their distances `d` (input units; to the nearest part), as [`with_scene`].
 pub(super) fn with_parts_scene<T>(
     parts: &[Model],
     points: &[Vector3<f64>],
+    d: Vec<f64>,
     f: impl FnOnce(&Scene) -> T,
 ) -> T {
     let meshes = crate::object::part_meshes(parts, MESH, MESH).expect("valid grid");
     let (mesh, _) = crate::object::joined(&meshes);
     let mut scene = Scene::with_mesh(&mesh);
     if !points.is_empty() {
-        let d = point_distances_to_parts(parts, points);
         let hi = quantile(&d, COLOR_QUANTILE);
         scene.points = points.to_vec();
         scene.value_range = Some((0.0, if hi > 0.0 { hi } else { 1.0 }));

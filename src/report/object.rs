@@ -28,6 +28,18 @@ pub fn part_dir(k: usize) -> String {
 /// views with each datum coloured by its distance to the nearest part; each blended part's
 /// α(u).
 pub fn object_report(fit: &ObjectFit, points: &[Vector3<f64>], title: &str) -> Report {
+    let claims = crate::object::nearest_parts(&fit.object().parts, points);
+    object_page(fit, points, &claims, title)
+}
+
+/// [`object_report`] with each point's nearest part and distance (`claims`,
+/// [`crate::object::nearest_parts`]) already known.
+fn object_page(
+    fit: &ObjectFit,
+    points: &[Vector3<f64>],
+    claims: &[Option<(usize, f64)>],
+    title: &str,
+) -> Report {
     let o = &fit.report;
     let parts = fit.object().parts;
     let units = fit.parts[0].report.units.as_deref();
@@ -103,7 +115,7 @@ pub fn object_report(fit: &ObjectFit, points: &[Vector3<f64>], title: &str) -> R
             ),
         ));
     }
-    let mut figures = vec![views_figure(&parts, points)];
+    let mut figures = vec![views_figure(&parts, points, claims)];
     for (k, p) in fit.parts.iter().enumerate() {
         let opts = PlotOptions::DEFAULT.with_title(format!("part {k} ({})", p.report.model));
         if let Some(plot) = super::alpha_plot_of(&p.model, &opts) {
@@ -143,13 +155,21 @@ pub fn object_report(fit: &ObjectFit, points: &[Vector3<f64>], title: &str) -> R
 }
 
 /// The object from three views, the data coloured by their distance to the nearest part.
-fn views_figure(parts: &[Model], points: &[Vector3<f64>]) -> Figure {
+fn views_figure(
+    parts: &[Model],
+    points: &[Vector3<f64>],
+    claims: &[Option<(usize, f64)>],
+) -> Figure {
     let radius = super::point_radius_for(points.len(), VIEW.0, VIEW.1);
     let opts = RenderOptions::DEFAULT
         .with_size(VIEW.0, VIEW.1)
         .and_then(|o| o.with_point_radius_px(radius))
         .expect("valid render options");
-    let views = with_parts_scene(parts, points, |scene| {
+    let d = claims
+        .iter()
+        .map(|c| c.map_or(f64::NAN, |(_, d)| d))
+        .collect();
+    let views = with_parts_scene(parts, points, d, |scene| {
         Image::tile(&render_views(scene, &opts, 3), 3, 4, [255; 3])
     });
     png(
@@ -265,5 +285,5 @@ pub fn write_object_report(
         let page = fit_report(p, &own, &format!("{title}: part {k} ({})", p.report.model));
         write_report(&dir.join(part_dir(k)), &page, overwrite)?;
     }
-    write_report(dir, &object_report(fit, points, title), overwrite)
+    write_report(dir, &object_page(fit, points, &claimed, title), overwrite)
 }
